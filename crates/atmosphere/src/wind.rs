@@ -1,0 +1,519 @@
+//! Wind fields: along-track and cross-track wind and their vertical gradients.
+//!
+//! The dynamics are written for the air-relative velocity; the wind enters the kinematics
+//! (ground speed = `V cos(gamma) + along`) and, through its vertical gradient, the dynamic
+//! equations. A [`WindField`] answers both at a point given by pressure altitude, along-track
+//! distance, time and the track course there.
+//!
+//! Directions follow the meteorological convention: the direction the wind blows *from*,
+//! clockwise from true north. Along-track wind is positive as a tailwind; cross-track wind is
+//! positive when it blows towards the right of the track.
+
+use crate::Scalar;
+use thiserror::Error;
+
+/// Where the wind is asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindQuery<S> {
+    /// Pressure altitude, m.
+    pub alt_m: S,
+    /// Along-track distance from the procedure's origin, m.
+    pub along_track_m: S,
+    /// Time since the start of the flight, s.
+    pub time_s: S,
+    /// Track course over the ground, rad clockwise from true north.
+    pub course_rad: f64,
+}
+
+impl<S: Scalar> WindQuery<S> {
+    /// A query at altitude `alt_m` on course `course_rad`, at along-track distance and time 0.
+    pub fn at_altitude(alt_m: S, course_rad: f64) -> Self {
+        Self { alt_m, along_track_m: S::cst(0.0), time_s: S::cst(0.0), course_rad }
+    }
+}
+
+/// The wind at one point, resolved on the track.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wind<S> {
+    /// Wind component along the track (tailwind positive), m/s.
+    pub along_m_s: S,
+    /// Wind component across the track (towards the right positive), m/s.
+    pub cross_m_s: S,
+    /// Vertical gradient of the along-track component, 1/s.
+    pub d_along_d_alt_per_s: S,
+    /// Vertical gradient of the cross-track component, 1/s.
+    pub d_cross_d_alt_per_s: S,
+}
+
+impl<S: Scalar> Wind<S> {
+    /// No wind.
+    pub fn calm() -> Self {
+        let zero = S::cst(0.0);
+        Self {
+            along_m_s: zero,
+            cross_m_s: zero,
+            d_along_d_alt_per_s: zero,
+            d_cross_d_alt_per_s: zero,
+        }
+    }
+
+    /// Resolve a wind given by its north and east components (and their altitude derivatives)
+    /// on a track of course `course_rad`.
+    fn from_north_east(north: S, east: S, d_north: S, d_east: S, course_rad: f64) -> Self {
+        let (sin_c, cos_c) = course_rad.sin_cos();
+        Self {
+            along_m_s: north * cos_c + east * sin_c,
+            cross_m_s: east * cos_c - north * sin_c,
+            d_along_d_alt_per_s: d_north * cos_c + d_east * sin_c,
+            d_cross_d_alt_per_s: d_east * cos_c - d_north * sin_c,
+        }
+    }
+}
+
+/// A wind field the simulator and the models can query.
+pub trait WindField {
+    /// The wind at a point.
+    fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S>;
+}
+
+/// Errors in the definition of a wind field.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum WindError {
+    /// A tabulated profile needs at least one row.
+    #[error("a wind profile needs at least one row")]
+    EmptyProfile,
+    /// Rows must be in strictly increasing altitude.
+    #[error(
+        "wind profile row {row}: altitude {alt_m} m is not above the previous row's {previous_m} m"
+    )]
+    NotIncreasing {
+        /// Row index (0-based).
+        row: usize,
+        /// Its altitude, m.
+        alt_m: f64,
+        /// The previous row's altitude, m.
+        previous_m: f64,
+    },
+    /// A value is not finite or out of its range.
+    #[error("{field}: expected {expected}, found {value}")]
+    OutOfRange {
+        /// The field.
+        field: String,
+        /// What was expected.
+        expected: &'static str,
+        /// The value found.
+        value: f64,
+    },
+}
+
+/// No wind anywhere.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Calm;
+
+impl WindField for Calm {
+    fn wind<S: Scalar>(&self, _query: &WindQuery<S>) -> Wind<S> {
+        Wind::calm()
+    }
+}
+
+/// One row of a tabulated wind profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProfileRow {
+    /// Pressure altitude, m.
+    pub alt_m: f64,
+    /// Wind speed, m/s (non-negative).
+    pub speed_m_s: f64,
+    /// Direction the wind blows from, rad clockwise from true north.
+    pub from_direction_rad: f64,
+}
+
+/// A wind profile tabulated in altitude, linearly interpolated.
+///
+/// The north and east components are interpolated, not speed and direction, so a profile
+/// that veers through north (350 deg to 10 deg) turns the short way and the vertical gradient
+/// is that of the interpolant. Outside the table the end rows hold (gradient zero).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindProfile {
+    alt_m: Vec<f64>,
+    north_m_s: Vec<f64>,
+    east_m_s: Vec<f64>,
+}
+
+impl WindProfile {
+    /// A profile from rows in strictly increasing altitude.
+    pub fn new(rows: &[ProfileRow]) -> Result<Self, WindError> {
+        if rows.is_empty() {
+            return Err(WindError::EmptyProfile);
+        }
+        let mut profile = Self { alt_m: Vec::new(), north_m_s: Vec::new(), east_m_s: Vec::new() };
+        for (i, row) in rows.iter().enumerate() {
+            finite(&format!("row {i}: altitude"), row.alt_m)?;
+            finite(&format!("row {i}: direction"), row.from_direction_rad)?;
+            if !(row.speed_m_s.is_finite() && row.speed_m_s >= 0.0) {
+                return Err(WindError::OutOfRange {
+                    field: format!("row {i}: speed"),
+                    expected: "a finite, non-negative speed",
+                    value: row.speed_m_s,
+                });
+            }
+            if let Some(&previous_m) = profile.alt_m.last() {
+                if row.alt_m <= previous_m {
+                    return Err(WindError::NotIncreasing { row: i, alt_m: row.alt_m, previous_m });
+                }
+            }
+            // The wind blows towards from_direction + pi.
+            let (sin_d, cos_d) = row.from_direction_rad.sin_cos();
+            profile.alt_m.push(row.alt_m);
+            profile.north_m_s.push(-row.speed_m_s * cos_d);
+            profile.east_m_s.push(-row.speed_m_s * sin_d);
+        }
+        Ok(profile)
+    }
+}
+
+impl WindField for WindProfile {
+    fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S> {
+        let h = query.alt_m;
+        let n = self.alt_m.len();
+        let zero = S::cst(0.0);
+        let (north, east, d_north, d_east) = if n == 1 || h.value() <= self.alt_m[0] {
+            (S::cst(self.north_m_s[0]), S::cst(self.east_m_s[0]), zero, zero)
+        } else if h.value() >= self.alt_m[n - 1] {
+            (S::cst(self.north_m_s[n - 1]), S::cst(self.east_m_s[n - 1]), zero, zero)
+        } else {
+            // First row strictly above h; the guards above make 1 <= upper <= n - 1.
+            let upper = self.alt_m.partition_point(|&a| a <= h.value());
+            let lower = upper - 1;
+            let span = self.alt_m[upper] - self.alt_m[lower];
+            let frac = (h - self.alt_m[lower]) / span;
+            let d_north = (self.north_m_s[upper] - self.north_m_s[lower]) / span;
+            let d_east = (self.east_m_s[upper] - self.east_m_s[lower]) / span;
+            (
+                frac * (self.north_m_s[upper] - self.north_m_s[lower]) + self.north_m_s[lower],
+                frac * (self.east_m_s[upper] - self.east_m_s[lower]) + self.east_m_s[lower],
+                S::cst(d_north),
+                S::cst(d_east),
+            )
+        };
+        Wind::from_north_east(north, east, d_north, d_east, query.course_rad)
+    }
+}
+
+/// The shape of a boundary-layer wind profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BoundaryLayerLaw {
+    /// `u(z) = u_ref (z / z_ref)^exponent` (Hellmann power law; about 1/7 over open terrain).
+    PowerLaw {
+        /// The exponent.
+        exponent: f64,
+    },
+    /// `u(z) = u_ref ln(z / z0) / ln(z_ref / z0)` (neutral logarithmic law).
+    Logarithmic {
+        /// Aerodynamic roughness length z0, m.
+        roughness_m: f64,
+    },
+}
+
+/// A wind of constant direction whose speed grows with height above ground by a
+/// boundary-layer law, capped at a top altitude above which it holds.
+///
+/// Heights `z` are measured above `ground_alt_m`; below the ground (or the roughness length
+/// for the log law) the wind is calm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundaryLayerWind {
+    law: BoundaryLayerLaw,
+    speed_ref_m_s: f64,
+    height_ref_m: f64,
+    ground_alt_m: f64,
+    top_alt_m: f64,
+    from_direction_rad: f64,
+}
+
+impl BoundaryLayerWind {
+    /// A boundary-layer wind of speed `speed_ref_m_s` at `height_ref_m` above a ground at
+    /// pressure altitude `ground_alt_m`, constant above `top_alt_m`.
+    pub fn new(
+        law: BoundaryLayerLaw,
+        speed_ref_m_s: f64,
+        height_ref_m: f64,
+        ground_alt_m: f64,
+        top_alt_m: f64,
+        from_direction_rad: f64,
+    ) -> Result<Self, WindError> {
+        positive("reference speed", speed_ref_m_s, true)?;
+        positive("reference height", height_ref_m, false)?;
+        finite("ground altitude", ground_alt_m)?;
+        finite("direction", from_direction_rad)?;
+        if !(top_alt_m.is_finite() && top_alt_m > ground_alt_m) {
+            return Err(WindError::OutOfRange {
+                field: "top altitude".into(),
+                expected: "a finite altitude above the ground altitude",
+                value: top_alt_m,
+            });
+        }
+        match law {
+            BoundaryLayerLaw::PowerLaw { exponent } => positive("exponent", exponent, false)?,
+            BoundaryLayerLaw::Logarithmic { roughness_m } => {
+                positive("roughness length", roughness_m, false)?;
+                if roughness_m >= height_ref_m {
+                    return Err(WindError::OutOfRange {
+                        field: "roughness length".into(),
+                        expected: "a roughness length below the reference height",
+                        value: roughness_m,
+                    });
+                }
+            }
+        }
+        Ok(Self { law, speed_ref_m_s, height_ref_m, ground_alt_m, top_alt_m, from_direction_rad })
+    }
+
+    /// Wind speed and its vertical derivative at height `z` above ground.
+    fn speed<S: Scalar>(&self, z: S) -> (S, S) {
+        let zero = S::cst(0.0);
+        match self.law {
+            BoundaryLayerLaw::PowerLaw { exponent } => {
+                if z.value() <= 0.0 {
+                    return (zero, zero);
+                }
+                let u = (z / self.height_ref_m).powf(exponent) * self.speed_ref_m_s;
+                (u, u * exponent / z)
+            }
+            BoundaryLayerLaw::Logarithmic { roughness_m } => {
+                if z.value() <= roughness_m {
+                    return (zero, zero);
+                }
+                let scale = self.speed_ref_m_s / (self.height_ref_m / roughness_m).ln();
+                ((z / roughness_m).ln() * scale, z.recip() * scale)
+            }
+        }
+    }
+}
+
+impl WindField for BoundaryLayerWind {
+    fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S> {
+        let capped = query.alt_m.value() >= self.top_alt_m;
+        let alt = if capped { S::cst(self.top_alt_m) } else { query.alt_m };
+        let (speed, d_speed) = self.speed(alt - self.ground_alt_m);
+        let d_speed = if capped { S::cst(0.0) } else { d_speed };
+        let (sin_d, cos_d) = self.from_direction_rad.sin_cos();
+        Wind::from_north_east(
+            speed * (-cos_d),
+            speed * (-sin_d),
+            d_speed * (-cos_d),
+            d_speed * (-sin_d),
+            query.course_rad,
+        )
+    }
+}
+
+/// Any of the wind fields of this crate, for configuration-driven use.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WindModel {
+    /// No wind.
+    Calm(Calm),
+    /// A tabulated profile.
+    Profile(WindProfile),
+    /// A boundary-layer law.
+    BoundaryLayer(BoundaryLayerWind),
+}
+
+impl Default for WindModel {
+    fn default() -> Self {
+        Self::Calm(Calm)
+    }
+}
+
+impl WindField for WindModel {
+    fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S> {
+        match self {
+            Self::Calm(w) => w.wind(query),
+            Self::Profile(w) => w.wind(query),
+            Self::BoundaryLayer(w) => w.wind(query),
+        }
+    }
+}
+
+fn finite(field: &str, value: f64) -> Result<(), WindError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(WindError::OutOfRange { field: field.into(), expected: "a finite number", value })
+    }
+}
+
+fn positive(field: &str, value: f64, zero_allowed: bool) -> Result<(), WindError> {
+    let ok = value.is_finite() && (value > 0.0 || (zero_allowed && value == 0.0));
+    if ok {
+        Ok(())
+    } else {
+        let expected = if zero_allowed {
+            "a finite, non-negative number"
+        } else {
+            "a finite, positive number"
+        };
+        Err(WindError::OutOfRange { field: field.into(), expected, value })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use num_dual::{Dual64, first_derivative};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    fn deg(d: f64) -> f64 {
+        d.to_radians()
+    }
+
+    #[test]
+    fn a_wind_from_the_north_is_a_headwind_on_a_northbound_track() {
+        let profile = WindProfile::new(&[ProfileRow {
+            alt_m: 0.0,
+            speed_m_s: 10.0,
+            from_direction_rad: 0.0,
+        }])
+        .expect("valid");
+        let north = profile.wind(&WindQuery::at_altitude(500.0, 0.0));
+        assert_relative_eq!(north.along_m_s, -10.0, epsilon = 1e-12);
+        assert_relative_eq!(north.cross_m_s, 0.0, epsilon = 1e-12);
+        // Flying east, a wind from the north pushes to the right (south).
+        let east = profile.wind(&WindQuery::at_altitude(500.0, FRAC_PI_2));
+        assert_relative_eq!(east.along_m_s, 0.0, epsilon = 1e-12);
+        assert_relative_eq!(east.cross_m_s, 10.0, epsilon = 1e-12);
+        // Flying south, it is a tailwind.
+        let south = profile.wind(&WindQuery::at_altitude(500.0, PI));
+        assert_relative_eq!(south.along_m_s, 10.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn profile_interpolates_linearly_and_holds_outside() {
+        let rows = [
+            ProfileRow { alt_m: 1000.0, speed_m_s: 10.0, from_direction_rad: deg(270.0) },
+            ProfileRow { alt_m: 3000.0, speed_m_s: 30.0, from_direction_rad: deg(270.0) },
+        ];
+        let profile = WindProfile::new(&rows).expect("valid");
+        // A west wind on an eastbound track is a tailwind.
+        let at = |h: f64| profile.wind(&WindQuery::at_altitude(h, FRAC_PI_2));
+        assert_relative_eq!(at(2000.0).along_m_s, 20.0, epsilon = 1e-12);
+        assert_relative_eq!(at(2000.0).d_along_d_alt_per_s, 0.01, epsilon = 1e-15);
+        assert_relative_eq!(at(500.0).along_m_s, 10.0, epsilon = 1e-12);
+        assert_eq!(at(500.0).d_along_d_alt_per_s, 0.0);
+        assert_relative_eq!(at(5000.0).along_m_s, 30.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn veering_through_north_takes_the_short_way() {
+        let rows = [
+            ProfileRow { alt_m: 0.0, speed_m_s: 10.0, from_direction_rad: deg(350.0) },
+            ProfileRow { alt_m: 1000.0, speed_m_s: 10.0, from_direction_rad: deg(10.0) },
+        ];
+        let profile = WindProfile::new(&rows).expect("valid");
+        let mid = profile.wind(&WindQuery::at_altitude(500.0, 0.0));
+        // Halfway the components average to a wind from due north of 10 cos(10 deg).
+        assert_relative_eq!(mid.along_m_s, -10.0 * deg(10.0).cos(), epsilon = 1e-12);
+        assert_relative_eq!(mid.cross_m_s, 0.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn profile_rejects_bad_rows() {
+        let row = |alt_m, speed_m_s| ProfileRow { alt_m, speed_m_s, from_direction_rad: 0.0 };
+        assert_eq!(WindProfile::new(&[]), Err(WindError::EmptyProfile));
+        assert!(matches!(
+            WindProfile::new(&[row(100.0, 1.0), row(100.0, 2.0)]),
+            Err(WindError::NotIncreasing { row: 1, .. })
+        ));
+        assert!(matches!(WindProfile::new(&[row(100.0, -1.0)]), Err(WindError::OutOfRange { .. })));
+        assert!(matches!(
+            WindProfile::new(&[row(f64::NAN, 1.0)]),
+            Err(WindError::OutOfRange { .. })
+        ));
+    }
+
+    #[test]
+    fn gradients_match_dual_number_derivatives() {
+        let power = BoundaryLayerWind::new(
+            BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 },
+            12.0,
+            10.0,
+            600.0,
+            3000.0,
+            deg(300.0),
+        )
+        .expect("valid");
+        let log = BoundaryLayerWind::new(
+            BoundaryLayerLaw::Logarithmic { roughness_m: 0.1 },
+            12.0,
+            10.0,
+            600.0,
+            3000.0,
+            deg(300.0),
+        )
+        .expect("valid");
+        let rows = [
+            ProfileRow { alt_m: 0.0, speed_m_s: 5.0, from_direction_rad: deg(250.0) },
+            ProfileRow { alt_m: 2000.0, speed_m_s: 25.0, from_direction_rad: deg(290.0) },
+        ];
+        let models = [
+            WindModel::BoundaryLayer(power),
+            WindModel::BoundaryLayer(log),
+            WindModel::Profile(WindProfile::new(&rows).expect("valid")),
+        ];
+        let course = deg(40.0);
+        for model in &models {
+            for alt in [700.0, 1500.0, 2900.0] {
+                let analytic = model.wind(&WindQuery::at_altitude(alt, course));
+                let (_, d_along) = first_derivative(
+                    |h: Dual64| model.wind(&WindQuery::at_altitude(h, course)).along_m_s,
+                    alt,
+                );
+                let (_, d_cross) = first_derivative(
+                    |h: Dual64| model.wind(&WindQuery::at_altitude(h, course)).cross_m_s,
+                    alt,
+                );
+                assert_relative_eq!(analytic.d_along_d_alt_per_s, d_along, max_relative = 1e-12);
+                assert_relative_eq!(analytic.d_cross_d_alt_per_s, d_cross, max_relative = 1e-12);
+                // And against a central difference. Its truncation error is h^2 f'''/(6 f'):
+                // for z^(1/7) at z = 100 m and h = 0.1 m that is about 3e-7 relative.
+                let step = 0.1;
+                let up = model.wind(&WindQuery::at_altitude(alt + step, course)).along_m_s;
+                let down = model.wind(&WindQuery::at_altitude(alt - step, course)).along_m_s;
+                assert_relative_eq!(
+                    (up - down) / (2.0 * step),
+                    analytic.d_along_d_alt_per_s,
+                    max_relative = 1e-6
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn power_law_gives_the_reference_speed_at_the_reference_height() {
+        let wind = BoundaryLayerWind::new(
+            BoundaryLayerLaw::PowerLaw { exponent: 0.143 },
+            8.0,
+            10.0,
+            600.0,
+            5000.0,
+            0.0,
+        )
+        .expect("valid");
+        let w = wind.wind(&WindQuery::at_altitude(610.0, 0.0));
+        assert_relative_eq!(w.along_m_s, -8.0, epsilon = 1e-12);
+        let above = wind.wind(&WindQuery::at_altitude(6000.0, 0.0));
+        assert_eq!(above.d_along_d_alt_per_s, 0.0);
+        assert_relative_eq!(
+            above.along_m_s,
+            -8.0 * (4400.0_f64 / 10.0).powf(0.143),
+            max_relative = 1e-12
+        );
+        assert_eq!(wind.wind(&WindQuery::at_altitude(500.0, 0.0)).along_m_s, 0.0);
+    }
+
+    #[test]
+    fn calm_is_calm() {
+        let w = WindModel::default().wind(&WindQuery::at_altitude(1234.0, 1.0));
+        assert_eq!(w, Wind::calm());
+    }
+}
