@@ -1,1 +1,95 @@
-fn main() {}
+//! Project automation: `cargo xtask ci | fit-aircraft | bench | run-campaign`.
+
+mod fit;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+#[derive(Parser)]
+#[command(about = "ilc project automation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Everything CI checks: fmt, clippy -D warnings, tests, docs, bench compilation, fixtures.
+    Ci,
+    /// Fit the bundled open A320 data set to its public figures and write it to
+    /// fixtures/aircraft/open-a320 (with --check: fail if the committed files differ).
+    FitAircraft {
+        /// Compare with the committed files instead of writing them.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Run the criterion benchmarks (release build).
+    Bench {
+        /// Extra arguments for criterion (e.g. a benchmark name filter).
+        args: Vec<String>,
+    },
+    /// Run the main job on the bundled defaults.
+    RunCampaign,
+}
+
+fn workspace_root() -> PathBuf {
+    // xtask lives one level below the workspace root.
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
+fn cargo(args: &[&str], envs: &[(&str, &str)]) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    eprintln!("$ cargo {}", args.join(" "));
+    let status = Command::new(&cargo)
+        .args(args)
+        .envs(envs.iter().copied())
+        .current_dir(workspace_root())
+        .status()
+        .with_context(|| format!("could not start {cargo}"))?;
+    if !status.success() {
+        bail!("cargo {} failed ({status})", args.join(" "));
+    }
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Task::Ci => {
+            cargo(&["fmt", "--all", "--", "--check"], &[])?;
+            cargo(
+                &["clippy", "--workspace", "--all-targets", "--release", "--", "-D", "warnings"],
+                &[],
+            )?;
+            cargo(&["test", "--workspace", "--release"], &[])?;
+            cargo(
+                &["doc", "--workspace", "--no-deps", "--release"],
+                &[("RUSTDOCFLAGS", "-D warnings")],
+            )?;
+            cargo(&["bench", "--workspace", "--no-run"], &[])?;
+            fit::run(&workspace_root(), true)?;
+            eprintln!("ci: all checks passed");
+            Ok(())
+        }
+        Task::FitAircraft { check } => fit::run(&workspace_root(), check),
+        Task::Bench { args } => {
+            let mut all = vec!["bench", "--workspace", "--"];
+            all.extend(args.iter().map(String::as_str));
+            cargo(&all, &[])
+        }
+        Task::RunCampaign => {
+            eprintln!(
+                "The learning campaign (simulator, Kalman filter, input update over flights) is \
+                 not built yet: it arrives with the campaign issue. Until then this runs the \
+                 performance model of the bundled open A320 over a climb profile."
+            );
+            let points = workspace_root().join("fixtures/points/a320-climb.csv");
+            let points = points.to_str().context("non-UTF-8 workspace path")?;
+            cargo(
+                &["run", "--release", "--quiet", "--bin", "ilc", "--", "perf", "--points", points],
+                &[],
+            )
+        }
+    }
+}

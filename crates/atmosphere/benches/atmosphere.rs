@@ -1,7 +1,9 @@
 //! Cost of the atmosphere and airspeed conversions in `f64` and in dual numbers.
+// criterion's macros generate undocumented items.
+#![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ilc_atmosphere::num_dual::{Dual64, DualNum};
+use ilc_atmosphere::num_dual::Dual64;
 use ilc_atmosphere::{isa, speed};
 use std::hint::black_box;
 

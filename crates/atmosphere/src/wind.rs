@@ -157,10 +157,10 @@ impl WindProfile {
                     value: row.speed_m_s,
                 });
             }
-            if let Some(&previous_m) = profile.alt_m.last() {
-                if row.alt_m <= previous_m {
-                    return Err(WindError::NotIncreasing { row: i, alt_m: row.alt_m, previous_m });
-                }
+            if let Some(&previous_m) = profile.alt_m.last()
+                && row.alt_m <= previous_m
+            {
+                return Err(WindError::NotIncreasing { row: i, alt_m: row.alt_m, previous_m });
             }
             // The wind blows towards from_direction + pi.
             let (sin_d, cos_d) = row.from_direction_rad.sin_cos();

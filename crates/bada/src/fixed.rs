@@ -1,0 +1,228 @@
+//! Reading and writing the fixed-column ASCII layout shared by the BADA 3 files.
+//!
+//! Lines starting `CC` are comments, `CD` lines carry data and `FI` ends a file. Columns are
+//! 1-based and inclusive, as in the BADA manual. Numbers are Fortran E-format (`.58000E+02`).
+
+use crate::error::{BadaError, Result};
+
+/// Decode bytes as ISO 8859-1 (every byte is one character), so that comment lines with
+/// non-ASCII characters never make a file unreadable. Data lines must be ASCII.
+pub fn decode_latin1(bytes: &[u8]) -> String {
+    bytes.iter().map(|&b| char::from(b)).collect()
+}
+
+/// One `CD` line of a file, with its 1-based line number.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct DataLine<'a> {
+    pub file: &'a str,
+    pub number: usize,
+    pub text: &'a str,
+}
+
+/// The `CD` lines of a file, in order, up to an `FI` line.
+///
+/// Blank lines and comments are skipped; any other line is an error, since a stray line
+/// usually means a damaged file.
+pub(crate) fn data_lines<'a>(file: &'a str, text: &'a str) -> Result<Vec<DataLine<'a>>> {
+    let mut lines = Vec::new();
+    for (index, raw) in text.split('\n').enumerate() {
+        let number = index + 1;
+        let line = raw.strip_suffix('\r').unwrap_or(raw);
+        if line.trim_matches(|c: char| c.is_whitespace() || c == '\u{1a}').is_empty()
+            || line.starts_with("CC")
+        {
+            continue;
+        }
+        if line.starts_with("FI") {
+            break;
+        }
+        if !line.starts_with("CD") {
+            let start: String = line.chars().take(12).collect();
+            return Err(BadaError::Line {
+                file: file.into(),
+                line: number,
+                message: format!(
+                    "expected a line starting with CC (comment), CD (data) or FI (end), found {start:?}"
+                ),
+            });
+        }
+        if !line.is_ascii() {
+            return Err(BadaError::Line {
+                file: file.into(),
+                line: number,
+                message: "data line holds non-ASCII characters".into(),
+            });
+        }
+        lines.push(DataLine { file, number, text: line });
+    }
+    Ok(lines)
+}
+
+/// Width of a Fortran E-format number field.
+pub(crate) const NUMBER_WIDTH: usize = 10;
+
+impl<'a> DataLine<'a> {
+    /// Columns `first..=last`, or `None` past the end of the line.
+    fn columns(&self, first: usize, last: usize) -> Option<&'a str> {
+        self.text.get(first - 1..last)
+    }
+
+    fn field_error(&self, first: usize, last: usize, field: &str, expected: &str) -> BadaError {
+        let found = match self.text.get(first - 1..last.min(self.text.len())) {
+            Some(s) if self.text.len() >= last => format!("{s:?}"),
+            _ => format!("end of line (the line has {} columns)", self.text.len()),
+        };
+        BadaError::Field {
+            file: self.file.into(),
+            line: self.number,
+            first,
+            last,
+            field: field.into(),
+            expected: expected.into(),
+            found,
+        }
+    }
+
+    /// The text in columns `first..=last`, trimmed; a short line is an error.
+    pub fn text(&self, first: usize, last: usize, field: &str, expected: &str) -> Result<&'a str> {
+        self.columns(first, last)
+            .map(str::trim)
+            .ok_or_else(|| self.field_error(first, last, field, expected))
+    }
+
+    /// A Fortran E-format number in the 10 columns starting at `first`.
+    pub fn number(&self, first: usize, field: &str) -> Result<f64> {
+        let last = first + NUMBER_WIDTH - 1;
+        let expected = "a number";
+        let text = self.text(first, last, field, expected)?;
+        parse_fortran_number(text).ok_or_else(|| self.field_error(first, last, field, expected))
+    }
+
+    /// An unsigned integer in columns `first..=last`.
+    pub fn integer(&self, first: usize, last: usize, field: &str) -> Result<u32> {
+        let expected = "a whole number";
+        let text = self.text(first, last, field, expected)?;
+        if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(self.field_error(first, last, field, expected));
+        }
+        text.parse().map_err(|_| self.field_error(first, last, field, expected))
+    }
+
+    /// Columns `first..=last` must be blank (the separators between number fields: a number
+    /// shifted by a column would otherwise be read with a digit missing).
+    pub fn blank(&self, first: usize, last: usize, between: &str) -> Result<()> {
+        match self.columns(first, last) {
+            Some(s) if s.trim().is_empty() => Ok(()),
+            None if self.text.len() < first => Ok(()),
+            _ => Err(self.field_error(first, last, between, "blank separator columns")),
+        }
+    }
+
+    /// Number fields at each start column, with blank separators between them.
+    pub fn numbers<const N: usize>(
+        &self,
+        starts: [usize; N],
+        names: [&str; N],
+    ) -> Result<[f64; N]> {
+        let mut values = [0.0; N];
+        for i in 0..N {
+            values[i] = self.number(starts[i], names[i])?;
+            if i + 1 < N {
+                let gap_first = starts[i] + NUMBER_WIDTH;
+                self.blank(
+                    gap_first,
+                    starts[i + 1] - 1,
+                    &format!("{} and {}", names[i], names[i + 1]),
+                )?;
+            }
+        }
+        Ok(values)
+    }
+
+    /// The line must end with the `/` terminator after column `after`.
+    pub fn terminated(&self, after: usize) -> Result<()> {
+        let body = self.text.trim_end();
+        if body.ends_with('/') && body.len() > after {
+            let between = &body[after.min(body.len() - 1)..body.len() - 1];
+            if between.trim().is_empty() {
+                return Ok(());
+            }
+            return Err(self.field_error(
+                after + 1,
+                body.len() - 1,
+                "end of line",
+                "only blanks before the closing /",
+            ));
+        }
+        Err(BadaError::Line {
+            file: self.file.into(),
+            line: self.number,
+            message: format!("expected the line to end with \"/\" after column {after}"),
+        })
+    }
+}
+
+/// Parse a Fortran-style real: digits, one optional point, an optional `E`/`D` exponent. No
+/// `inf`/`nan` and no embedded blanks.
+pub fn parse_fortran_number(text: &str) -> Option<f64> {
+    if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit() || b"+-.eEdD".contains(&b)) {
+        return None;
+    }
+    if !text.bytes().any(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let normalised = text.replace(['d', 'D'], "E");
+    normalised.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// Format a number as the BADA files do: `.12345E+02`, or `-.1234E+02` for negatives, always
+/// 10 characters (five significant digits, four for negatives).
+pub fn fortran_e(value: f64) -> String {
+    if value == 0.0 {
+        return ".00000E+00".into();
+    }
+    let negative = value < 0.0;
+    let digits = if negative { 4 } else { 5 };
+    let magnitude = value.abs();
+    let mut exponent = magnitude.log10().floor() as i32 + 1;
+    let mut mantissa = (magnitude / 10f64.powi(exponent) * 10f64.powi(digits)).round() as i64;
+    if mantissa >= 10i64.pow(digits as u32) {
+        mantissa /= 10;
+        exponent += 1;
+    }
+    let sign = if negative { "-" } else { "" };
+    let exp_sign = if exponent < 0 { '-' } else { '+' };
+    format!("{sign}.{mantissa:0width$}E{exp_sign}{:02}", exponent.abs(), width = digits as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_fortran_numbers() {
+        assert_eq!(parse_fortran_number(".58000E+02"), Some(58.0));
+        assert_eq!(parse_fortran_number("-.3885E+02"), Some(-38.85));
+        assert_eq!(parse_fortran_number("0.1D-1"), Some(0.01));
+        assert_eq!(parse_fortran_number("12"), Some(12.0));
+        for bad in ["", "x.1E+0", "inf", "NaN", "1 2", "E", ".", "1e999"] {
+            assert_eq!(parse_fortran_number(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn formats_like_the_bada_files() {
+        assert_eq!(fortran_e(64.0), ".64000E+02");
+        assert_eq!(fortran_e(-38.85), "-.3885E+02");
+        assert_eq!(fortran_e(0.018), ".18000E-01");
+        assert_eq!(fortran_e(0.0), ".00000E+00");
+        assert_eq!(fortran_e(99999.6), ".10000E+06");
+        assert_eq!(fortran_e(1.0), ".10000E+01");
+        for v in [1.0e-7, 0.123456, 7.0, 123456.0, -0.5, 9.99995] {
+            let s = fortran_e(v);
+            assert_eq!(s.len(), NUMBER_WIDTH, "{s}");
+            let back = parse_fortran_number(&s).expect("own format parses");
+            assert!((back - v).abs() <= v.abs() * 1e-4, "{v} -> {s}");
+        }
+    }
+}

@@ -1,0 +1,567 @@
+//! The operations performance file (`*.OPF`): masses, envelope, aerodynamics, thrust, fuel.
+//!
+//! Values are kept in the file's units, with the manual's names; the performance model
+//! ([`crate::Aircraft`]) converts to SI where it uses them.
+
+use crate::error::{BadaError, Result};
+use crate::fixed::{DataLine, data_lines, fortran_e};
+use std::fmt::Write as _;
+
+/// Start columns of the five number fields of an OPF data line.
+const COLS: [usize; 5] = [8, 21, 34, 47, 60];
+/// Column after which only the terminating `/` may follow.
+const LAST_FIELD_END: usize = 69;
+/// Number of `CD` lines an OPF holds.
+pub const OPF_DATA_LINES: usize = 22;
+
+/// Engine type of the aircraft (OPF type line).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EngineType {
+    /// Turbofan or turbojet.
+    Jet,
+    /// Turboprop.
+    Turboprop,
+    /// Piston.
+    Piston,
+}
+
+impl EngineType {
+    fn parse(text: &str) -> Option<Self> {
+        match text.to_ascii_lowercase().as_str() {
+            "jet" => Some(Self::Jet),
+            "turboprop" => Some(Self::Turboprop),
+            "piston" => Some(Self::Piston),
+            _ => None,
+        }
+    }
+
+    /// The name as the OPF spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Jet => "Jet",
+            Self::Turboprop => "Turboprop",
+            Self::Piston => "Piston",
+        }
+    }
+}
+
+/// Wake turbulence category (OPF type line).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WakeCategory {
+    /// Light.
+    Light,
+    /// Medium.
+    Medium,
+    /// Heavy.
+    Heavy,
+    /// Super (J).
+    Super,
+}
+
+impl WakeCategory {
+    fn parse(text: &str) -> Option<Self> {
+        match text {
+            "L" => Some(Self::Light),
+            "M" => Some(Self::Medium),
+            "H" => Some(Self::Heavy),
+            "J" => Some(Self::Super),
+            _ => None,
+        }
+    }
+
+    fn letter(self) -> char {
+        match self {
+            Self::Light => 'L',
+            Self::Medium => 'M',
+            Self::Heavy => 'H',
+            Self::Super => 'J',
+        }
+    }
+}
+
+/// The aerodynamic configurations of BADA 3, in OPF order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Configuration {
+    /// Clean (cruise) configuration, `CR`.
+    Cruise,
+    /// Initial climb, `IC`.
+    InitialClimb,
+    /// Take-off, `TO`.
+    TakeOff,
+    /// Approach, `AP`.
+    Approach,
+    /// Landing, `LD`.
+    Landing,
+}
+
+impl Configuration {
+    /// All configurations in OPF order.
+    pub const ALL: [Self; 5] =
+        [Self::Cruise, Self::InitialClimb, Self::TakeOff, Self::Approach, Self::Landing];
+
+    /// The two-letter code of the manual.
+    pub fn code(self) -> &'static str {
+        match self {
+            Self::Cruise => "CR",
+            Self::InitialClimb => "IC",
+            Self::TakeOff => "TO",
+            Self::Approach => "AP",
+            Self::Landing => "LD",
+        }
+    }
+
+    /// Index in OPF order.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Mass block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Masses {
+    /// Reference mass `m_ref`, t.
+    pub m_ref: f64,
+    /// Minimum mass `m_min`, t.
+    pub m_min: f64,
+    /// Maximum mass `m_max`, t.
+    pub m_max: f64,
+    /// Maximum payload `m_pyld`, t.
+    pub m_pyld: f64,
+    /// Weight gradient on maximum altitude `G_w`, ft/kg.
+    pub g_w: f64,
+}
+
+/// Flight envelope block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvelopeLimits {
+    /// Maximum operating speed `V_MO`, kt CAS.
+    pub v_mo: f64,
+    /// Maximum operating Mach number `M_MO`.
+    pub m_mo: f64,
+    /// Maximum operating altitude `h_MO`, ft.
+    pub h_mo: f64,
+    /// Maximum altitude at MTOW and ISA `h_max`, ft (0: use `h_MO`).
+    pub h_max: f64,
+    /// Temperature gradient on maximum altitude `G_t`, ft/K.
+    pub g_t: f64,
+}
+
+/// One configuration's stall speed and drag polar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigurationPolar {
+    /// The configuration's name in the file (e.g. `Clean`, `1+F`), for reports.
+    pub name: String,
+    /// Stall speed at the reference mass `V_stall`, kt CAS.
+    pub v_stall: f64,
+    /// Parasitic drag coefficient `C_D0`.
+    pub cd0: f64,
+    /// Induced drag coefficient `C_D2`.
+    pub cd2: f64,
+}
+
+/// Aerodynamics block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Aerodynamics {
+    /// Reference wing surface `S`, m^2.
+    pub s: f64,
+    /// Buffet onset lift coefficient at Mach 0 `C_Lbo(M=0)`.
+    pub c_lbo: f64,
+    /// Buffet onset lift coefficient gradient `K`.
+    pub k: f64,
+    /// `C_M16`, kept for completeness (not used by BADA 3 jets).
+    pub c_m16: f64,
+    /// Stall speeds and polars in [`Configuration::ALL`] order.
+    pub configurations: [ConfigurationPolar; 5],
+    /// Parasitic drag increment with the landing gear down `C_D0,dLDG`.
+    pub cd0_gear: f64,
+}
+
+/// Thrust block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThrustCoefficients {
+    /// Max climb thrust coefficients `C_Tc1..C_Tc5` (jet: N, ft, 1/ft^2, K, 1/K).
+    pub ctc: [f64; 5],
+    /// Low-altitude descent thrust coefficient `C_Tdes,low`.
+    pub ctdes_low: f64,
+    /// High-altitude descent thrust coefficient `C_Tdes,high`.
+    pub ctdes_high: f64,
+    /// Transition altitude for descent thrust `H_p,des`, ft.
+    pub hp_des: f64,
+    /// Approach thrust coefficient `C_Tdes,app`.
+    pub ctdes_app: f64,
+    /// Landing thrust coefficient `C_Tdes,ld`.
+    pub ctdes_ld: f64,
+    /// Reference descent speed `V_des,ref`, kt CAS.
+    pub v_des_ref: f64,
+    /// Reference descent Mach `M_des,ref`.
+    pub m_des_ref: f64,
+}
+
+/// Fuel block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FuelCoefficients {
+    /// First thrust specific fuel consumption coefficient `C_f1`, kg/(min kN) for jets.
+    pub cf1: f64,
+    /// Second thrust specific fuel consumption coefficient `C_f2`, kt.
+    pub cf2: f64,
+    /// First descent fuel flow coefficient `C_f3`, kg/min.
+    pub cf3: f64,
+    /// Second descent fuel flow coefficient `C_f4`, ft.
+    pub cf4: f64,
+    /// Cruise fuel flow correction `C_fcr`.
+    pub cf_cr: f64,
+}
+
+/// Ground movement block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ground {
+    /// Take-off length `TOL`, m.
+    pub tol: f64,
+    /// Landing length `LDL`, m.
+    pub ldl: f64,
+    /// Wing span, m.
+    pub span: f64,
+    /// Length, m.
+    pub length: f64,
+}
+
+/// The contents of an OPF file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Opf {
+    /// Model file code, e.g. `A320__`.
+    pub code: String,
+    /// Number of engines.
+    pub engine_count: u32,
+    /// Engine type.
+    pub engine_type: EngineType,
+    /// Wake category.
+    pub wake: WakeCategory,
+    /// Mass block.
+    pub mass: Masses,
+    /// Envelope block.
+    pub envelope: EnvelopeLimits,
+    /// Aerodynamics block.
+    pub aero: Aerodynamics,
+    /// Thrust block.
+    pub thrust: ThrustCoefficients,
+    /// Fuel block.
+    pub fuel: FuelCoefficients,
+    /// Ground block.
+    pub ground: Ground,
+}
+
+impl Opf {
+    /// Parse the text of an OPF file; `file` names it in errors.
+    pub fn parse(file: &str, text: &str) -> Result<Self> {
+        let lines = data_lines(file, text)?;
+        if lines.len() < OPF_DATA_LINES {
+            return Err(BadaError::File {
+                file: file.into(),
+                message: format!(
+                    "holds {} data (CD) lines; an OPF needs {OPF_DATA_LINES} (type, mass, envelope, \
+                     aerodynamics with 5 configurations and 6 spoiler/gear/brake lines, 3 thrust, \
+                     3 fuel, ground)",
+                    lines.len()
+                ),
+            });
+        }
+        let l = |i: usize| lines[i];
+
+        let type_line = l(0);
+        let code = type_line.text(6, 11, "aircraft code", "the 6-character model code")?;
+        if code.is_empty() {
+            return Err(type_line_error(
+                type_line,
+                6,
+                11,
+                "aircraft code",
+                "the 6-character model code",
+            ));
+        }
+        let engine_count = type_line.integer(21, 21, "number of engines")?;
+        let engine_text = type_line.text(34, 42, "engine type", "Jet, Turboprop or Piston")?;
+        let engine_type = EngineType::parse(engine_text).ok_or_else(|| {
+            type_line_error(type_line, 34, 42, "engine type", "Jet, Turboprop or Piston")
+        })?;
+        let wake_text = type_line.text(60, 60, "wake category", "L, M, H or J")?;
+        let wake = WakeCategory::parse(wake_text)
+            .ok_or_else(|| type_line_error(type_line, 60, 60, "wake category", "L, M, H or J"))?;
+
+        let [m_ref, m_min, m_max, m_pyld, g_w] =
+            numbers(l(1), ["m_ref", "m_min", "m_max", "m_pyld", "G_w"])?;
+        let [v_mo, m_mo, h_mo, h_max, g_t] =
+            numbers(l(2), ["V_MO", "M_MO", "h_MO", "h_max", "G_t"])?;
+
+        let aero_line = l(3);
+        let count = aero_line.integer(4, 4, "number of configurations")?;
+        if count != 5 {
+            return Err(type_line_error(aero_line, 4, 4, "number of configurations", "5"));
+        }
+        let [s, c_lbo, k, c_m16] = numbers4(aero_line, ["S", "C_Lbo(M=0)", "K", "C_M16"])?;
+
+        let mut configurations = Vec::with_capacity(5);
+        for (i, config) in Configuration::ALL.iter().enumerate() {
+            let line = l(4 + i);
+            let label = line.text(3, 7, "configuration", config.code())?;
+            if label.split_whitespace().last() != Some(config.code()) {
+                return Err(type_line_error(line, 3, 7, "configuration", config.code()));
+            }
+            let name = line.text(8, 17, "configuration name", "a name")?.to_string();
+            let c = config.code();
+            let v_stall = line.number(21, &format!("V_stall ({c})"))?;
+            line.blank(31, 33, &format!("V_stall ({c}) and C_D0 ({c})"))?;
+            let cd0 = line.number(34, &format!("C_D0 ({c})"))?;
+            line.blank(44, 46, &format!("C_D0 ({c}) and C_D2 ({c})"))?;
+            let cd2 = line.number(47, &format!("C_D2 ({c})"))?;
+            line.terminated(56)?;
+            configurations.push(ConfigurationPolar { name, v_stall, cd0, cd2 });
+        }
+        // Lines 9-14: spoiler (2), gear (2), brakes (2); only the gear-down drag is used.
+        let gear_line = l(12);
+        let cd0_gear = gear_line.number(34, "C_D0,dLDG (gear down)")?;
+        gear_line.terminated(43)?;
+
+        let ctc = numbers(l(15), ["C_Tc1", "C_Tc2", "C_Tc3", "C_Tc4", "C_Tc5"])?;
+        let [ctdes_low, ctdes_high, hp_des, ctdes_app, ctdes_ld] =
+            numbers(l(16), ["C_Tdes,low", "C_Tdes,high", "H_p,des", "C_Tdes,app", "C_Tdes,ld"])?;
+        let [v_des_ref, m_des_ref] = numbers2(l(17), ["V_des,ref", "M_des,ref"])?;
+        let [cf1, cf2] = numbers2(l(18), ["C_f1", "C_f2"])?;
+        let [cf3, cf4] = numbers2(l(19), ["C_f3", "C_f4"])?;
+        let cf_cr = l(20).number(COLS[0], "C_fcr")?;
+        l(20).terminated(COLS[0] + 9)?;
+        let [tol, ldl, span, length] = numbers4(l(21), ["TOL", "LDL", "span", "length"])?;
+
+        let configurations: [ConfigurationPolar; 5] = configurations
+            .try_into()
+            .map_err(|_| BadaError::File { file: file.into(), message: "configurations".into() })?;
+        let opf = Self {
+            code: code.to_string(),
+            engine_count,
+            engine_type,
+            wake,
+            mass: Masses { m_ref, m_min, m_max, m_pyld, g_w },
+            envelope: EnvelopeLimits { v_mo, m_mo, h_mo, h_max, g_t },
+            aero: Aerodynamics { s, c_lbo, k, c_m16, configurations, cd0_gear },
+            thrust: ThrustCoefficients {
+                ctc,
+                ctdes_low,
+                ctdes_high,
+                hp_des,
+                ctdes_app,
+                ctdes_ld,
+                v_des_ref,
+                m_des_ref,
+            },
+            fuel: FuelCoefficients { cf1, cf2, cf3, cf4, cf_cr },
+            ground: Ground { tol, ldl, span, length },
+        };
+        opf.validate(file)?;
+        Ok(opf)
+    }
+
+    /// Reject coefficients that parse but cannot describe an aircraft.
+    pub fn validate(&self, file: &str) -> Result<()> {
+        let fail = |field: &str, value: f64, message: &str| {
+            Err(BadaError::Inconsistent {
+                file: file.into(),
+                field: field.into(),
+                value,
+                message: message.into(),
+            })
+        };
+        let m = &self.mass;
+        if !(m.m_min > 0.0) {
+            return fail("m_min", m.m_min, "the minimum mass must be positive");
+        }
+        if m.m_min > m.m_max {
+            return fail(
+                "m_min",
+                m.m_min,
+                &format!("the minimum mass exceeds m_max = {}", m.m_max),
+            );
+        }
+        if !(m.m_min <= m.m_ref && m.m_ref <= m.m_max) {
+            return fail(
+                "m_ref",
+                m.m_ref,
+                &format!("must lie in [m_min, m_max] = [{}, {}]", m.m_min, m.m_max),
+            );
+        }
+        let e = &self.envelope;
+        if !(e.v_mo > 0.0) {
+            return fail("V_MO", e.v_mo, "the maximum operating speed must be positive");
+        }
+        if !(e.m_mo > 0.0 && e.m_mo < 2.0) {
+            return fail("M_MO", e.m_mo, "the maximum operating Mach number must lie in (0, 2)");
+        }
+        if !(e.h_mo > 0.0) {
+            return fail("h_MO", e.h_mo, "the maximum operating altitude must be positive");
+        }
+        if e.h_max < 0.0 {
+            return fail("h_max", e.h_max, "the maximum altitude must not be negative");
+        }
+        let a = &self.aero;
+        if !(a.s > 0.0) {
+            return fail("S", a.s, "the wing area must be positive");
+        }
+        for (config, polar) in Configuration::ALL.iter().zip(&a.configurations) {
+            let c = config.code();
+            if !(polar.v_stall > 0.0) {
+                return fail(
+                    &format!("V_stall ({c})"),
+                    polar.v_stall,
+                    "the stall speed must be positive",
+                );
+            }
+            if polar.cd0 < 0.0 || polar.cd2 < 0.0 {
+                let (field, value) =
+                    if polar.cd0 < 0.0 { ("C_D0", polar.cd0) } else { ("C_D2", polar.cd2) };
+                return fail(
+                    &format!("{field} ({c})"),
+                    value,
+                    "drag coefficients must not be negative",
+                );
+            }
+        }
+        if self.engine_count == 0 {
+            return fail("number of engines", 0.0, "an aircraft needs at least one engine");
+        }
+        if !(self.thrust.ctc[0] > 0.0) {
+            return fail(
+                "C_Tc1",
+                self.thrust.ctc[0],
+                "the maximum climb thrust coefficient must be positive",
+            );
+        }
+        if self.engine_type == EngineType::Jet && !(self.fuel.cf2 > 0.0) {
+            return fail("C_f2", self.fuel.cf2, "divides the true airspeed and must be positive");
+        }
+        if !(self.fuel.cf1 >= 0.0 && self.fuel.cf3 >= 0.0) {
+            let (field, value) =
+                if self.fuel.cf1 < 0.0 { ("C_f1", self.fuel.cf1) } else { ("C_f3", self.fuel.cf3) };
+            return fail(field, value, "fuel coefficients must not be negative");
+        }
+        Ok(())
+    }
+
+    /// The OPF text in the layout [`Opf::parse`] reads, with `comments` as `CC` lines on top.
+    pub fn to_text(&self, comments: &[String]) -> String {
+        let mut out = String::new();
+        cc_block(&mut out, comments);
+        let mut line = |s: String| {
+            out.push_str(&s);
+            out.push('\n');
+        };
+        line(format!(
+            "CD   {:<6}         {} engines    {:<9}                 {}",
+            self.code,
+            self.engine_count,
+            self.engine_type.name(),
+            self.wake.letter()
+        ));
+        let m = &self.mass;
+        line(number_line("CD     ", &[m.m_ref, m.m_min, m.m_max, m.m_pyld, m.g_w]));
+        let e = &self.envelope;
+        line(number_line("CD     ", &[e.v_mo, e.m_mo, e.h_mo, e.h_max, e.g_t]));
+        let a = &self.aero;
+        line(number_line("CD 5   ", &[a.s, a.c_lbo, a.k, a.c_m16]));
+        for (i, (config, polar)) in Configuration::ALL.iter().zip(&a.configurations).enumerate() {
+            let head = format!("CD {} {}{:<10}   ", i + 1, config.code(), polar.name);
+            line(terminate(format!(
+                "{head}{}   {}   {}",
+                fortran_e(polar.v_stall),
+                fortran_e(polar.cd0),
+                fortran_e(polar.cd2)
+            )));
+        }
+        line(terminate("CD 1 RET".into()));
+        line(terminate("CD 2 EXT".into()));
+        line(terminate("CD 1 UP".into()));
+        line(terminate(format!("{:<33}{}", "CD 2 DOWN", fortran_e(a.cd0_gear))));
+        line(terminate("CD 1 OFF".into()));
+        line(terminate("CD 2 ON".into()));
+        let t = &self.thrust;
+        line(number_line("CD     ", &t.ctc));
+        line(number_line(
+            "CD     ",
+            &[t.ctdes_low, t.ctdes_high, t.hp_des, t.ctdes_app, t.ctdes_ld],
+        ));
+        line(number_line("CD     ", &[t.v_des_ref, t.m_des_ref]));
+        let f = &self.fuel;
+        line(number_line("CD     ", &[f.cf1, f.cf2]));
+        line(number_line("CD     ", &[f.cf3, f.cf4]));
+        line(number_line("CD     ", &[f.cf_cr]));
+        let g = &self.ground;
+        line(number_line("CD     ", &[g.tol, g.ldl, g.span, g.length]));
+        out.push_str("FI\n");
+        out
+    }
+}
+
+fn type_line_error(
+    line: DataLine<'_>,
+    first: usize,
+    last: usize,
+    field: &str,
+    expected: &str,
+) -> BadaError {
+    let found = match line.text.get(first - 1..last) {
+        Some(s) => format!("{s:?}"),
+        None => format!("end of line (the line has {} columns)", line.text.len()),
+    };
+    BadaError::Field {
+        file: line.file.into(),
+        line: line.number,
+        first,
+        last,
+        field: field.into(),
+        expected: expected.into(),
+        found,
+    }
+}
+
+fn numbers(line: DataLine<'_>, names: [&str; 5]) -> Result<[f64; 5]> {
+    let values = line.numbers(COLS, names)?;
+    line.terminated(LAST_FIELD_END)?;
+    Ok(values)
+}
+
+fn numbers4(line: DataLine<'_>, names: [&str; 4]) -> Result<[f64; 4]> {
+    let values = line.numbers([COLS[0], COLS[1], COLS[2], COLS[3]], names)?;
+    line.terminated(COLS[3] + 9)?;
+    Ok(values)
+}
+
+fn numbers2(line: DataLine<'_>, names: [&str; 2]) -> Result<[f64; 2]> {
+    let values = line.numbers([COLS[0], COLS[1]], names)?;
+    line.terminated(COLS[1] + 9)?;
+    Ok(values)
+}
+
+/// `CC` comment lines, each cut to the 71-column width of the files.
+pub(crate) fn cc_block(out: &mut String, comments: &[String]) {
+    for comment in comments {
+        let _ = writeln!(out, "CC{}", comment.chars().take(69).collect::<String>());
+    }
+}
+
+/// Pad a data line to 70 columns and close it with `/` in column 71.
+pub(crate) fn terminate(mut s: String) -> String {
+    while s.len() < 70 {
+        s.push(' ');
+    }
+    s.push('/');
+    s
+}
+
+/// A line of number fields at the standard columns, after a 7-column head.
+fn number_line(head: &str, values: &[f64]) -> String {
+    let mut s = head.to_string();
+    for (i, v) in values.iter().enumerate() {
+        if i > 0 {
+            s.push_str("   ");
+        }
+        s.push_str(&fortran_e(*v));
+    }
+    terminate(s)
+}
