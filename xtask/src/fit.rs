@@ -683,6 +683,15 @@ fn fit() -> Result<DataSet> {
             f::RATED_THRUST_KN
         ),
         format!(
+            "crossover of the climb schedule {} kt / Mach {}: {:.0} m (WRAP: mean 8.8 km, range 7.9-9.8 km; WRAP averages the crossover apart from the speeds)",
+            aircraft.apf.schedules[1].v_cl2,
+            aircraft.apf.schedules[1].m_cl,
+            speed::crossover_altitude(
+                aircraft.apf.schedules[1].v_cl2 * KT_M_S,
+                aircraft.apf.schedules[1].m_cl
+            )
+        ),
+        format!(
             "maximum altitude at 65 t ISA: {:.0} ft; h_MO {} ft",
             aircraft.maximum_altitude(f::TYPICAL_MASS_KG, 0.0) / FT_M,
             f::HMO_FT
