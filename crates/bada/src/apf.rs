@@ -60,7 +60,7 @@ pub struct Apf {
     pub schedules: [SpeedSchedule; 3],
 }
 
-/// (first column, last column, field name, scale to file units) of the nine integer fields.
+/// (first column, last column, field name) of the nine integer fields.
 const FIELDS: [(usize, usize, &str); 9] = [
     (28, 30, "V_cl,1"),
     (32, 34, "V_cl,2"),
@@ -169,8 +169,12 @@ fn parse_schedule(line: DataLine<'_>, class: MassClass) -> Result<SpeedSchedule>
     for (slot, (first, last, name)) in v.iter_mut().zip(FIELDS) {
         *slot = f64::from(line.integer(first, last, name)?);
     }
-    for gap in [31, 35, 51, 55, 62, 66] {
-        line.blank(gap, gap, "the separator between speeds")?;
+    // Every column around the fields must be blank, or a speed shifted by one column would
+    // be read with a digit lost (M_cl 78 read as 7).
+    for (first, last) in
+        [(27, 27), (31, 31), (35, 35), (38, 47), (51, 51), (55, 55), (58, 59), (62, 62), (66, 66)]
+    {
+        line.blank(first, last, "the separator between speeds")?;
     }
     line.terminated(69)?;
     Ok(SpeedSchedule {

@@ -68,7 +68,22 @@ impl<'a> DataLine<'a> {
     }
 
     fn field_error(&self, first: usize, last: usize, field: &str, expected: &str) -> BadaError {
+        self.field_error_shown(first, last, field, expected, false)
+    }
+
+    /// A field error; `trimmed` shows the field's text without its padding blanks.
+    fn field_error_shown(
+        &self,
+        first: usize,
+        last: usize,
+        field: &str,
+        expected: &str,
+        trimmed: bool,
+    ) -> BadaError {
         let found = match self.text.get(first - 1..last.min(self.text.len())) {
+            Some(s) if self.text.len() >= last && trimmed && !s.trim().is_empty() => {
+                format!("{:?}", s.trim())
+            }
             Some(s) if self.text.len() >= last => format!("{s:?}"),
             _ => format!("end of line (the line has {} columns)", self.text.len()),
         };
@@ -95,7 +110,8 @@ impl<'a> DataLine<'a> {
         let last = first + NUMBER_WIDTH - 1;
         let expected = "a number";
         let text = self.text(first, last, field, expected)?;
-        parse_fortran_number(text).ok_or_else(|| self.field_error(first, last, field, expected))
+        parse_fortran_number(text)
+            .ok_or_else(|| self.field_error_shown(first, last, field, expected, true))
     }
 
     /// An unsigned integer in columns `first..=last`.
@@ -103,9 +119,9 @@ impl<'a> DataLine<'a> {
         let expected = "a whole number";
         let text = self.text(first, last, field, expected)?;
         if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit()) {
-            return Err(self.field_error(first, last, field, expected));
+            return Err(self.field_error_shown(first, last, field, expected, true));
         }
-        text.parse().map_err(|_| self.field_error(first, last, field, expected))
+        text.parse().map_err(|_| self.field_error_shown(first, last, field, expected, true))
     }
 
     /// Columns `first..=last` must be blank (the separators between number fields: a number
@@ -176,23 +192,29 @@ pub fn parse_fortran_number(text: &str) -> Option<f64> {
 }
 
 /// Format a number as the BADA files do: `.12345E+02`, or `-.1234E+02` for negatives, always
-/// 10 characters (five significant digits, four for negatives).
+/// 10 characters: five significant digits (four for negatives), one fewer where the exponent
+/// needs three digits (`.1800E+101`). Non-finite values have no such form and are written
+/// as 0, which the parsers' validation then rejects where 0 is not allowed.
 pub fn fortran_e(value: f64) -> String {
-    if value == 0.0 {
+    if value == 0.0 || !value.is_finite() {
         return ".00000E+00".into();
     }
-    let negative = value < 0.0;
-    let digits = if negative { 4 } else { 5 };
-    let magnitude = value.abs();
-    let mut exponent = magnitude.log10().floor() as i32 + 1;
-    let mut mantissa = (magnitude / 10f64.powi(exponent) * 10f64.powi(digits)).round() as i64;
-    if mantissa >= 10i64.pow(digits as u32) {
-        mantissa /= 10;
-        exponent += 1;
+    let sign = if value < 0.0 { "-" } else { "" };
+    let mut digits = if value < 0.0 { 4 } else { 5 };
+    loop {
+        // Rust's `{:e}` rounds correctly for every finite value, subnormals included:
+        // `1.2345e-2` is `.12345E-01` in the files' normalisation (one more in the exponent).
+        let scientific = format!("{:.*e}", digits - 1, value.abs());
+        let (mantissa, exponent) = scientific.split_once('e').unwrap_or((&scientific, "0"));
+        let exponent: i32 = exponent.parse().unwrap_or(0) + 1;
+        let mantissa: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+        let exp_sign = if exponent < 0 { '-' } else { '+' };
+        let text = format!("{sign}.{mantissa}E{exp_sign}{:02}", exponent.abs());
+        if text.len() <= NUMBER_WIDTH || digits == 1 {
+            return text;
+        }
+        digits -= 1;
     }
-    let sign = if negative { "-" } else { "" };
-    let exp_sign = if exponent < 0 { '-' } else { '+' };
-    format!("{sign}.{mantissa:0width$}E{exp_sign}{:02}", exponent.abs(), width = digits as usize)
 }
 
 #[cfg(test)]
@@ -218,11 +240,17 @@ mod tests {
         assert_eq!(fortran_e(0.0), ".00000E+00");
         assert_eq!(fortran_e(99999.6), ".10000E+06");
         assert_eq!(fortran_e(1.0), ".10000E+01");
-        for v in [1.0e-7, 0.123456, 7.0, 123456.0, -0.5, 9.99995] {
+        assert_eq!(fortran_e(1.8e100), ".1800E+101");
+        assert_eq!(fortran_e(-1.8e-100), "-.1800E-99");
+        assert_eq!(fortran_e(-1.8e-101), "-.180E-100");
+        for v in [1.0e-7, 0.123456, 7.0, 123456.0, -0.5, 9.99995, 1.7e308, 1e-320, -4.9e-324] {
             let s = fortran_e(v);
             assert_eq!(s.len(), NUMBER_WIDTH, "{s}");
             let back = parse_fortran_number(&s).expect("own format parses");
-            assert!((back - v).abs() <= v.abs() * 1e-4, "{v} -> {s}");
+            // Five (four) digits: half a unit in the last place is 5e-5 (5e-4) relative;
+            // subnormals below 1e-310 carry fewer significant bits than that.
+            let tolerance = if v.abs() < 1e-310 { 0.25 } else { 1e-3 };
+            assert!((back - v).abs() <= v.abs() * tolerance, "{v} -> {s}");
         }
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! * Parsers for the fixed-column files EUROCONTROL ships: [`Opf`] (`*.OPF`), [`Apf`]
 //!   (`*.APF`), [`Gpf`] (`BADA.GPF`) and [`Synonyms`] (`SYNONYM.NEW`). Errors name the file,
-//!   line, column range and field: `A320__.OPF:27: cols 21-30: expected a number for C_D2
+//!   line, column range and field: `A320__.OPF:10: cols 47-56: expected a number for C_D2
 //!   (CR), found "x.1E+0"`. Each type also writes its layout back (`to_text`), which the
 //!   bundled open data set is generated with.
 //! * [`BadaDir`] resolves an aircraft in a model directory by ICAO code (through

@@ -278,6 +278,7 @@ impl Opf {
                 "the 6-character model code",
             ));
         }
+        type_line.blank(19, 20, "the columns before the number of engines")?;
         let engine_count = type_line.integer(21, 21, "number of engines")?;
         let engine_text = type_line.text(34, 42, "engine type", "Jet, Turboprop or Piston")?;
         let engine_type = EngineType::parse(engine_text).ok_or_else(|| {
@@ -297,7 +298,11 @@ impl Opf {
         if count != 5 {
             return Err(type_line_error(aero_line, 4, 4, "number of configurations", "5"));
         }
-        let [s, c_lbo, k, c_m16] = numbers4(aero_line, ["S", "C_Lbo(M=0)", "K", "C_M16"])?;
+        aero_line.blank(5, 7, "the columns before S")?;
+        let values = aero_line
+            .numbers([COLS[0], COLS[1], COLS[2], COLS[3]], ["S", "C_Lbo(M=0)", "K", "C_M16"])?;
+        aero_line.terminated(COLS[3] + 9)?;
+        let [s, c_lbo, k, c_m16] = values;
 
         let mut configurations = Vec::with_capacity(5);
         for (i, config) in Configuration::ALL.iter().enumerate() {
@@ -308,6 +313,7 @@ impl Opf {
             }
             let name = line.text(8, 17, "configuration name", "a name")?.to_string();
             let c = config.code();
+            line.blank(18, 20, &format!("the columns before V_stall ({c})"))?;
             let v_stall = line.number(21, &format!("V_stall ({c})"))?;
             line.blank(31, 33, &format!("V_stall ({c}) and C_D0 ({c})"))?;
             let cd0 = line.number(34, &format!("C_D0 ({c})"))?;
@@ -318,6 +324,7 @@ impl Opf {
         }
         // Lines 9-14: spoiler (2), gear (2), brakes (2); only the gear-down drag is used.
         let gear_line = l(12);
+        gear_line.blank(31, 33, "the columns before C_D0,dLDG (gear down)")?;
         let cd0_gear = gear_line.number(34, "C_D0,dLDG (gear down)")?;
         gear_line.terminated(43)?;
 
@@ -327,6 +334,7 @@ impl Opf {
         let [v_des_ref, m_des_ref] = numbers2(l(17), ["V_des,ref", "M_des,ref"])?;
         let [cf1, cf2] = numbers2(l(18), ["C_f1", "C_f2"])?;
         let [cf3, cf4] = numbers2(l(19), ["C_f3", "C_f4"])?;
+        lead_blank(l(20), COLS[0], "C_fcr")?;
         let cf_cr = l(20).number(COLS[0], "C_fcr")?;
         l(20).terminated(COLS[0] + 9)?;
         let [tol, ldl, span, length] = numbers4(l(21), ["TOL", "LDL", "span", "length"])?;
@@ -520,19 +528,28 @@ fn type_line_error(
     }
 }
 
+/// The two columns before the first number field must be blank: a number shifted left by a
+/// column would otherwise lose its leading point unnoticed (`.35000E+03` read as `35000E+03`).
+fn lead_blank(line: DataLine<'_>, first_field: usize, name: &str) -> Result<()> {
+    line.blank(first_field - 2, first_field - 1, &format!("the columns before {name}"))
+}
+
 fn numbers(line: DataLine<'_>, names: [&str; 5]) -> Result<[f64; 5]> {
+    lead_blank(line, COLS[0], names[0])?;
     let values = line.numbers(COLS, names)?;
     line.terminated(LAST_FIELD_END)?;
     Ok(values)
 }
 
 fn numbers4(line: DataLine<'_>, names: [&str; 4]) -> Result<[f64; 4]> {
+    lead_blank(line, COLS[0], names[0])?;
     let values = line.numbers([COLS[0], COLS[1], COLS[2], COLS[3]], names)?;
     line.terminated(COLS[3] + 9)?;
     Ok(values)
 }
 
 fn numbers2(line: DataLine<'_>, names: [&str; 2]) -> Result<[f64; 2]> {
+    lead_blank(line, COLS[0], names[0])?;
     let values = line.numbers([COLS[0], COLS[1]], names)?;
     line.terminated(COLS[1] + 9)?;
     Ok(values)
