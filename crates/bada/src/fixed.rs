@@ -67,7 +67,8 @@ impl<'a> DataLine<'a> {
         self.text.get(first - 1..last)
     }
 
-    fn field_error(&self, first: usize, last: usize, field: &str, expected: &str) -> BadaError {
+    /// A field error showing the columns' text as it stands (or `end of line`).
+    pub fn field_error(&self, first: usize, last: usize, field: &str, expected: &str) -> BadaError {
         self.field_error_shown(first, last, field, expected, false)
     }
 

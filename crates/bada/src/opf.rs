@@ -270,8 +270,7 @@ impl Opf {
         let type_line = l(0);
         let code = type_line.text(6, 11, "aircraft code", "the 6-character model code")?;
         if code.is_empty() {
-            return Err(type_line_error(
-                type_line,
+            return Err(type_line.field_error(
                 6,
                 11,
                 "aircraft code",
@@ -282,11 +281,11 @@ impl Opf {
         let engine_count = type_line.integer(21, 21, "number of engines")?;
         let engine_text = type_line.text(34, 42, "engine type", "Jet, Turboprop or Piston")?;
         let engine_type = EngineType::parse(engine_text).ok_or_else(|| {
-            type_line_error(type_line, 34, 42, "engine type", "Jet, Turboprop or Piston")
+            type_line.field_error(34, 42, "engine type", "Jet, Turboprop or Piston")
         })?;
         let wake_text = type_line.text(60, 60, "wake category", "L, M, H or J")?;
         let wake = WakeCategory::parse(wake_text)
-            .ok_or_else(|| type_line_error(type_line, 60, 60, "wake category", "L, M, H or J"))?;
+            .ok_or_else(|| type_line.field_error(60, 60, "wake category", "L, M, H or J"))?;
 
         let [m_ref, m_min, m_max, m_pyld, g_w] =
             numbers(l(1), ["m_ref", "m_min", "m_max", "m_pyld", "G_w"])?;
@@ -296,7 +295,7 @@ impl Opf {
         let aero_line = l(3);
         let count = aero_line.integer(4, 4, "number of configurations")?;
         if count != 5 {
-            return Err(type_line_error(aero_line, 4, 4, "number of configurations", "5"));
+            return Err(aero_line.field_error(4, 4, "number of configurations", "5"));
         }
         aero_line.blank(5, 7, "the columns before S")?;
         let values = aero_line
@@ -309,7 +308,7 @@ impl Opf {
             let line = l(4 + i);
             let label = line.text(3, 7, "configuration", config.code())?;
             if label.split_whitespace().last() != Some(config.code()) {
-                return Err(type_line_error(line, 3, 7, "configuration", config.code()));
+                return Err(line.field_error(3, 7, "configuration", config.code()));
             }
             let name = line.text(8, 17, "configuration name", "a name")?.to_string();
             let c = config.code();
@@ -503,28 +502,6 @@ impl Opf {
         line(number_line("CD     ", &[g.tol, g.ldl, g.span, g.length]));
         out.push_str("FI\n");
         out
-    }
-}
-
-fn type_line_error(
-    line: DataLine<'_>,
-    first: usize,
-    last: usize,
-    field: &str,
-    expected: &str,
-) -> BadaError {
-    let found = match line.text.get(first - 1..last) {
-        Some(s) => format!("{s:?}"),
-        None => format!("end of line (the line has {} columns)", line.text.len()),
-    };
-    BadaError::Field {
-        file: line.file.into(),
-        line: line.number,
-        first,
-        last,
-        field: field.into(),
-        expected: expected.into(),
-        found,
     }
 }
 
