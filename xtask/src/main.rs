@@ -27,7 +27,8 @@ enum Task {
     },
     /// Run the criterion benchmarks (release build).
     Bench {
-        /// Extra arguments for criterion (e.g. a benchmark name filter).
+        /// Extra arguments for criterion (a name filter, `--measurement-time 3`, ...).
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
     /// Run the main job on the bundled defaults.
@@ -74,7 +75,7 @@ fn main() -> Result<()> {
         }
         Task::FitAircraft { check } => fit::run(&workspace_root(), check),
         Task::Bench { args } => {
-            let mut all = vec!["bench", "--workspace", "--"];
+            let mut all = vec!["bench", "--workspace", "--bench", "*", "--"];
             all.extend(args.iter().map(String::as_str));
             cargo(&all, &[])
         }
