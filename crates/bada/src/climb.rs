@@ -225,8 +225,7 @@ pub fn schedule_climb(
         // climbing accelerates the aircraft (manual Eq. 3.2-1 with the energy share factor).
         if accelerating {
             let dv_dt = (1.0 - esf) * (thrust - drag) * reduced / mass;
-            tas = (tas + dv_dt * dt)
-                .min(aircraft.climb_schedule(alt, mass, s.mass_class).tas(alt + rocd * dt, dev));
+            tas = (tas + dv_dt * dt).min(target.tas(alt + rocd * dt, dev));
         }
         let gamma = (rocd / tas).asin();
         distance += tas * gamma.cos() * dt;
