@@ -3,7 +3,7 @@
 
 use crate::error::{BadaError, Result};
 use crate::fixed::{DataLine, data_lines};
-use crate::opf::{cc_block, terminate};
+use crate::fixed::{cc_block, terminate};
 
 /// A mass class of the APF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,6 +4,7 @@
 //! 1-based and inclusive, as in the BADA manual. Numbers are Fortran E-format (`.58000E+02`).
 
 use crate::error::{BadaError, Result};
+use std::fmt::Write as _;
 
 /// Decode bytes as ISO 8859-1 (every byte is one character), so that comment lines with
 /// non-ASCII characters never make a file unreadable. Data lines must be ASCII.
@@ -177,6 +178,22 @@ impl<'a> DataLine<'a> {
             message: format!("expected the line to end with \"/\" after column {after}"),
         })
     }
+}
+
+/// `CC` comment lines, each cut to the 71-column width of the files.
+pub(crate) fn cc_block(out: &mut String, comments: &[String]) {
+    for comment in comments {
+        let _ = writeln!(out, "CC{}", comment.chars().take(69).collect::<String>());
+    }
+}
+
+/// Pad a data line to 70 columns and close it with `/` in column 71.
+pub(crate) fn terminate(mut s: String) -> String {
+    while s.len() < 70 {
+        s.push(' ');
+    }
+    s.push('/');
+    s
 }
 
 /// Parse a Fortran-style real: digits, one optional point, an optional `E`/`D` exponent. No

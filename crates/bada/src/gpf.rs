@@ -149,7 +149,7 @@ impl Gpf {
     /// The GPF text in the layout [`Gpf::parse`] reads.
     pub fn to_text(&self, comments: &[String]) -> String {
         let mut out = String::new();
-        crate::opf::cc_block(&mut out, comments);
+        crate::fixed::cc_block(&mut out, comments);
         for e in &self.entries {
             out.push_str(&format!(
                 "CD {:<15} {:<8} {:<20} {:<30} {}\n",

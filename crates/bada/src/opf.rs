@@ -4,13 +4,10 @@
 //! ([`crate::Aircraft`]) converts to SI where it uses them.
 
 use crate::error::{BadaError, Result};
-use crate::fixed::{DataLine, data_lines, fortran_e};
-use std::fmt::Write as _;
+use crate::fixed::{DataLine, NUMBER_WIDTH, cc_block, data_lines, fortran_e, terminate};
 
 /// Start columns of the five number fields of an OPF data line.
 const COLS: [usize; 5] = [8, 21, 34, 47, 60];
-/// Column after which only the terminating `/` may follow.
-const LAST_FIELD_END: usize = 69;
 /// Number of `CD` lines an OPF holds.
 pub const OPF_DATA_LINES: usize = 22;
 
@@ -300,7 +297,7 @@ impl Opf {
         aero_line.blank(5, 7, "the columns before S")?;
         let values = aero_line
             .numbers([COLS[0], COLS[1], COLS[2], COLS[3]], ["S", "C_Lbo(M=0)", "K", "C_M16"])?;
-        aero_line.terminated(COLS[3] + 9)?;
+        aero_line.terminated(COLS[3] + NUMBER_WIDTH - 1)?;
         let [s, c_lbo, k, c_m16] = values;
 
         let mut configurations = Vec::with_capacity(5);
@@ -318,25 +315,23 @@ impl Opf {
             let cd0 = line.number(34, &format!("C_D0 ({c})"))?;
             line.blank(44, 46, &format!("C_D0 ({c}) and C_D2 ({c})"))?;
             let cd2 = line.number(47, &format!("C_D2 ({c})"))?;
-            line.terminated(56)?;
+            line.terminated(47 + NUMBER_WIDTH - 1)?;
             configurations.push(ConfigurationPolar { name, v_stall, cd0, cd2 });
         }
         // Lines 9-14: spoiler (2), gear (2), brakes (2); only the gear-down drag is used.
         let gear_line = l(12);
         gear_line.blank(31, 33, "the columns before C_D0,dLDG (gear down)")?;
         let cd0_gear = gear_line.number(34, "C_D0,dLDG (gear down)")?;
-        gear_line.terminated(43)?;
+        gear_line.terminated(34 + NUMBER_WIDTH - 1)?;
 
         let ctc = numbers(l(15), ["C_Tc1", "C_Tc2", "C_Tc3", "C_Tc4", "C_Tc5"])?;
         let [ctdes_low, ctdes_high, hp_des, ctdes_app, ctdes_ld] =
             numbers(l(16), ["C_Tdes,low", "C_Tdes,high", "H_p,des", "C_Tdes,app", "C_Tdes,ld"])?;
-        let [v_des_ref, m_des_ref] = numbers2(l(17), ["V_des,ref", "M_des,ref"])?;
-        let [cf1, cf2] = numbers2(l(18), ["C_f1", "C_f2"])?;
-        let [cf3, cf4] = numbers2(l(19), ["C_f3", "C_f4"])?;
-        lead_blank(l(20), COLS[0], "C_fcr")?;
-        let cf_cr = l(20).number(COLS[0], "C_fcr")?;
-        l(20).terminated(COLS[0] + 9)?;
-        let [tol, ldl, span, length] = numbers4(l(21), ["TOL", "LDL", "span", "length"])?;
+        let [v_des_ref, m_des_ref] = numbers(l(17), ["V_des,ref", "M_des,ref"])?;
+        let [cf1, cf2] = numbers(l(18), ["C_f1", "C_f2"])?;
+        let [cf3, cf4] = numbers(l(19), ["C_f3", "C_f4"])?;
+        let [cf_cr] = numbers(l(20), ["C_fcr"])?;
+        let [tol, ldl, span, length] = numbers(l(21), ["TOL", "LDL", "span", "length"])?;
 
         let configurations: [ConfigurationPolar; 5] = configurations
             .try_into()
@@ -511,41 +506,13 @@ fn lead_blank(line: DataLine<'_>, first_field: usize, name: &str) -> Result<()> 
     line.blank(first_field - 2, first_field - 1, &format!("the columns before {name}"))
 }
 
-fn numbers(line: DataLine<'_>, names: [&str; 5]) -> Result<[f64; 5]> {
+/// The first `N` number fields of a line at the standard columns, with blank columns
+/// before the first, between each pair, and up to the closing `/`.
+fn numbers<const N: usize>(line: DataLine<'_>, names: [&str; N]) -> Result<[f64; N]> {
     lead_blank(line, COLS[0], names[0])?;
-    let values = line.numbers(COLS, names)?;
-    line.terminated(LAST_FIELD_END)?;
+    let values = line.numbers(std::array::from_fn(|i| COLS[i]), names)?;
+    line.terminated(COLS[N - 1] + NUMBER_WIDTH - 1)?;
     Ok(values)
-}
-
-fn numbers4(line: DataLine<'_>, names: [&str; 4]) -> Result<[f64; 4]> {
-    lead_blank(line, COLS[0], names[0])?;
-    let values = line.numbers([COLS[0], COLS[1], COLS[2], COLS[3]], names)?;
-    line.terminated(COLS[3] + 9)?;
-    Ok(values)
-}
-
-fn numbers2(line: DataLine<'_>, names: [&str; 2]) -> Result<[f64; 2]> {
-    lead_blank(line, COLS[0], names[0])?;
-    let values = line.numbers([COLS[0], COLS[1]], names)?;
-    line.terminated(COLS[1] + 9)?;
-    Ok(values)
-}
-
-/// `CC` comment lines, each cut to the 71-column width of the files.
-pub(crate) fn cc_block(out: &mut String, comments: &[String]) {
-    for comment in comments {
-        let _ = writeln!(out, "CC{}", comment.chars().take(69).collect::<String>());
-    }
-}
-
-/// Pad a data line to 70 columns and close it with `/` in column 71.
-pub(crate) fn terminate(mut s: String) -> String {
-    while s.len() < 70 {
-        s.push(' ');
-    }
-    s.push('/');
-    s
 }
 
 /// A line of number fields at the standard columns, after a 7-column head.

@@ -100,7 +100,7 @@ impl Synonyms {
     /// The SYNONYM.NEW text in the layout [`Synonyms::parse`] reads.
     pub fn to_text(&self, comments: &[String]) -> String {
         let mut out = String::new();
-        crate::opf::cc_block(&mut out, comments);
+        crate::fixed::cc_block(&mut out, comments);
         for e in &self.entries {
             out.push_str(&format!(
                 "CD {} {:<4}   {:<18} {:<25} {:<6}  {}",
