@@ -98,21 +98,22 @@ pub fn evaluate(
 /// Check one input value; the message names what is expected.
 fn check_value(aircraft: &Aircraft, column: &str, value: f64) -> Result<(), String> {
     let (m_min, m_max) = (aircraft.minimum_mass_kg(), aircraft.maximum_mass_kg());
-    let ok = match column {
-        "alt_m" => (MIN_ALT_M..=isa::H_MAX_MODEL_M).contains(&value),
-        "tas_m_s" => value > 0.0 && value.is_finite(),
-        "mass_kg" => (m_min..=m_max).contains(&value),
-        _ => value.abs() <= MAX_ISA_DEV_K,
+    let (ok, expected) = match column {
+        "alt_m" => (
+            (MIN_ALT_M..=isa::H_MAX_MODEL_M).contains(&value),
+            format!("a pressure altitude in [{MIN_ALT_M}, {}] m", isa::H_MAX_MODEL_M),
+        ),
+        "tas_m_s" => (value > 0.0 && value.is_finite(), "a positive true airspeed in m/s".into()),
+        "mass_kg" => (
+            (m_min..=m_max).contains(&value),
+            format!("a mass within the model's limits [{m_min}, {m_max}] kg"),
+        ),
+        _ => (
+            value.abs() <= MAX_ISA_DEV_K,
+            format!("a temperature deviation within +-{MAX_ISA_DEV_K} K"),
+        ),
     };
-    if ok {
-        return Ok(());
-    }
-    Err(match column {
-        "alt_m" => format!("a pressure altitude in [{MIN_ALT_M}, {}] m", isa::H_MAX_MODEL_M),
-        "tas_m_s" => "a positive true airspeed in m/s".into(),
-        "mass_kg" => format!("a mass within the model's limits [{m_min}, {m_max}] kg"),
-        _ => format!("a temperature deviation within +-{MAX_ISA_DEV_K} K"),
-    })
+    if ok { Ok(()) } else { Err(expected) }
 }
 
 /// Evaluate every row of a points file; the whole table, or an error naming the row and
