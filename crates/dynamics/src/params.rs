@@ -1,0 +1,51 @@
+//! The parameters the simulator perturbs: the "true" aircraft and the learner's nominal model
+//! are two values of [`ModelParameters`].
+
+use ilc_atmosphere::wind::WindModel;
+
+/// Model parameters beyond the aircraft's BADA coefficients.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelParameters {
+    /// Factor on the drag coefficient (1 nominal).
+    pub drag_factor: f64,
+    /// Factor between the commanded thrust input and the thrust produced (1 nominal).
+    pub thrust_factor: f64,
+    /// Offset of the initial mass from the planned one, kg; applied by
+    /// [`ModelParameters::initial_mass_kg`], not by the equations of motion.
+    pub mass_offset_kg: f64,
+    /// Factor on the fuel flow (1 nominal).
+    pub fuel_flow_factor: f64,
+    /// Temperature deviation from ISA, K.
+    pub isa_dev_k: f64,
+    /// The wind field.
+    pub wind: WindModel,
+    /// Track course of the vertical-plane model, rad clockwise from true north (the wind is
+    /// resolved on it). The 3-DOF model uses its own heading state instead.
+    pub course_rad: f64,
+}
+
+impl Default for ModelParameters {
+    fn default() -> Self {
+        Self {
+            drag_factor: 1.0,
+            thrust_factor: 1.0,
+            mass_offset_kg: 0.0,
+            fuel_flow_factor: 1.0,
+            isa_dev_k: 0.0,
+            wind: WindModel::default(),
+            course_rad: 0.0,
+        }
+    }
+}
+
+impl ModelParameters {
+    /// The nominal model: ISA, calm, every factor 1.
+    pub fn nominal() -> Self {
+        Self::default()
+    }
+
+    /// The initial mass of a flight planned at `planned_mass_kg`.
+    pub fn initial_mass_kg(&self, planned_mass_kg: f64) -> f64 {
+        planned_mass_kg + self.mass_offset_kg
+    }
+}

@@ -1,0 +1,51 @@
+//! A simple feasible climb of the vertical model, for tests, benchmarks and first flights
+//! before a planned reference exists: thrust and lift coefficient from proportional laws on
+//! speed and path angle, clipped to idle/max-climb thrust, recorded as the reference inputs.
+
+use crate::model::{Discretization, rollout};
+use crate::vertical::{self, VerticalModel};
+use ilc_atmosphere::isa;
+
+/// Targets of the simple climb.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SteadyClimb {
+    /// Target true airspeed, m/s.
+    pub tas_m_s: f64,
+    /// Target flight-path angle, rad.
+    pub gamma_rad: f64,
+    /// Speed gain, 1/s.
+    pub speed_gain_per_s: f64,
+    /// Path-angle gain, 1/s.
+    pub gamma_gain_per_s: f64,
+}
+
+/// The inputs and states of `n` samples of the simple climb from `x0`.
+pub fn steady_climb(
+    model: &VerticalModel,
+    disc: &Discretization,
+    x0: &[f64; vertical::NX],
+    targets: &SteadyClimb,
+    n: usize,
+) -> (Vec<[f64; vertical::NX]>, Vec<[f64; vertical::NU]>) {
+    let ac = &model.aircraft;
+    let dev = model.params.isa_dev_k;
+    let g = isa::G0_M_S2;
+    let mut inputs = Vec::with_capacity(n);
+    let mut x = *x0;
+    for k in 0..n {
+        let (v, gamma, h, m) = (x[vertical::V], x[vertical::GAMMA], x[vertical::H], x[vertical::M]);
+        let rho = isa::density(h, dev);
+        let q_s = 0.5 * rho * v * v * ac.wing_area_m2();
+        let cl = (m * g * gamma.cos()
+            + m * v * targets.gamma_gain_per_s * (targets.gamma_rad - gamma))
+            / q_s;
+        let (_, _, drag) = ac.level_flight_drag(m, v, h, dev);
+        let wanted =
+            drag + m * g * gamma.sin() + m * targets.speed_gain_per_s * (targets.tas_m_s - v);
+        let thrust = wanted.clamp(ac.thrust_idle(h, v, dev), ac.thrust_max_climb(h, v, dev));
+        let u = [thrust, cl];
+        inputs.push(u);
+        x = crate::model::step(model, disc, &x, &u, k);
+    }
+    (rollout(model, disc, x0, &inputs), inputs)
+}

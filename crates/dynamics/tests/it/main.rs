@@ -1,0 +1,382 @@
+//! Integration tests of ilc-dynamics: the equations against hand-written Eqs. (21)/(23), the
+//! Jacobians against central differences, the integrator against its order.
+
+use approx::assert_relative_eq;
+use ilc_atmosphere::isa;
+use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
+use ilc_bada::Configuration;
+use ilc_dynamics::linearize::{self, LinearizeError};
+use ilc_dynamics::reference::{SteadyClimb, steady_climb};
+use ilc_dynamics::{
+    Discretization, Dynamics, ModelParameters, OutputSelection, ThreeDofModel, VerticalModel,
+    rollout, step, three_dof, vertical,
+};
+
+const G0: f64 = 9.80665;
+
+fn model(params: ModelParameters) -> VerticalModel {
+    VerticalModel::new(ilc_bada::bundled::open_a320().expect("bundled A320"), params)
+}
+
+/// A small deterministic generator for test points (xorshift64*).
+struct Points(u64);
+
+impl Points {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn within(&mut self, low: f64, high: f64) -> f64 {
+        low + (high - low) * self.next()
+    }
+
+    /// A state and input of the vertical model inside its normal domain.
+    fn vertical(&mut self) -> ([f64; 5], [f64; 2]) {
+        let x = [
+            self.within(120.0, 240.0),
+            self.within(-0.05, 0.12),
+            self.within(0.0, 2e5),
+            self.within(500.0, 11_000.0),
+            self.within(50_000.0, 76_000.0),
+        ];
+        (x, [self.within(30e3, 150e3), self.within(0.2, 0.9)])
+    }
+}
+
+fn sheared_wind() -> WindModel {
+    let rows = [
+        ProfileRow { alt_m: 0.0, speed_m_s: 5.0, from_direction_rad: 250f64.to_radians() },
+        ProfileRow { alt_m: 12_000.0, speed_m_s: 45.0, from_direction_rad: 290f64.to_radians() },
+    ];
+    WindModel::Profile(WindProfile::new(&rows).expect("valid profile"))
+}
+
+#[test]
+fn calm_wind_is_exactly_equation_23() {
+    let m = model(ModelParameters::nominal());
+    let ac = &m.aircraft;
+    let mut points = Points(7);
+    for _ in 0..50 {
+        let (x, u) = points.vertical();
+        let [v, gamma, _, h, mass] = x;
+        let [thrust, cl] = u;
+        // Eq. (23) written out: L = C_L q S, D = (C_D0 + K C_L^2) q S, m' = -eta(V) T.
+        let q_s = 0.5 * isa::density(h, 0.0) * v * v * 122.6;
+        let drag = (0.018 + 0.039 * cl * cl) * q_s;
+        let expected = [
+            (thrust - drag - mass * G0 * gamma.sin()) / mass,
+            (cl * q_s - mass * G0 * gamma.cos()) / (mass * v),
+            v * gamma.cos(),
+            v * gamma.sin(),
+            -thrust * ac.thrust_specific_fuel_consumption(v),
+        ];
+        let got = m.derivative(&x, &u, 0.0);
+        for i in 0..5 {
+            assert_relative_eq!(got[i], expected[i], max_relative = 1e-12, epsilon = 1e-15);
+        }
+    }
+}
+
+#[test]
+fn parameters_scale_the_forces_they_name() {
+    let nominal = model(ModelParameters::nominal());
+    let perturbed = model(ModelParameters {
+        drag_factor: 1.1,
+        thrust_factor: 0.95,
+        fuel_flow_factor: 1.03,
+        isa_dev_k: 12.0,
+        ..ModelParameters::nominal()
+    });
+    let (x, u) = ([180.0, 0.04, 0.0, 5000.0, 64_000.0], [90e3, 0.5]);
+    let ac = &nominal.aircraft;
+    let rho = isa::density(5000.0, 12.0);
+    let q_s = 0.5 * rho * 180.0 * 180.0 * 122.6;
+    let drag = 1.1 * ac.drag_coefficient(0.5, Configuration::Cruise, false) * q_s;
+    let got = perturbed.derivative(&x, &u, 0.0);
+    assert_relative_eq!(
+        got[vertical::V],
+        (0.95 * 90e3 - drag) / 64_000.0 - G0 * 0.04f64.sin(),
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        got[vertical::M],
+        -1.03 * ac.fuel_flow_nominal(0.95 * 90e3, 180.0),
+        max_relative = 1e-12
+    );
+    assert!(
+        got[vertical::GAMMA] < nominal.derivative(&x, &u, 0.0)[vertical::GAMMA],
+        "less lift when warm"
+    );
+    assert_eq!(
+        ModelParameters { mass_offset_kg: -800.0, ..ModelParameters::nominal() }
+            .initial_mass_kg(65_000.0),
+        64_200.0
+    );
+}
+
+#[test]
+fn wind_enters_the_kinematics_and_through_its_gradient_the_dynamics() {
+    let (x, u) = ([180.0, 0.06, 0.0, 4000.0, 64_000.0], [100e3, 0.5]);
+    let calm = model(ModelParameters::nominal()).derivative(&x, &u, 0.0);
+    // A uniform tailwind of 20 m/s on an eastbound track (wind from the west): only x' moves.
+    let uniform = WindModel::Profile(
+        WindProfile::new(&[ProfileRow {
+            alt_m: 0.0,
+            speed_m_s: 20.0,
+            from_direction_rad: 270f64.to_radians(),
+        }])
+        .expect("valid"),
+    );
+    let east = std::f64::consts::FRAC_PI_2;
+    let tail =
+        model(ModelParameters { wind: uniform, course_rad: east, ..ModelParameters::nominal() })
+            .derivative(&x, &u, 0.0);
+    assert_relative_eq!(tail[vertical::X], calm[vertical::X] + 20.0, max_relative = 1e-12);
+    for i in [vertical::V, vertical::GAMMA, vertical::H, vertical::M] {
+        assert_eq!(tail[i], calm[i]);
+    }
+    // A sheared wind: V' and gamma' change by -W' cos(gamma) and W' sin(gamma) / V, with
+    // W' = dW/dh V sin(gamma); dW/dh from the profile's rows, resolved on the course.
+    let sheared =
+        ModelParameters { wind: sheared_wind(), course_rad: east, ..ModelParameters::nominal() };
+    let along = |h: f64| {
+        use ilc_atmosphere::wind::{WindField, WindQuery};
+        sheared.wind.wind(&WindQuery::at_altitude(h, east)).along_m_s
+    };
+    let dw_dh = (along(4001.0) - along(3999.0)) / 2.0;
+    let w_dot = dw_dh * 180.0 * 0.06f64.sin();
+    let got = model(sheared.clone()).derivative(&x, &u, 0.0);
+    assert_relative_eq!(
+        got[vertical::V],
+        calm[vertical::V] - w_dot * 0.06f64.cos(),
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(
+        got[vertical::GAMMA],
+        calm[vertical::GAMMA] + w_dot * 0.06f64.sin() / 180.0,
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(got[vertical::X], calm[vertical::X] + along(4000.0), max_relative = 1e-12);
+}
+
+#[test]
+fn the_3dof_model_in_its_vertical_plane_is_the_vertical_model() {
+    let mut points = Points(11);
+    for wind in [WindModel::default(), sheared_wind()] {
+        let params = ModelParameters { wind, course_rad: 0.0, ..ModelParameters::nominal() };
+        let vertical_model = model(params.clone());
+        let full = ThreeDofModel::new(vertical_model.aircraft.clone(), params);
+        for _ in 0..20 {
+            let (x, u) = points.vertical();
+            // Heading north (chi = 0), wings level: the north plane of Eq. (21).
+            let x3 = [x[0], 0.0, x[1], x[2], 0.0, x[3], x[4]];
+            let u3 = [u[0], 0.0, u[1]];
+            let d2 = vertical_model.derivative(&x, &u, 0.0);
+            let d3 = full.derivative(&x3, &u3, 0.0);
+            for (i3, i2) in [
+                (three_dof::V, vertical::V),
+                (three_dof::GAMMA, vertical::GAMMA),
+                (three_dof::XE, vertical::X),
+                (three_dof::HE, vertical::H),
+                (three_dof::M, vertical::M),
+            ] {
+                assert_relative_eq!(d3[i3], d2[i2], max_relative = 1e-12, epsilon = 1e-15);
+            }
+        }
+    }
+    // Banked flight turns: chi' = L sin(mu) / (m V cos(gamma)) in calm air.
+    let full = ThreeDofModel::new(
+        ilc_bada::bundled::open_a320().expect("bundled"),
+        ModelParameters::nominal(),
+    );
+    let x3 = [180.0, 0.3, 0.02, 0.0, 0.0, 3000.0, 64_000.0];
+    let u3 = [80e3, 25f64.to_radians(), 0.6];
+    let lift = 0.6 * 0.5 * isa::density(3000.0, 0.0) * 180.0 * 180.0 * 122.6;
+    let d3 = full.derivative(&x3, &u3, 0.0);
+    assert_relative_eq!(
+        d3[three_dof::CHI],
+        lift * 25f64.to_radians().sin() / (64_000.0 * 180.0 * 0.02f64.cos()),
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        d3[three_dof::YE],
+        180.0 * 0.02f64.cos() * 0.3f64.sin(),
+        max_relative = 1e-12
+    );
+}
+
+/// Central differences of `g` in each of the `n` coordinates with steps `h`.
+fn central<const N: usize, const M: usize>(
+    x: &[f64; N],
+    h: &[f64; N],
+    g: impl Fn(&[f64; N]) -> [f64; M],
+) -> [[f64; N]; M] {
+    let mut jac = [[0.0; N]; M];
+    for j in 0..N {
+        let (mut up, mut down) = (*x, *x);
+        up[j] += h[j];
+        down[j] -= h[j];
+        let (gu, gd) = (g(&up), g(&down));
+        for i in 0..M {
+            jac[i][j] = (gu[i] - gd[i]) / (2.0 * h[j]);
+        }
+    }
+    jac
+}
+
+/// Entry-wise comparison against a central difference of steps `h` at a point where the
+/// function has values `f`. The difference's truncation error is ~(h/L)^2 of an entry, with
+/// h/L ~ 1e-4 or less here, covered by 1e-6 relative; its rounding error is about
+/// eps |f_i| / h_j, covered by 16 eps |f_i| / h_j.
+fn assert_jacobian_close<const N: usize, const M: usize>(
+    ad: &[[f64; N]; M],
+    fd: &[[f64; N]; M],
+    f: &[f64; M],
+    h: &[f64; N],
+    what: &str,
+) {
+    for i in 0..M {
+        for j in 0..N {
+            let tolerance =
+                1e-6 * ad[i][j].abs() + 16.0 * f64::EPSILON * f[i].abs().max(1.0) / h[j];
+            assert!(
+                (ad[i][j] - fd[i][j]).abs() <= tolerance,
+                "{what}[{i}][{j}]: AD {} vs FD {} (tolerance {tolerance:e})",
+                ad[i][j],
+                fd[i][j]
+            );
+        }
+    }
+}
+
+#[test]
+fn step_map_jacobians_match_central_differences() {
+    let mut points = Points(3);
+    let disc = Discretization { dt_s: 1.0, substeps: 2 };
+    let hx = [1e-2, 1e-5, 1.0, 0.1, 1.0];
+    let hu = [10.0, 1e-4];
+    for wind in [WindModel::default(), sheared_wind()] {
+        let m = model(ModelParameters {
+            wind,
+            course_rad: 1.2,
+            isa_dev_k: 7.0,
+            ..ModelParameters::nominal()
+        });
+        for k in 0..25 {
+            let (x, u) = points.vertical();
+            let (next, a, b) = linearize::discrete_jacobians(&m, &disc, &x, &u, k);
+            // The dual pass's real part is the step map to the last bits (dual arithmetic may
+            // round differently from f64 in a few operations).
+            let plain = step(&m, &disc, &x, &u, k);
+            for i in 0..vertical::NX {
+                assert_relative_eq!(next[i], plain[i], max_relative = 4.0 * f64::EPSILON);
+            }
+            let fd_a = central(&x, &hx, |xp| step(&m, &disc, xp, &u, k));
+            let fd_b = central(&u, &hu, |up| step(&m, &disc, &x, up, k));
+            assert_jacobian_close(&a, &fd_a, &next, &hx, "A_D");
+            assert_jacobian_close(&b, &fd_b, &next, &hu, "B_D");
+            let (ac, bc) = linearize::continuous_jacobians(&m, &x, &u, 0.0);
+            let f = m.derivative(&x, &u, 0.0);
+            assert_jacobian_close(
+                &ac,
+                &central(&x, &hx, |xp| m.derivative(xp, &u, 0.0)),
+                &f,
+                &hx,
+                "A",
+            );
+            assert_jacobian_close(
+                &bc,
+                &central(&u, &hu, |up| m.derivative(&x, up, 0.0)),
+                &f,
+                &hu,
+                "B",
+            );
+        }
+    }
+    // The 3-DOF model, banked and heading east.
+    let full = ThreeDofModel::new(
+        ilc_bada::bundled::open_a320().expect("bundled"),
+        ModelParameters { wind: sheared_wind(), ..ModelParameters::nominal() },
+    );
+    let x = [190.0, 1.4, 0.05, 1e4, 2e4, 3500.0, 63_000.0];
+    let u = [95e3, 0.3, 0.55];
+    let (next, a, b) = linearize::discrete_jacobians(&full, &disc, &x, &u, 3);
+    let hx3 = [1e-2, 1e-5, 1e-5, 1.0, 1.0, 0.1, 1.0];
+    let hu3 = [10.0, 1e-5, 1e-4];
+    let fd_a = central(&x, &hx3, |xp| step(&full, &disc, xp, &u, 3));
+    assert_jacobian_close(&a, &fd_a, &next, &hx3, "A_D 3dof");
+    let fd_b = central(&u, &hu3, |up| step(&full, &disc, &x, up, 3));
+    assert_jacobian_close(&b, &fd_b, &next, &hu3, "B_D 3dof");
+}
+
+#[test]
+fn rk4_converges_at_fourth_order() {
+    let m = model(ModelParameters { wind: sheared_wind(), ..ModelParameters::nominal() });
+    let x: [f64; 5] = [150.0, 0.08, 0.0, 1500.0, 65_000.0];
+    let u: [f64; 2] = [120e3, 0.7];
+    let exact: [f64; 5] = step(&m, &Discretization { dt_s: 8.0, substeps: 256 }, &x, &u, 0);
+    let error = |substeps: usize| -> f64 {
+        let got: [f64; 5] = step(&m, &Discretization { dt_s: 8.0, substeps }, &x, &u, 0);
+        (got[vertical::H] - exact[vertical::H]).abs()
+            + (got[vertical::V] - exact[vertical::V]).abs()
+    };
+    // Halving the step divides the error by 2^4 = 16 for a fourth-order method, once the
+    // sub-step (here 2 s and 1 s) is in the asymptotic range; measured 14.1 and 15.2.
+    for substeps in [4, 8] {
+        let ratio = error(substeps) / error(2 * substeps);
+        assert!((12.0..=20.0).contains(&ratio), "error ratio {ratio} at {substeps} sub-steps");
+    }
+}
+
+#[test]
+fn a_rollout_reference_has_no_defect_and_bad_lengths_are_errors() {
+    let m = model(ModelParameters::nominal());
+    let disc = Discretization::new(1.0);
+    let targets = SteadyClimb {
+        tas_m_s: 160.0,
+        gamma_rad: 0.07,
+        speed_gain_per_s: 0.05,
+        gamma_gain_per_s: 0.2,
+    };
+    let (states, inputs) =
+        steady_climb(&m, &disc, &[150.0, 0.05, 0.0, 1000.0, 65_000.0], &targets, 120);
+    assert_eq!(states.len(), 121);
+    assert_eq!(states, rollout(&m, &disc, &states[0], &inputs));
+    assert!(
+        (states[120][vertical::GAMMA] - 0.07).abs() < 0.01 && states[120][vertical::H] > 1900.0
+    );
+    let lin = linearize::linearize_along(&m, &disc, &states, &inputs).expect("linearises");
+    assert_eq!(lin.a.len(), 120);
+    // The Jacobian pass evaluates the step map in dual numbers; its real part may differ from
+    // the f64 rollout in the last bits only.
+    for (k, defect) in lin.defect.iter().enumerate() {
+        for (i, d) in defect.iter().enumerate() {
+            assert!(
+                d.abs() <= 4.0 * f64::EPSILON * states[k + 1][i].abs().max(1.0),
+                "defect {k} {i}: {d}"
+            );
+        }
+    }
+    assert_eq!(
+        linearize::linearize_along(&m, &disc, &states[..10], &inputs),
+        Err(LinearizeError::Length { inputs: 120, states: 10 })
+    );
+}
+
+#[test]
+fn output_selection_builds_c_and_d() {
+    let all = OutputSelection::all(vertical::NX);
+    assert_eq!(all.ny(), 5);
+    assert_eq!(all.c_d()[3], vec![0.0, 0.0, 0.0, 1.0, 0.0]);
+    let some = OutputSelection::of(vertical::NX, &[vertical::H, vertical::V]).expect("valid");
+    assert_eq!(some.c_d(), vec![vec![0.0, 0.0, 0.0, 1.0, 0.0], vec![1.0, 0.0, 0.0, 0.0, 0.0]]);
+    assert_eq!(some.d_d(vertical::NU), vec![vec![0.0; 2]; 2]);
+    let err = OutputSelection::of(vertical::NX, &[7]).expect_err("no state 7");
+    assert_eq!(
+        err.to_string(),
+        "output selection: state index 7 does not exist (the model has 5 states)"
+    );
+}
