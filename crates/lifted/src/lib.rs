@@ -1,0 +1,65 @@
+//! The lifted-domain representation of one flight (paper Section II-A) on faer.
+//!
+//! Over `N` samples the deviations from the reference are stacked as
+//! `u = [u~(0) .. u~(N-1)]`, `x = [x~(1) .. x~(N)]`, `y = [y~(1) .. y~(N)]` (Eq. (9)), and the
+//! linear time-varying model of Eq. (6) becomes `x = F u + d0`, `y = G x + H u` (Eq. (10)),
+//! with `F` block lower-triangular (Eq. (11)) and `d0` the free response to the initial
+//! deviation.
+//!
+//! * [`LiftedSystem`] holds `A_D(k)`, `B_D(k)`, `C_D`, `D_D` and `d0`. It applies `F` and
+//!   `F^T` matrix-free by forward and backward sweeps (O(N)), and builds the dense `F` only
+//!   when asked, by the recursion `F(l,m) = A_D(l-1) F(l-1,m)` with the column blocks in
+//!   parallel (O(N^2 n_x^2 n_u)).
+//! * [`Scaling`]: the block-diagonal scaling and weighting of Eq. (18) and the weighted error
+//!   `e_w = ||S y||_2` of Eq. (24).
+//!
+//! ```
+//! use ilc_lifted::LiftedSystem;
+//! use faer::{Col, Mat};
+//!
+//! // x~(k+1) = 0.5 x~(k) + u~(k), three samples, the state measured.
+//! let a = vec![Mat::from_fn(1, 1, |_, _| 0.5); 3];
+//! let b = vec![Mat::from_fn(1, 1, |_, _| 1.0); 3];
+//! let c = Mat::from_fn(1, 1, |_, _| 1.0);
+//! let d = Mat::zeros(1, 1);
+//! let x0 = Col::from_fn(1, |_| 2.0);
+//! let lifted = LiftedSystem::new(a, b, c, d, x0.as_ref())?;
+//! assert_eq!(lifted.d0()[2], 0.25); // 0.5^3 * 2
+//! let f = lifted.f_dense();
+//! assert_eq!((f[(2, 0)], f[(2, 2)], f[(0, 2)]), (0.25, 1.0, 0.0));
+//! # Ok::<(), ilc_lifted::LiftedError>(())
+//! ```
+
+mod scaling;
+mod system;
+
+pub use scaling::Scaling;
+pub use system::LiftedSystem;
+
+use thiserror::Error;
+
+/// Errors building lifted operators.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum LiftedError {
+    /// A matrix or vector has the wrong size.
+    #[error("{what}: expected {expected}, found {found}")]
+    Dimension {
+        /// Which argument.
+        what: String,
+        /// The size required.
+        expected: String,
+        /// The size given.
+        found: String,
+    },
+    /// A value must be finite and positive (or non-negative).
+    #[error("{what} = {value}: expected {expected}")]
+    Value {
+        /// Which value.
+        what: String,
+        /// The value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+}

@@ -1,0 +1,309 @@
+//! `LiftedSystem`: F, G, H and d0 of Eqs. (9)-(11).
+
+use crate::LiftedError;
+use faer::linalg::matmul::matmul;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::{Accum, Col, ColMut, ColRef, Mat, MatRef, Par};
+use ilc_dynamics::OutputSelection;
+use ilc_dynamics::linearize::Linearization;
+use rayon::prelude::*;
+
+/// The lifted system of one flight of `N` samples.
+#[derive(Clone, Debug)]
+pub struct LiftedSystem {
+    a: Vec<Mat<f64>>,
+    b: Vec<Mat<f64>>,
+    c: Mat<f64>,
+    d: Mat<f64>,
+    d0: Col<f64>,
+}
+
+fn dim_error(what: impl Into<String>, expected: String, found: String) -> LiftedError {
+    LiftedError::Dimension { what: what.into(), expected, found }
+}
+
+/// `out = m v` for a small dense block and a vector segment.
+fn block_times(m: MatRef<'_, f64>, v: ColRef<'_, f64>, mut out: ColMut<'_, f64>, accumulate: bool) {
+    for i in 0..m.nrows() {
+        let mut sum = if accumulate { out[i] } else { 0.0 };
+        for j in 0..m.ncols() {
+            sum += m[(i, j)] * v[j];
+        }
+        out[i] = sum;
+    }
+}
+
+/// `out = m^T v` for a small dense block and a vector segment.
+fn block_transpose_times(
+    m: MatRef<'_, f64>,
+    v: ColRef<'_, f64>,
+    mut out: ColMut<'_, f64>,
+    accumulate: bool,
+) {
+    for j in 0..m.ncols() {
+        let mut sum = if accumulate { out[j] } else { 0.0 };
+        for i in 0..m.nrows() {
+            sum += m[(i, j)] * v[i];
+        }
+        out[j] = sum;
+    }
+}
+
+impl LiftedSystem {
+    /// A lifted system from `A_D(k)`, `B_D(k)` (`k = 0..N`), the output matrices `C_D`, `D_D`
+    /// (time-invariant) and the initial deviation `x~(0)`.
+    pub fn new(
+        a: Vec<Mat<f64>>,
+        b: Vec<Mat<f64>>,
+        c: Mat<f64>,
+        d: Mat<f64>,
+        x0_deviation: ColRef<'_, f64>,
+    ) -> Result<Self, LiftedError> {
+        let n = a.len();
+        if n == 0 {
+            return Err(dim_error("A_D", "at least one sample".into(), "none".into()));
+        }
+        if b.len() != n {
+            return Err(dim_error(
+                "B_D",
+                format!("{n} matrices (one per A_D)"),
+                b.len().to_string(),
+            ));
+        }
+        let nx = a[0].nrows();
+        let nu = b[0].ncols();
+        for (k, (ak, bk)) in a.iter().zip(&b).enumerate() {
+            if ak.nrows() != nx || ak.ncols() != nx {
+                return Err(dim_error(
+                    format!("A_D({k})"),
+                    format!("{nx} x {nx}"),
+                    format!("{} x {}", ak.nrows(), ak.ncols()),
+                ));
+            }
+            if bk.nrows() != nx || bk.ncols() != nu {
+                return Err(dim_error(
+                    format!("B_D({k})"),
+                    format!("{nx} x {nu}"),
+                    format!("{} x {}", bk.nrows(), bk.ncols()),
+                ));
+            }
+        }
+        if c.ncols() != nx || d.nrows() != c.nrows() || d.ncols() != nu {
+            return Err(dim_error(
+                "C_D, D_D",
+                format!("ny x {nx} and ny x {nu}"),
+                format!("{} x {} and {} x {}", c.nrows(), c.ncols(), d.nrows(), d.ncols()),
+            ));
+        }
+        if x0_deviation.nrows() != nx {
+            return Err(dim_error(
+                "x~(0)",
+                format!("{nx} entries"),
+                x0_deviation.nrows().to_string(),
+            ));
+        }
+        // d0 = [A_D(0) x~0; A_D(1) A_D(0) x~0; ...] by the forward recursion.
+        let mut d0 = Col::<f64>::zeros(n * nx);
+        let mut previous = x0_deviation.to_owned();
+        for (k, ak) in a.iter().enumerate() {
+            let mut block = d0.as_mut().subrows_mut(k * nx, nx);
+            block_times(ak.as_ref(), previous.as_ref(), block.rb_mut(), false);
+            previous = block.to_owned();
+        }
+        Ok(Self { a, b, c, d, d0 })
+    }
+
+    /// The lifted system of a linearisation along a reference, with the measured states of
+    /// `output` and the initial deviation `x~(0)`.
+    pub fn from_linearization<const NX: usize, const NU: usize>(
+        lin: &Linearization<NX, NU>,
+        output: &OutputSelection,
+        x0_deviation: &[f64; NX],
+    ) -> Result<Self, LiftedError> {
+        if output.nx() != NX {
+            return Err(dim_error(
+                "output selection",
+                format!("{NX} states"),
+                output.nx().to_string(),
+            ));
+        }
+        let a = lin.a.iter().map(|m| Mat::from_fn(NX, NX, |i, j| m[i][j])).collect();
+        let b = lin.b.iter().map(|m| Mat::from_fn(NX, NU, |i, j| m[i][j])).collect();
+        let c_rows = output.c_d();
+        let c = Mat::from_fn(output.ny(), NX, |i, j| c_rows[i][j]);
+        let d = Mat::zeros(output.ny(), NU);
+        let x0 = Col::from_fn(NX, |i| x0_deviation[i]);
+        Self::new(a, b, c, d, x0.as_ref())
+    }
+
+    /// Number of samples `N`.
+    pub fn n(&self) -> usize {
+        self.a.len()
+    }
+
+    /// Number of states.
+    pub fn nx(&self) -> usize {
+        self.a[0].nrows()
+    }
+
+    /// Number of inputs.
+    pub fn nu(&self) -> usize {
+        self.b[0].ncols()
+    }
+
+    /// Number of outputs.
+    pub fn ny(&self) -> usize {
+        self.c.nrows()
+    }
+
+    /// `A_D(k)`.
+    pub fn a(&self, k: usize) -> MatRef<'_, f64> {
+        self.a[k].as_ref()
+    }
+
+    /// `B_D(k)`.
+    pub fn b(&self, k: usize) -> MatRef<'_, f64> {
+        self.b[k].as_ref()
+    }
+
+    /// `C_D`.
+    pub fn c(&self) -> MatRef<'_, f64> {
+        self.c.as_ref()
+    }
+
+    /// `D_D`.
+    pub fn d(&self) -> MatRef<'_, f64> {
+        self.d.as_ref()
+    }
+
+    /// The free response `d0` to the initial deviation (length `N n_x`).
+    pub fn d0(&self) -> ColRef<'_, f64> {
+        self.d0.as_ref()
+    }
+
+    fn check_len(&self, what: &str, v: ColRef<'_, f64>, len: usize) {
+        assert_eq!(
+            v.nrows(),
+            len,
+            "{what}: expected a vector of {len} entries, found {}",
+            v.nrows()
+        );
+    }
+
+    /// `x = F u` by the forward sweep `z(k+1) = A_D(k) z(k) + B_D(k) u~(k)`, `z(0) = 0`:
+    /// O(N n_x (n_x + n_u)). Panics if `u` or `out` have the wrong length.
+    pub fn apply_f_into(&self, u: ColRef<'_, f64>, mut out: ColMut<'_, f64>) {
+        let (n, nx, nu) = (self.n(), self.nx(), self.nu());
+        self.check_len("u", u, n * nu);
+        assert_eq!(out.nrows(), n * nx, "out: expected {} entries", n * nx);
+        for k in 0..n {
+            let (done, rest) = out.rb_mut().split_at_row_mut(k * nx);
+            let mut block = rest.subrows_mut(0, nx);
+            block_times(self.b[k].as_ref(), u.subrows(k * nu, nu), block.rb_mut(), false);
+            if k > 0 {
+                block_times(self.a[k].as_ref(), done.rb().subrows((k - 1) * nx, nx), block, true);
+            }
+        }
+    }
+
+    /// `F u` (see [`LiftedSystem::apply_f_into`]).
+    pub fn apply_f(&self, u: ColRef<'_, f64>) -> Col<f64> {
+        let mut out = Col::zeros(self.n() * self.nx());
+        self.apply_f_into(u, out.as_mut());
+        out
+    }
+
+    /// `F^T v` by the backward sweep `mu(N) = v(N)`, `mu(l) = v(l) + A_D(l)^T mu(l+1)`, block
+    /// `m` of the result `B_D(m-1)^T mu(m)`: O(N n_x (n_x + n_u)).
+    pub fn apply_f_transpose_into(&self, v: ColRef<'_, f64>, mut out: ColMut<'_, f64>) {
+        let (n, nx, nu) = (self.n(), self.nx(), self.nu());
+        self.check_len("v", v, n * nx);
+        assert_eq!(out.nrows(), n * nu, "out: expected {} entries", n * nu);
+        let mut mu = Col::<f64>::zeros(nx);
+        let mut next = Col::<f64>::zeros(nx);
+        for k in (0..n).rev() {
+            // mu for block k (x~(k+1)): v_k + A_D(k+1)^T mu_{k+1}.
+            next.copy_from(v.subrows(k * nx, nx));
+            if k + 1 < n {
+                block_transpose_times(self.a[k + 1].as_ref(), mu.as_ref(), next.as_mut(), true);
+            }
+            std::mem::swap(&mut mu, &mut next);
+            block_transpose_times(
+                self.b[k].as_ref(),
+                mu.as_ref(),
+                out.rb_mut().subrows_mut(k * nu, nu),
+                false,
+            );
+        }
+    }
+
+    /// `F^T v` (see [`LiftedSystem::apply_f_transpose_into`]).
+    pub fn apply_f_transpose(&self, v: ColRef<'_, f64>) -> Col<f64> {
+        let mut out = Col::zeros(self.n() * self.nu());
+        self.apply_f_transpose_into(v, out.as_mut());
+        out
+    }
+
+    /// The predicted deviations `x = F u + d0` (Eq. (10)).
+    pub fn predict(&self, u: ColRef<'_, f64>) -> Col<f64> {
+        let mut x = self.apply_f(u);
+        x += &self.d0;
+        x
+    }
+
+    /// The outputs `y = G x + H u` (Eq. (10)), block by block.
+    pub fn output(&self, x: ColRef<'_, f64>, u: ColRef<'_, f64>) -> Col<f64> {
+        let (n, nx, nu, ny) = (self.n(), self.nx(), self.nu(), self.ny());
+        self.check_len("x", x, n * nx);
+        self.check_len("u", u, n * nu);
+        let mut y = Col::zeros(n * ny);
+        for k in 0..n {
+            let mut block = y.as_mut().subrows_mut(k * ny, ny);
+            block_times(self.c.as_ref(), x.subrows(k * nx, nx), block.rb_mut(), false);
+            block_times(self.d.as_ref(), u.subrows(k * nu, nu), block, true);
+        }
+        y
+    }
+
+    /// The dense `F` (`N n_x x N n_u`, Eq. (11)), built column block by column block by the
+    /// recursion `F(l,m) = A_D(l-1) F(l-1,m)`, `F(m,m) = B_D(m-1)`; the column blocks run in
+    /// parallel. Memory `N^2 n_x n_u` doubles: ask for it only where a dense form is needed.
+    pub fn f_dense(&self) -> Mat<f64> {
+        let (n, nx, nu) = (self.n(), self.nx(), self.nu());
+        let mut f = Mat::<f64>::zeros(n * nx, n * nu);
+        f.as_mut().par_col_chunks_mut(nu).enumerate().for_each(|(m, mut column)| {
+            column.rb_mut().submatrix_mut(m * nx, 0, nx, nu).copy_from(self.b[m].as_ref());
+            for l in m + 1..n {
+                let (above, below) = column.rb_mut().split_at_row_mut(l * nx);
+                matmul(
+                    below.submatrix_mut(0, 0, nx, nu),
+                    Accum::Replace,
+                    self.a[l].as_ref(),
+                    above.rb().submatrix((l - 1) * nx, 0, nx, nu),
+                    1.0,
+                    Par::Seq,
+                );
+            }
+        });
+        f
+    }
+
+    /// The dense block-diagonal `G` (`N n_y x N n_x`).
+    pub fn g_dense(&self) -> Mat<f64> {
+        block_diagonal(self.c.as_ref(), self.n())
+    }
+
+    /// The dense block-diagonal `H` (`N n_y x N n_u`).
+    pub fn h_dense(&self) -> Mat<f64> {
+        block_diagonal(self.d.as_ref(), self.n())
+    }
+}
+
+fn block_diagonal(block: MatRef<'_, f64>, n: usize) -> Mat<f64> {
+    let (r, c) = (block.nrows(), block.ncols());
+    let mut m = Mat::zeros(n * r, n * c);
+    for k in 0..n {
+        m.as_mut().submatrix_mut(k * r, k * c, r, c).copy_from(block);
+    }
+    m
+}
