@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ilc_dynamics::linearize::{discrete_jacobians, linearize_along};
-use ilc_dynamics::reference::{SteadyClimb, steady_climb};
+use ilc_dynamics::reference::{SteadyClimb, example_climb};
 use ilc_dynamics::{Discretization, ModelParameters, VerticalModel, step};
 use std::hint::black_box;
 
@@ -26,8 +26,8 @@ fn bench(c: &mut Criterion) {
         speed_gain_per_s: 0.05,
         gamma_gain_per_s: 0.2,
     };
-    let (states, inputs) =
-        steady_climb(&model, &disc, &[150.0, 0.02, 0.0, 1000.0, 65_000.0], &targets, 600);
+    let climb = example_climb(&disc, &targets, 600).expect("bundled data set");
+    let (states, inputs) = (climb.states, climb.inputs);
     c.bench_function("linearize_along_n600", |b| {
         b.iter(|| linearize_along(&model, &disc, black_box(&states), black_box(&inputs)))
     });

@@ -49,3 +49,30 @@ pub fn steady_climb(
     }
     (rollout(model, disc, x0, &inputs), inputs)
 }
+
+/// Initial state of the example climb: 150 m/s, 0.05 rad, x = 0, 1000 m, 65 t.
+pub const EXAMPLE_INITIAL_STATE: [f64; vertical::NX] = [150.0, 0.05, 0.0, 1000.0, 65_000.0];
+
+/// A climb of the bundled open A320 under nominal parameters.
+#[derive(Clone, Debug)]
+pub struct ExampleClimb {
+    /// The nominal vertical model of the bundled A320.
+    pub model: VerticalModel,
+    /// `x*(0..=N)`.
+    pub states: Vec<[f64; vertical::NX]>,
+    /// `u*(0..N)`.
+    pub inputs: Vec<[f64; vertical::NU]>,
+}
+
+/// `n` samples of [`steady_climb`] of the bundled open A320 from [`EXAMPLE_INITIAL_STATE`]:
+/// the reference that examples, tests and benchmarks share.
+pub fn example_climb(
+    disc: &Discretization,
+    targets: &SteadyClimb,
+    n: usize,
+) -> Result<ExampleClimb, ilc_bada::BadaError> {
+    let model =
+        VerticalModel::new(ilc_bada::bundled::open_a320()?, crate::ModelParameters::nominal());
+    let (states, inputs) = steady_climb(&model, disc, &EXAMPLE_INITIAL_STATE, targets, n);
+    Ok(ExampleClimb { model, states, inputs })
+}

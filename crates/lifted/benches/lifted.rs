@@ -6,14 +6,12 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use faer::Col;
 use ilc_dynamics::linearize::linearize_along;
-use ilc_dynamics::reference::{SteadyClimb, steady_climb};
-use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
+use ilc_dynamics::reference::{SteadyClimb, example_climb};
+use ilc_dynamics::{Discretization, OutputSelection};
 use ilc_lifted::LiftedSystem;
 use std::hint::black_box;
 
 fn system(n: usize) -> LiftedSystem {
-    let aircraft = ilc_bada::bundled::open_a320().expect("bundled data set");
-    let model = VerticalModel::new(aircraft, ModelParameters::nominal());
     let disc = Discretization::new(1.0);
     let targets = SteadyClimb {
         tas_m_s: 160.0,
@@ -21,9 +19,9 @@ fn system(n: usize) -> LiftedSystem {
         speed_gain_per_s: 0.05,
         gamma_gain_per_s: 0.2,
     };
-    let (states, inputs) =
-        steady_climb(&model, &disc, &[150.0, 0.02, 0.0, 1000.0, 65_000.0], &targets, n);
-    let lin = linearize_along(&model, &disc, &states, &inputs).expect("linearises");
+    let climb = example_climb(&disc, &targets, n).expect("bundled data set");
+    let lin =
+        linearize_along(&climb.model, &disc, &climb.states, &climb.inputs).expect("linearises");
     LiftedSystem::from_linearization(&lin, &OutputSelection::all(5), &[0.0; 5]).expect("valid")
 }
 

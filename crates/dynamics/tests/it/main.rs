@@ -6,7 +6,7 @@ use ilc_atmosphere::isa;
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
 use ilc_bada::Configuration;
 use ilc_dynamics::linearize::{self, LinearizeError};
-use ilc_dynamics::reference::{SteadyClimb, steady_climb};
+use ilc_dynamics::reference::{ExampleClimb, SteadyClimb, example_climb};
 use ilc_dynamics::{
     Discretization, Dynamics, ModelParameters, OutputSelection, ThreeDofModel, VerticalModel,
     rollout, step, three_dof, vertical,
@@ -333,7 +333,6 @@ fn rk4_converges_at_fourth_order() {
 
 #[test]
 fn a_rollout_reference_has_no_defect_and_bad_lengths_are_errors() {
-    let m = model(ModelParameters::nominal());
     let disc = Discretization::new(1.0);
     let targets = SteadyClimb {
         tas_m_s: 160.0,
@@ -341,8 +340,8 @@ fn a_rollout_reference_has_no_defect_and_bad_lengths_are_errors() {
         speed_gain_per_s: 0.05,
         gamma_gain_per_s: 0.2,
     };
-    let (states, inputs) =
-        steady_climb(&m, &disc, &[150.0, 0.05, 0.0, 1000.0, 65_000.0], &targets, 120);
+    let ExampleClimb { model: m, states, inputs } =
+        example_climb(&disc, &targets, 120).expect("bundled A320");
     assert_eq!(states.len(), 121);
     assert_eq!(states, rollout(&m, &disc, &states[0], &inputs));
     assert!(

@@ -5,10 +5,8 @@ use approx::assert_relative_eq;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Col, Mat, Par};
 use ilc_dynamics::linearize::{Linearization, linearize_along};
-use ilc_dynamics::reference::{SteadyClimb, steady_climb};
-use ilc_dynamics::{
-    Discretization, ModelParameters, OutputSelection, VerticalModel, rollout, vertical,
-};
+use ilc_dynamics::reference::{ExampleClimb, SteadyClimb, example_climb};
+use ilc_dynamics::{Discretization, OutputSelection, VerticalModel, rollout, vertical};
 use ilc_lifted::{LiftedError, LiftedSystem, Scaling};
 
 const N: usize = 40;
@@ -22,10 +20,6 @@ struct Case {
 }
 
 fn case(n: usize) -> Case {
-    let model = VerticalModel::new(
-        ilc_bada::bundled::open_a320().expect("bundled"),
-        ModelParameters::nominal(),
-    );
     let disc = Discretization::new(2.0);
     let targets = SteadyClimb {
         tas_m_s: 165.0,
@@ -33,8 +27,8 @@ fn case(n: usize) -> Case {
         speed_gain_per_s: 0.05,
         gamma_gain_per_s: 0.2,
     };
-    let (states, inputs) =
-        steady_climb(&model, &disc, &[150.0, 0.05, 0.0, 1000.0, 65_000.0], &targets, n);
+    let ExampleClimb { model, states, inputs } =
+        example_climb(&disc, &targets, n).expect("bundled A320");
     let lin = linearize_along(&model, &disc, &states, &inputs).expect("linearises");
     Case { model, disc, states, inputs, lin }
 }
