@@ -245,6 +245,17 @@ impl Aircraft {
         (mass_kg / self.reference_mass_kg()).sqrt() * v_ref
     }
 
+    /// The maximum lift coefficient of a configuration implied by its stall speed:
+    /// `C_L,max = 2 m_ref g0 / (rho0 S V_stall,ref^2)`, the lift coefficient of 1 g flight at
+    /// the reference mass and the stall CAS (dynamic pressure `rho0 V_CAS^2 / 2`, exact at low
+    /// Mach). BADA 3 gives no `C_L,max`; because `V_stall` scales with `sqrt(m / m_ref)`, this
+    /// value does not depend on the mass.
+    pub fn lift_coefficient_max(&self, configuration: Configuration) -> f64 {
+        let v_stall = self.opf.aero.configurations[configuration.index()].v_stall * KT_M_S;
+        2.0 * self.reference_mass_kg() * G0_M_S2
+            / (isa::RHO0_KG_M3 * self.wing_area_m2() * v_stall * v_stall)
+    }
+
     /// Low-speed buffet onset Mach number: the smallest positive root of
     /// `K M^3 - C_Lbo M^2 + 1.2 W / (0.7 p S) = 0` (manual Eq. 3.6-6, a 1.2 g margin at
     /// pressure `p` for weight `W = m g0`). `None` when the cubic has no positive root (or the

@@ -9,6 +9,8 @@ use faer::{Col, ColRef};
 /// optional weight per sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scaling {
+    scale: Vec<f64>,
+    weight: Vec<f64>,
     per_entry: Vec<f64>,
     per_sample: Vec<f64>,
 }
@@ -59,12 +61,37 @@ impl Scaling {
             }
             None => vec![1.0; n],
         };
-        Ok(Self { per_entry: scale.iter().zip(weight).map(|(s, w)| w / s).collect(), per_sample })
+        Ok(Self {
+            scale: scale.to_vec(),
+            weight: weight.to_vec(),
+            per_entry: scale.iter().zip(weight).map(|(s, w)| w / s).collect(),
+            per_sample,
+        })
     }
 
     /// Unit scaling (`S = I`) for `n` samples of `entries` entries.
     pub fn identity(n: usize, entries: usize) -> Self {
-        Self { per_entry: vec![1.0; entries], per_sample: vec![1.0; n] }
+        Self {
+            scale: vec![1.0; entries],
+            weight: vec![1.0; entries],
+            per_entry: vec![1.0; entries],
+            per_sample: vec![1.0; n],
+        }
+    }
+
+    /// The characteristic magnitude `s_i` of each entry (its unit).
+    pub fn entry_scale(&self) -> &[f64] {
+        &self.scale
+    }
+
+    /// The weight `w_i` of each entry.
+    pub fn entry_weight(&self) -> &[f64] {
+        &self.weight
+    }
+
+    /// The weight `t_k` of each sample.
+    pub fn sample_weight(&self) -> &[f64] {
+        &self.per_sample
     }
 
     /// Number of samples.

@@ -15,6 +15,7 @@ pub struct LiftedSystem {
     b: Vec<Mat<f64>>,
     c: Mat<f64>,
     d: Mat<f64>,
+    x0: Col<f64>,
     d0: Col<f64>,
 }
 
@@ -110,7 +111,7 @@ impl LiftedSystem {
             block_times(ak.as_ref(), previous.as_ref(), block.rb_mut(), false);
             previous = block.to_owned();
         }
-        Ok(Self { a, b, c, d, d0 })
+        Ok(Self { a, b, c, d, x0: x0_deviation.to_owned(), d0 })
     }
 
     /// The lifted system of a linearisation along a reference, with the measured states of
@@ -174,6 +175,11 @@ impl LiftedSystem {
     /// `D_D`.
     pub fn d(&self) -> MatRef<'_, f64> {
         self.d.as_ref()
+    }
+
+    /// The initial deviation `x~(0)` (length `n_x`).
+    pub fn x0_deviation(&self) -> ColRef<'_, f64> {
+        self.x0.as_ref()
     }
 
     /// The free response `d0` to the initial deviation (length `N n_x`).

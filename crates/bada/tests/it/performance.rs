@@ -333,3 +333,19 @@ fn acceleration_limits_come_from_the_gpf() {
     assert_relative_eq!(ac.acc_long_max_m_s2(), 2.0 * FT_M, max_relative = 1e-12);
     assert_relative_eq!(ac.acc_norm_max_m_s2(), 5.0 * FT_M, max_relative = 1e-12);
 }
+
+#[test]
+fn maximum_lift_coefficient_is_the_stall_lift_coefficient_at_every_mass() {
+    let ac = a320();
+    // At sea level in ISA, CAS equals TAS, so 1 g flight at the stall speed of any mass needs
+    // exactly C_L,max; the mass cancels because V_stall scales with sqrt(m).
+    for configuration in [Configuration::Cruise, Configuration::Landing] {
+        let cl_max = ac.lift_coefficient_max(configuration);
+        for mass in [45_000.0, 64_000.0, 77_000.0] {
+            let v_stall = ac.stall_speed_cas(configuration, mass);
+            let cl = ac.lift_coefficient(mass, v_stall, isa::RHO0_KG_M3, 1.0);
+            assert_relative_eq!(cl, cl_max, max_relative = 1e-12);
+        }
+        assert!(cl_max > 1.0 && cl_max < 3.5, "{configuration:?}: C_L,max {cl_max}");
+    }
+}
