@@ -1,5 +1,6 @@
 //! Project automation: `cargo xtask ci | fit-aircraft | bench | run-campaign`.
 
+mod bench;
 mod fit;
 
 use anyhow::{Context, Result, bail};
@@ -25,9 +26,11 @@ enum Task {
         #[arg(long)]
         check: bool,
     },
-    /// Run the criterion benchmarks (release build).
+    /// Run the criterion benchmarks (release build). `bench update [ARGS]` runs the learning
+    /// update's benchmark and prints one JSON line per sample count.
     Bench {
-        /// Extra arguments for criterion (a name filter, `--measurement-time 3`, ...).
+        /// `update`, then or else extra arguments for criterion (a name filter,
+        /// `--measurement-time 3`, ...).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
@@ -74,6 +77,9 @@ fn main() -> Result<()> {
             Ok(())
         }
         Task::FitAircraft { check } => fit::run(&workspace_root(), check),
+        Task::Bench { args } if args.first().is_some_and(|a| a == "update") => {
+            bench::update(&workspace_root(), &args[1..])
+        }
         Task::Bench { args } => {
             let mut all = vec!["bench", "--workspace", "--bench", "*", "--"];
             all.extend(args.iter().map(String::as_str));

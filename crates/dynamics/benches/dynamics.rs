@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ilc_dynamics::linearize::{discrete_jacobians, linearize_along};
-use ilc_dynamics::reference::{SteadyClimb, example_climb};
+use ilc_dynamics::reference::{EXAMPLE_TARGETS, example_climb};
 use ilc_dynamics::{Discretization, ModelParameters, VerticalModel, step};
 use std::hint::black_box;
 
@@ -20,13 +20,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("step_map_jacobians_one_sample", |b| {
         b.iter(|| discrete_jacobians(&model, &disc, black_box(&x), black_box(&u), 0))
     });
-    let targets = SteadyClimb {
-        tas_m_s: 160.0,
-        gamma_rad: 0.02,
-        speed_gain_per_s: 0.05,
-        gamma_gain_per_s: 0.2,
-    };
-    let climb = example_climb(&disc, &targets, 600).expect("bundled data set");
+    let climb = example_climb(&disc, &EXAMPLE_TARGETS, 600).expect("bundled data set");
     let (states, inputs) = (climb.states, climb.inputs);
     c.bench_function("linearize_along_n600", |b| {
         b.iter(|| linearize_along(&model, &disc, black_box(&states), black_box(&inputs)))

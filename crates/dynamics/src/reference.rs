@@ -50,6 +50,11 @@ pub fn steady_climb(
     (rollout(model, disc, x0, &inputs), inputs)
 }
 
+/// Targets of the example climb the benchmarks share: 160 m/s TAS at a path angle of
+/// 0.02 rad (about 3.2 m/s climb rate), reached with gains of 0.05/s and 0.2/s.
+pub const EXAMPLE_TARGETS: SteadyClimb =
+    SteadyClimb { tas_m_s: 160.0, gamma_rad: 0.02, speed_gain_per_s: 0.05, gamma_gain_per_s: 0.2 };
+
 /// Initial state of the example climb: 150 m/s, 0.05 rad, x = 0, 1000 m, 65 t.
 pub const EXAMPLE_INITIAL_STATE: [f64; vertical::NX] = [150.0, 0.05, 0.0, 1000.0, 65_000.0];
 

@@ -6,20 +6,14 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use faer::Col;
 use ilc_dynamics::linearize::linearize_along;
-use ilc_dynamics::reference::{SteadyClimb, example_climb};
+use ilc_dynamics::reference::{EXAMPLE_TARGETS, example_climb};
 use ilc_dynamics::{Discretization, OutputSelection};
 use ilc_lifted::LiftedSystem;
 use std::hint::black_box;
 
 fn system(n: usize) -> LiftedSystem {
     let disc = Discretization::new(1.0);
-    let targets = SteadyClimb {
-        tas_m_s: 160.0,
-        gamma_rad: 0.02,
-        speed_gain_per_s: 0.05,
-        gamma_gain_per_s: 0.2,
-    };
-    let climb = example_climb(&disc, &targets, n).expect("bundled data set");
+    let climb = example_climb(&disc, &EXAMPLE_TARGETS, n).expect("bundled data set");
     let lin =
         linearize_along(&climb.model, &disc, &climb.states, &climb.inputs).expect("linearises");
     LiftedSystem::from_linearization(&lin, &OutputSelection::all(5), &[0.0; 5]).expect("valid")

@@ -1,0 +1,67 @@
+//! The input-free measurement `z_j = y_j - (G F + H) u_j` of Eq. (13).
+
+use crate::{EstimationError, dimension_error};
+use faer::{Col, ColRef};
+use ilc_lifted::LiftedSystem;
+
+/// The input-free measurement of one flight, `z = y - (G F + H) u` (Eqs. (13)-(14)): the
+/// flight's lifted measured output deviation `y` (`N n_y`, output units) minus the nominal
+/// lifted model's response to the flight's input deviation `u` (`N n_u`, input units).
+///
+/// Matrix-free, `O(N n_x (n_x + n_u))`: `F u` by the forward sweep of
+/// [`LiftedSystem::apply_f`], then `G (F u) + H u` sample by sample with `C_D`, `D_D`
+/// ([`LiftedSystem::output`]). The free response `d0` is not subtracted: it is part of the
+/// disturbance the filter estimates (Eq. (12) writes `x_j = F u_j + d_j`).
+pub fn input_free_measurement(
+    lifted: &LiftedSystem,
+    u: ColRef<'_, f64>,
+    y: ColRef<'_, f64>,
+) -> Result<Col<f64>, EstimationError> {
+    let (n, nu, ny) = (lifted.n(), lifted.nu(), lifted.ny());
+    if u.nrows() != n * nu {
+        return Err(dimension_error(
+            "u",
+            format!("{} entries (N = {n} samples of {nu} inputs)", n * nu),
+            u.nrows().to_string(),
+        ));
+    }
+    if y.nrows() != n * ny {
+        return Err(dimension_error(
+            "y",
+            format!("{} entries (N = {n} samples of {ny} outputs)", n * ny),
+            y.nrows().to_string(),
+        ));
+    }
+    // Both lengths are checked above, so neither lifted call can panic.
+    let response = lifted.output(lifted.apply_f(u).as_ref(), u);
+    Ok(Col::from_fn(n * ny, |i| y[i] - response[i]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    #[test]
+    fn scalar_case_by_hand() {
+        // x~(k+1) = 0.5 x~(k) + u~(k), y = 2 x + 3 u, two samples.
+        let a = vec![Mat::from_fn(1, 1, |_, _| 0.5); 2];
+        let b = vec![Mat::from_fn(1, 1, |_, _| 1.0); 2];
+        let c = Mat::from_fn(1, 1, |_, _| 2.0);
+        let d = Mat::from_fn(1, 1, |_, _| 3.0);
+        let lifted = LiftedSystem::new(a, b, c, d, Col::zeros(1).as_ref()).expect("valid");
+        let u = Col::from_fn(2, |k| [1.0, -1.0][k]);
+        let y = Col::from_fn(2, |k| [10.0, 20.0][k]);
+        let z = input_free_measurement(&lifted, u.as_ref(), y.as_ref()).expect("sizes match");
+        // F u = [1, 0.5 * 1 - 1] = [1, -0.5]; (G F + H) u = [2 + 3, -1 - 3] = [5, -4].
+        assert_eq!((z[0], z[1]), (5.0, 24.0));
+        assert!(matches!(
+            input_free_measurement(&lifted, y.as_ref(), Col::zeros(3).as_ref()),
+            Err(EstimationError::Dimension { .. })
+        ));
+        assert!(matches!(
+            input_free_measurement(&lifted, Col::zeros(3).as_ref(), y.as_ref()),
+            Err(EstimationError::Dimension { .. })
+        ));
+    }
+}

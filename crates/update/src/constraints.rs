@@ -1,0 +1,281 @@
+//! Linear constraints `L u <= q_max` of Eq. (16) in stage-wise form: each row a short sum of
+//! terms on input deviations `u~(k)` and predicted state deviations `x~(k)`, shared by the
+//! sparse and the condensed formulation.
+
+use crate::UpdateError;
+
+/// A variable a constraint row refers to (deviations from the reference, SI units).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Var {
+    /// Input deviation `u~(k)_i`, `k = 0..N`.
+    Input {
+        /// Sample.
+        k: usize,
+        /// Input index.
+        i: usize,
+    },
+    /// Predicted state deviation `x~(k)_i`, `k = 0..=N`. `x~(0)` is the known initial
+    /// deviation; its terms move to the right-hand side. For `k >= 1` it is the prediction
+    /// `F u + d_hat` of Eq. (15).
+    State {
+        /// Sample.
+        k: usize,
+        /// State index.
+        i: usize,
+    },
+}
+
+/// One row `sum_t c_t v_t <= rhs`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearConstraint {
+    /// What the row limits (for reports), e.g. `"thrust <= max climb"`.
+    pub name: &'static str,
+    /// The sample the row belongs to.
+    pub k: usize,
+    /// The terms.
+    pub terms: Vec<(Var, f64)>,
+    /// The right-hand side.
+    pub rhs: f64,
+}
+
+/// The constraint set `L u <= q_max` of one problem (`N` samples, `n_x` states, `n_u` inputs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintSet {
+    n: usize,
+    nx: usize,
+    nu: usize,
+    rows: Vec<LinearConstraint>,
+}
+
+impl ConstraintSet {
+    /// An empty set for `n` samples of `nx` states and `nu` inputs.
+    pub fn new(n: usize, nx: usize, nu: usize) -> Self {
+        Self { n, nx, nu, rows: Vec::new() }
+    }
+
+    /// Samples `N`.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// States per sample.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+
+    /// Inputs per sample.
+    pub fn nu(&self) -> usize {
+        self.nu
+    }
+
+    /// The rows.
+    pub fn rows(&self) -> &[LinearConstraint] {
+        &self.rows
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether the set has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Adds a row after checking its indices and that its numbers are finite.
+    pub fn push(&mut self, row: LinearConstraint) -> Result<(), UpdateError> {
+        let bad = |why: String| UpdateError::Constraint { name: row.name, k: row.k, why };
+        if !row.rhs.is_finite() {
+            return Err(bad(format!("right-hand side {} is not finite", row.rhs)));
+        }
+        for &(var, c) in &row.terms {
+            if !c.is_finite() {
+                return Err(bad(format!("coefficient {c} on {var:?} is not finite")));
+            }
+            let ok = match var {
+                Var::Input { k, i } => k < self.n && i < self.nu,
+                Var::State { k, i } => k <= self.n && i < self.nx,
+            };
+            if !ok {
+                return Err(bad(format!(
+                    "{var:?} is outside {} samples of {} states and {} inputs",
+                    self.n, self.nx, self.nu
+                )));
+            }
+        }
+        self.rows.push(row);
+        Ok(())
+    }
+
+    /// Adds every row of `other` (same dimensions).
+    pub fn extend(&mut self, other: ConstraintSet) -> Result<(), UpdateError> {
+        if (other.n, other.nx, other.nu) != (self.n, self.nx, self.nu) {
+            return Err(UpdateError::Dimension {
+                what: "constraint set".into(),
+                expected: format!("{} samples, {} states, {} inputs", self.n, self.nx, self.nu),
+                found: format!("{} samples, {} states, {} inputs", other.n, other.nx, other.nu),
+            });
+        }
+        self.rows.extend(other.rows);
+        Ok(())
+    }
+
+    /// `lo_i <= u~(k)_i <= hi_i` for every sample (`None` leaves a side open).
+    pub fn input_bounds(
+        &mut self,
+        lo: &[Option<f64>],
+        hi: &[Option<f64>],
+    ) -> Result<(), UpdateError> {
+        let (n, nu) = (self.n, self.nu);
+        let vars = (0..n).flat_map(|k| (0..nu).map(move |i| (k, i, Var::Input { k, i })));
+        self.bounds("input bounds", nu, vars.collect(), lo, hi)
+    }
+
+    /// `lo_i <= x~(k)_i <= hi_i` for every predicted sample `k = 1..=N`.
+    pub fn state_bounds(
+        &mut self,
+        lo: &[Option<f64>],
+        hi: &[Option<f64>],
+    ) -> Result<(), UpdateError> {
+        let (n, nx) = (self.n, self.nx);
+        let vars = (1..=n).flat_map(|k| (0..nx).map(move |i| (k, i, Var::State { k, i })));
+        self.bounds("state bounds", nx, vars.collect(), lo, hi)
+    }
+
+    /// Bounds on each `(k, entry i, variable)`, from the `i`-th entries of `lo` and `hi`
+    /// (`entries` long each).
+    fn bounds(
+        &mut self,
+        what: &str,
+        entries: usize,
+        vars: Vec<(usize, usize, Var)>,
+        lo: &[Option<f64>],
+        hi: &[Option<f64>],
+    ) -> Result<(), UpdateError> {
+        if lo.len() != entries || hi.len() != entries {
+            return Err(UpdateError::Dimension {
+                what: what.into(),
+                expected: format!("{entries} lower and {entries} upper bounds"),
+                found: format!("{} and {}", lo.len(), hi.len()),
+            });
+        }
+        for (k, i, var) in vars {
+            self.bound_pair(var, k, lo.get(i).copied().flatten(), hi.get(i).copied().flatten())?;
+        }
+        Ok(())
+    }
+
+    fn bound_pair(
+        &mut self,
+        var: Var,
+        k: usize,
+        lo: Option<f64>,
+        hi: Option<f64>,
+    ) -> Result<(), UpdateError> {
+        if let Some(hi) = hi {
+            self.push(LinearConstraint {
+                name: "upper bound",
+                k,
+                terms: vec![(var, 1.0)],
+                rhs: hi,
+            })?;
+        }
+        if let Some(lo) = lo {
+            self.push(LinearConstraint {
+                name: "lower bound",
+                k,
+                terms: vec![(var, -1.0)],
+                rhs: -lo,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Input-rate limits `|u(k+1)_i - u(k)_i| <= rate_i dt` on the absolute inputs
+    /// `u = u* + u~`, given the reference inputs `u*` (`N` rows of `n_u`).
+    pub fn input_rate_limits(
+        &mut self,
+        reference_inputs: &[Vec<f64>],
+        dt_s: f64,
+        rate_per_s: &[Option<f64>],
+    ) -> Result<(), UpdateError> {
+        for k in 0..self.n.saturating_sub(1) {
+            for (i, rate) in rate_per_s.iter().enumerate().take(self.nu) {
+                let Some(rate) = rate else { continue };
+                let step_ref = reference_inputs[k + 1][i] - reference_inputs[k][i];
+                let limit = rate * dt_s;
+                let terms = vec![(Var::Input { k: k + 1, i }, 1.0), (Var::Input { k, i }, -1.0)];
+                self.push(LinearConstraint {
+                    name: "input rate <= max",
+                    k,
+                    terms: terms.clone(),
+                    rhs: limit - step_ref,
+                })?;
+                let negated = terms.into_iter().map(|(v, c)| (v, -c)).collect();
+                self.push(LinearConstraint {
+                    name: "input rate >= -max",
+                    k,
+                    terms: negated,
+                    rhs: limit + step_ref,
+                })?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The largest violation `max(L u - q_max, 0)` over the rows, with the predicted state
+    /// deviations `x` (`x~(1..=N)`, lifted) and the initial deviation `x0`; and the row.
+    pub fn max_violation(&self, u: &[f64], x: &[f64], x0: &[f64]) -> (f64, Option<usize>) {
+        let mut worst = (0.0, None);
+        for (r, row) in self.rows.iter().enumerate() {
+            let lhs: f64 = row
+                .terms
+                .iter()
+                .map(|&(var, c)| {
+                    c * match var {
+                        Var::Input { k, i } => u[k * self.nu + i],
+                        Var::State { k: 0, i } => x0[i],
+                        Var::State { k, i } => x[(k - 1) * self.nx + i],
+                    }
+                })
+                .sum();
+            let violation = lhs - row.rhs;
+            if violation > worst.0 {
+                worst = (violation, Some(r));
+            }
+        }
+        worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_make_one_row_per_side_and_sample() {
+        let mut set = ConstraintSet::new(4, 3, 2);
+        set.state_bounds(&[None, Some(-1.0), None], &[Some(2.0), Some(1.0), None]).expect("ok");
+        // Samples 1..=4, three sides each.
+        assert_eq!(set.len(), 12);
+        let first = &set.rows()[0];
+        assert_eq!(
+            (first.k, first.terms.clone(), first.rhs),
+            (1, vec![(Var::State { k: 1, i: 0 }, 1.0)], 2.0)
+        );
+        let lower =
+            set.rows().iter().find(|r| r.rhs == 1.0 && r.terms[0].1 < 0.0).expect("x1 >= -1");
+        assert_eq!(lower.terms[0].0, Var::State { k: 1, i: 1 });
+        let (violation, row) = set.max_violation(&[0.0; 8], &[0.0, -3.0, 0.0].repeat(4), &[0.0; 3]);
+        assert_eq!((violation, row.map(|r| set.rows()[r].name)), (2.0, Some("lower bound")));
+    }
+
+    #[test]
+    fn bounds_of_the_wrong_length_are_errors() {
+        let mut set = ConstraintSet::new(4, 3, 2);
+        let error = set.input_bounds(&[Some(1.0)], &[None, None]).expect_err("short");
+        assert!(error.to_string().contains("input bounds"), "{error}");
+        assert!(set.is_empty());
+    }
+}

@@ -1,0 +1,179 @@
+//! The envelope rows of Eq. (22) against the performance model: gradients by central finite
+//! differences of formulas written here from the ilc-bada and ilc-atmosphere functions, and
+//! the linearisation against the nonlinear limits at a perturbed state.
+
+use ilc_atmosphere::speed;
+use ilc_atmosphere::units::KT_M_S;
+use ilc_bada::Configuration;
+use ilc_dynamics::Discretization;
+use ilc_dynamics::Dynamics;
+use ilc_dynamics::reference::{EXAMPLE_TARGETS, ExampleClimb, example_climb};
+use ilc_dynamics::vertical::{NU, NX, VerticalModel};
+use ilc_update::envelope::{EnvelopeSettings, envelope_constraints, limit_values};
+use ilc_update::{ConstraintSet, Var};
+
+const DT_S: f64 = 1.0;
+
+fn climb(n: usize) -> ExampleClimb {
+    example_climb(&Discretization::new(DT_S), &EXAMPLE_TARGETS, n).expect("bundled data set")
+}
+
+/// The envelope rows of the default settings along the climb.
+fn rows(climb: &ExampleClimb) -> Result<ConstraintSet, ilc_update::UpdateError> {
+    envelope_constraints(
+        &climb.model,
+        DT_S,
+        &climb.states,
+        &climb.inputs,
+        &EnvelopeSettings::default(),
+    )
+}
+
+/// The row named `name` at sample `k` as (gradient in x, gradient in u, rhs).
+fn row(set: &ConstraintSet, name: &str, k: usize) -> ([f64; NX], [f64; NU], f64) {
+    let row = set.rows().iter().find(|r| r.name == name && r.k == k).expect("row present");
+    let (mut gx, mut gu) = ([0.0; NX], [0.0; NU]);
+    for &(var, c) in &row.terms {
+        match var {
+            Var::State { i, .. } => gx[i] += c,
+            Var::Input { i, .. } => gu[i] += c,
+        }
+    }
+    (gx, gu, row.rhs)
+}
+
+type Formula = fn(&VerticalModel, &[f64; NX], &[f64; NU]) -> f64;
+
+/// Each limit as `g(x, u) <= 0`, written from the library functions.
+fn formulas() -> Vec<(&'static str, Formula)> {
+    vec![
+        ("thrust >= idle", |m, x, u| m.aircraft.thrust_idle(x[3], x[0], 0.0) - u[0]),
+        ("thrust <= max climb", |m, x, u| u[0] - m.aircraft.thrust_max_climb(x[3], x[0], 0.0)),
+        ("C_L <= C_L,max", |m, _, u| u[1] - m.aircraft.lift_coefficient_max(Configuration::Cruise)),
+        ("gamma <= gamma_max", |_, x, _| x[1] - 15f64.to_radians()),
+        ("CAS <= V_MO", |m, x, _| {
+            speed::tas_to_cas(x[0], x[3], 0.0) - m.aircraft.opf.envelope.v_mo * KT_M_S
+        }),
+        ("Mach <= M_MO", |m, x, _| {
+            speed::tas_to_mach(x[0], x[3], 0.0) - m.aircraft.opf.envelope.m_mo
+        }),
+        ("CAS >= C_v V_stall", |m, x, _| {
+            m.aircraft.minimum_speed_cas(Configuration::Cruise, x[4], x[3], 0.0)
+                - speed::tas_to_cas(x[0], x[3], 0.0)
+        }),
+        ("h <= h_max,act", |m, x, _| x[3] - m.aircraft.maximum_altitude(x[4], 0.0)),
+        ("dV/dt <= a_l", |m, x, u| m.derivative(x, u, 0.0)[0] - m.aircraft.acc_long_max_m_s2()),
+        ("V dgamma/dt >= -a_n", |m, x, u| {
+            -x[0] * m.derivative(x, u, 0.0)[1] - m.aircraft.acc_norm_max_m_s2()
+        }),
+    ]
+}
+
+#[test]
+fn rows_are_the_limits_and_their_finite_difference_gradients() {
+    let n = 400;
+    let climb = climb(n);
+    let set = rows(&climb).expect("finite along the reference");
+    for k in [1, 150, 399] {
+        let (x, u) = (climb.states[k], climb.inputs[k]);
+        for (name, g) in formulas() {
+            let (gx, gu, rhs) = row(&set, name, k);
+            assert!(
+                (rhs + g(&climb.model, &x, &u)).abs() <= 1e-9 * rhs.abs().max(1.0),
+                "{name} k {k}"
+            );
+            // Central differences with steps of 1e-6 of each variable's magnitude: truncation
+            // error ~1e-12 relative, rounding ~1e-10 relative of the function's size.
+            let steps = [1e-4, 1e-6, 1e-2, 1e-2, 1e-2];
+            for j in 0..NX {
+                let (mut plus, mut minus) = (x, x);
+                plus[j] += steps[j];
+                minus[j] -= steps[j];
+                let fd =
+                    (g(&climb.model, &plus, &u) - g(&climb.model, &minus, &u)) / (2.0 * steps[j]);
+                let tol =
+                    1e-6 * fd.abs().max(1e-6) + 1e-8 * g(&climb.model, &x, &u).abs() / steps[j];
+                assert!((gx[j] - fd).abs() <= tol, "{name} k {k} d/dx{j}: {} vs {fd}", gx[j]);
+            }
+            let steps_u = [1.0, 1e-6];
+            for j in 0..NU {
+                let (mut plus, mut minus) = (u, u);
+                plus[j] += steps_u[j];
+                minus[j] -= steps_u[j];
+                let fd =
+                    (g(&climb.model, &x, &plus) - g(&climb.model, &x, &minus)) / (2.0 * steps_u[j]);
+                let tol =
+                    1e-6 * fd.abs().max(1e-6) + 1e-8 * g(&climb.model, &x, &u).abs() / steps_u[j];
+                assert!((gu[j] - fd).abs() <= tol, "{name} k {k} d/du{j}: {} vs {fd}", gu[j]);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_linearisation_predicts_the_limits_of_a_perturbed_state_to_second_order() {
+    let n = 300;
+    let climb = climb(n);
+    let settings = EnvelopeSettings::default();
+    let set = envelope_constraints(&climb.model, DT_S, &climb.states, &climb.inputs, &settings)
+        .expect("ok");
+    let k = 200;
+    let (x, u) = (climb.states[k], climb.inputs[k]);
+    let direction_x = [1.0, 0.002, 50.0, 20.0, -30.0];
+    let direction_u = [2000.0, 0.01];
+    let at = |scale: f64| {
+        let xs: [f64; NX] = std::array::from_fn(|i| x[i] + scale * direction_x[i]);
+        let us: [f64; NU] = std::array::from_fn(|i| u[i] + scale * direction_u[i]);
+        limit_values(&climb.model, &settings, &xs, &us, k as f64 * DT_S)
+    };
+    let base = at(0.0);
+    // The first-order error of each limit must fall 4x when the step halves.
+    let (large, small) = (at(1.0), at(0.5));
+    let mut curved = 0;
+    for (i, (name, g0)) in base.iter().enumerate() {
+        let Some(r) = set.rows().iter().find(|r| r.name == *name && r.k == k) else { continue };
+        let linear = |scale: f64| {
+            let change: f64 = r
+                .terms
+                .iter()
+                .map(|&(var, c)| match var {
+                    Var::State { i, .. } => c * scale * direction_x[i],
+                    Var::Input { i, .. } => c * scale * direction_u[i],
+                })
+                .sum();
+            g0 + change
+        };
+        let (e1, e2) = ((large[i].1 - linear(1.0)).abs(), (small[i].1 - linear(0.5)).abs());
+        // Affine limits (C_L bounds, gamma bounds) are exact to rounding.
+        if e1 < 1e-9 * g0.abs().max(1.0) {
+            continue;
+        }
+        let ratio = e1 / e2;
+        assert!((3.0..5.0).contains(&ratio), "{name}: error ratio {ratio} ({e1} vs {e2})");
+        curved += 1;
+    }
+    // Thrust (2), speeds (3), altitude and accelerations (4) are nonlinear in the state.
+    assert!(curved >= 8, "only {curved} nonlinear limits checked");
+}
+
+#[test]
+fn the_reference_climb_lies_inside_its_envelope() {
+    let n = 600;
+    let climb = climb(n);
+    let set = rows(&climb).expect("ok");
+    // Zero deviation must satisfy every row: the reference itself is flyable.
+    let (violation, worst) = set.max_violation(&vec![0.0; n * NU], &vec![0.0; n * NX], &[0.0; NX]);
+    assert!(
+        violation <= 1e-9,
+        "{violation} at {:?}",
+        worst.map(|r| (set.rows()[r].name, set.rows()[r].k))
+    );
+}
+
+#[test]
+fn a_reference_outside_the_model_domain_is_an_error() {
+    let mut climb = climb(20);
+    climb.states[7][0] = f64::NAN;
+    let error = rows(&climb).expect_err("NaN state");
+    assert!(error.to_string().contains("sample 7"), "{error}");
+}

@@ -1,0 +1,100 @@
+//! `cargo xtask bench update`: the criterion benchmark of one learning update, reported as
+//! one JSON object per sample count.
+
+use anyhow::{Context, Result, bail};
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+const GROUP: &str = "update_l2";
+
+/// One line of the report, its keys in this order.
+#[derive(serde::Serialize)]
+struct UpdateLine {
+    bench: &'static str,
+    n: usize,
+    sparse_ms: Option<f64>,
+    condensed_ms: Option<f64>,
+    norm: &'static str,
+    condensed_over_sparse: Option<f64>,
+    sparse_nonzeros: Option<usize>,
+    condensed_nonzeros: Option<usize>,
+}
+
+/// Criterion's median of one benchmark, in milliseconds.
+fn median_ms(target: &Path, formulation: &str, n: usize) -> Result<Option<f64>> {
+    let path = target
+        .join("criterion")
+        .join(GROUP)
+        .join(formulation)
+        .join(n.to_string())
+        .join("new/estimates.json");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let ns = json["median"]["point_estimate"]
+        .as_f64()
+        .with_context(|| format!("{}: no median.point_estimate", path.display()))?;
+    Ok(Some(ns * 1e-6))
+}
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"))
+}
+
+/// Runs the update benchmark (extra criterion arguments pass through) and prints
+/// `{"bench": "update", "n": N, "sparse_ms": .., "condensed_ms": .., "norm": "l2", ...}`
+/// per N; `condensed_ms` is null where the condensed form is not run.
+pub fn update(root: &Path, criterion_args: &[String]) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut args = vec!["bench", "-p", "ilc-update", "--bench", "update", "--"];
+    args.extend(criterion_args.iter().map(String::as_str));
+    eprintln!("$ cargo {}", args.join(" "));
+    let mut child = Command::new(&cargo)
+        .args(&args)
+        .current_dir(root)
+        .stdout(Stdio::piped())
+        .spawn()
+        .with_context(|| format!("could not start {cargo}"))?;
+    // (formulation, n) -> nonzeros, from the bench's size lines.
+    let mut sizes: BTreeMap<(String, usize), usize> = BTreeMap::new();
+    let stdout = child.stdout.take().context("no stdout from cargo bench")?;
+    for line in BufReader::new(stdout).lines() {
+        let line = line?;
+        eprintln!("{line}");
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        if let ["ilc-bench-size", GROUP, formulation, n, "nonzeros", nonzeros, ..] = fields[..] {
+            sizes.insert((formulation.to_string(), n.parse()?), nonzeros.parse()?);
+        }
+    }
+    let status = child.wait()?;
+    if !status.success() {
+        bail!("cargo {} failed ({status})", args.join(" "));
+    }
+    let target = target_dir(root);
+    let mut ns: Vec<usize> = sizes.keys().map(|(_, n)| *n).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    for n in ns {
+        let sparse = median_ms(&target, "sparse", n)?;
+        let condensed = median_ms(&target, "condensed", n)?;
+        let nonzeros = |f: &str| sizes.get(&(f.to_string(), n)).copied();
+        let line = UpdateLine {
+            bench: "update",
+            n,
+            sparse_ms: sparse,
+            condensed_ms: condensed,
+            norm: "l2",
+            condensed_over_sparse: sparse.zip(condensed).map(|(s, c)| c / s),
+            sparse_nonzeros: nonzeros("sparse"),
+            condensed_nonzeros: nonzeros("condensed"),
+        };
+        println!("{}", serde_json::to_string(&line)?);
+    }
+    Ok(())
+}
