@@ -6,3 +6,4 @@ mod envelope;
 mod learning;
 mod problems;
 mod random;
+mod reference;
