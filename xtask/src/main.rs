@@ -1,7 +1,8 @@
-//! Project automation: `cargo xtask ci | fit-aircraft | bench | run-campaign`.
+//! Project automation: `cargo xtask ci | fit-aircraft | fixtures | bench | run-campaign`.
 
 mod bench;
 mod fit;
+mod fixtures;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
@@ -17,11 +18,19 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Task {
-    /// Everything CI checks: fmt, clippy -D warnings, tests, docs, bench compilation, fixtures.
+    /// Everything CI checks: fmt, clippy -D warnings, tests, docs, bench compilation, and that
+    /// the generated fixtures (the open A320, the planned references) are current.
     Ci,
     /// Fit the bundled open A320 data set to its public figures and write it to
     /// fixtures/aircraft/open-a320 (with --check: fail if the committed files differ).
     FitAircraft {
+        /// Compare with the committed files instead of writing them.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Plan every `fixtures/plans/*.toml` into `fixtures/references/<name>.{json,csv}` (with
+    /// --check: fail if the committed references are not current).
+    Fixtures {
         /// Compare with the committed files instead of writing them.
         #[arg(long)]
         check: bool,
@@ -73,10 +82,12 @@ fn main() -> Result<()> {
             )?;
             cargo(&["bench", "--workspace", "--no-run"], &[])?;
             fit::run(&workspace_root(), true)?;
+            fixtures::run(&workspace_root(), true)?;
             eprintln!("ci: all checks passed");
             Ok(())
         }
         Task::FitAircraft { check } => fit::run(&workspace_root(), check),
+        Task::Fixtures { check } => fixtures::run(&workspace_root(), check),
         Task::Bench { args } if args.first().is_some_and(|a| a == "update") => {
             bench::update(&workspace_root(), &args[1..])
         }

@@ -1,10 +1,13 @@
 //! The `ilc` command-line tool.
 //!
-//! `ilc perf` evaluates the BADA 3 performance model at points from a CSV file. The learning
-//! campaign commands arrive with later issues.
+//! `ilc perf` evaluates the BADA 3 performance model at points from a CSV file; `ilc procedure`
+//! prints the legs of a SID procedure file. The learning campaign commands arrive with later
+//! issues.
 
 mod output;
 mod perf;
+mod plan;
+mod procedure;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -44,6 +47,27 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Print the legs of a SID procedure file (TOML): fixes, leg lengths, along-track distances
+    /// from the runway's departure end, true courses, turns and altitude windows (SI units).
+    Procedure {
+        /// The procedure file, e.g. fixtures/procedures/LEMD-PINAR1U.toml.
+        file: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plan the fuel-optimal continuous climb of a planner configuration (TOML) and write
+    /// DIR/reference.csv, DIR/reference.json and DIR/plan.json.
+    Plan {
+        /// The planner configuration, e.g. fixtures/plans/a320-pinar1u.toml.
+        config: PathBuf,
+        /// The output directory (created if needed).
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace existing output files.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 fn run() -> Result<()> {
@@ -55,6 +79,12 @@ fn run() -> Result<()> {
                 Some(path) => output::write_new_file(&path, table.as_bytes(), force),
                 None => output::write_stdout(table.as_bytes()),
             }
+        }
+        Command::Procedure { file, json } => {
+            output::write_stdout(procedure::report(&file, json)?.as_bytes())
+        }
+        Command::Plan { config, out, force } => {
+            output::write_stdout(plan::write(&config, &out, force)?.as_bytes())
         }
     }
 }

@@ -177,3 +177,198 @@ fn a_bada_directory_is_used_when_given_and_its_errors_name_the_file() {
     let no_dir = ilc(&["perf", "--aircraft", "B738", "--points", points.to_str().expect("utf-8")]);
     assert!(stderr(&no_dir).contains("pass --bada-dir"), "{}", stderr(&no_dir));
 }
+
+fn pinar1u() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/procedures/LEMD-PINAR1U.toml")
+}
+
+#[test]
+fn procedure_prints_one_row_per_fix_of_pinar1u() {
+    let out = ilc(&["procedure", pinar1u().to_str().expect("utf-8")]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let mut lines = text.lines();
+    assert!(lines.next().is_some_and(|l| l.starts_with("PINAR1U LEMD runway 14L: DER")));
+    let header: Vec<&str> =
+        lines.next().expect("a header").split("  ").filter(|c| !c.is_empty()).collect();
+    let header: Vec<&str> = header.iter().map(|c| c.trim()).collect();
+    assert_eq!(
+        header,
+        [
+            "fix",
+            "lat",
+            "lon",
+            "leg m",
+            "cumulative m",
+            "course in",
+            "course out",
+            "turn",
+            "min alt m",
+            "max alt m"
+        ]
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split_whitespace().collect()).collect();
+    let names: Vec<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(names, ["MD050", "MD051", "RBO", "PINAR"]);
+    let number = |cell: &str| cell.parse::<f64>().expect("a number");
+    let mut cumulative = 0.0;
+    for row in &rows {
+        assert_eq!(row.len(), 10, "{row:?}");
+        // The cumulative column adds up the leg column (both printed to 0.1 m).
+        assert!((number(row[4]) - (cumulative + number(row[3]))).abs() < 0.11, "{row:?}");
+        cumulative = number(row[4]);
+    }
+    // Runway 14L points about 142.2 deg true; MD050 lies straight ahead.
+    assert!((number(rows[0][5]) - 142.2).abs() < 3.0, "{:?}", rows[0]);
+    // At or above 2600 ft = 792.48 m; no upper limits; no course out of the last fix.
+    assert_eq!((rows[0][8], rows[0][9]), ("792.5", "-"));
+    assert_eq!((rows[3][6], rows[3][7]), ("-", "-"));
+}
+
+#[test]
+fn procedure_json_gives_four_fixes_with_increasing_distances() {
+    let out = ilc(&["procedure", pinar1u().to_str().expect("utf-8"), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(json["name"], "PINAR1U");
+    let fixes = json["fixes"].as_array().expect("an array of fixes");
+    assert_eq!(fixes.len(), 4);
+    let along: Vec<f64> =
+        fixes.iter().map(|f| f["along_track_m"].as_f64().expect("a number")).collect();
+    assert!(along[0] > 0.0 && along.windows(2).all(|w| w[1] > w[0]), "{along:?}");
+    let legs: f64 = fixes.iter().map(|f| f["leg_m"].as_f64().expect("a number")).sum();
+    assert!((legs - along[3]).abs() < 1e-6);
+    for key in [
+        "name",
+        "lat_deg",
+        "lon_deg",
+        "leg_m",
+        "along_track_m",
+        "course_in_deg",
+        "course_out_deg",
+        "min_alt_m",
+        "max_alt_m",
+    ] {
+        assert!(fixes.iter().all(|f| f.get(key).is_some()), "{key}");
+    }
+    assert!(fixes[3]["course_out_deg"].is_null() && fixes[0]["max_alt_m"].is_null());
+    assert!(fixes[2]["course_out_deg"].is_number());
+    assert!((fixes[0]["min_alt_m"].as_f64().expect("a number") - 792.48).abs() < 1e-9);
+}
+
+#[test]
+fn a_bad_procedure_file_names_the_file_and_line() {
+    let dir = scratch("procedure");
+    let text = std::fs::read_to_string(pinar1u()).expect("the fixture");
+    let bad = dir.join("bad.toml");
+    let damaged = text.replacen("\"40 22 15.4740 N\"", "\"40 62 15.4740 N\"", 1);
+    let line = damaged[..damaged.find("40 62").expect("edited")].matches('\n').count() + 1;
+    write(&bad, &damaged);
+    let out = ilc(&["procedure", bad.to_str().expect("utf-8")]);
+    assert!(!out.status.success());
+    let message = stderr(&out);
+    assert!(
+        message.contains(&format!("bad.toml:{line}: fixes[1].lat: minutes must be below 60")),
+        "{message}"
+    );
+    write(&bad, &text.replacen("[[fixes]]", "[[fixes]", 1));
+    let out = ilc(&["procedure", bad.to_str().expect("utf-8"), "--json"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("bad.toml:"), "{}", stderr(&out));
+    assert!(stderr(&out).contains(": TOML syntax: "), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    let missing = dir.join("missing.toml");
+    let out = ilc(&["procedure", missing.to_str().expect("utf-8")]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("missing.toml: cannot read the procedure file"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+fn default_plan() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/plans/a320-pinar1u.toml")
+}
+
+#[test]
+fn plan_writes_the_reference_and_the_report_and_keeps_them_unless_forced() {
+    let dir = scratch("plan");
+    let out_dir = dir.join("out");
+    let config = default_plan();
+    let args = ["plan", config.to_str().expect("utf-8"), "--out", out_dir.to_str().expect("utf-8")];
+    let out = ilc(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(out_dir.join("reference.csv")).expect("reference.csv");
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t_s,tas_m_s,gamma_rad,x_m,h_m,mass_kg,thrust_n,cl"));
+    let rows: Vec<Vec<f64>> =
+        lines.map(|l| l.split(',').map(|c| c.parse().expect("a number")).collect()).collect();
+    assert!(rows.len() > 100);
+    // Time steps of dt = 2 s; the climb from 1000 m ends near 10000 m.
+    assert_eq!(rows[1][0] - rows[0][0], 2.0);
+    assert!((rows[0][4] - 1000.0).abs() < 1e-6);
+    assert!((rows[rows.len() - 1][4] - 10_000.0).abs() < 100.0, "{:?}", rows.last());
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("plan.json")).expect("plan.json"),
+    )
+    .expect("JSON");
+    for key in
+        ["fuel_kg", "time_s", "distance_m", "solve_ms", "kkt_residual", "hamiltonian_max_abs"]
+    {
+        assert!(report[key].as_f64().is_some_and(f64::is_finite), "{key}: {}", report[key]);
+    }
+    assert_eq!(report["converged"], true);
+    assert!(report["sqp_iterations"].as_u64().is_some());
+    let names: Vec<&str> = report["fixes"]
+        .as_array()
+        .expect("fixes")
+        .iter()
+        .filter_map(|f| f["name"].as_str())
+        .collect();
+    assert_eq!(names, ["MD051", "RBO", "PINAR", "MD050"]);
+    // A second run without --force keeps the files.
+    let again = ilc(&args);
+    assert!(!again.status.success());
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+}
+
+#[test]
+fn a_bad_plan_config_names_the_file_line_and_key_and_writes_nothing() {
+    let dir = scratch("plan-bad");
+    let text = std::fs::read_to_string(default_plan()).expect("fixture");
+    let procedure =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/procedures/LEMD-PINAR1U.toml");
+    let text = text.replace(
+        "procedure = \"../procedures/LEMD-PINAR1U.toml\"",
+        &format!("procedure = {:?}", procedure.to_str().expect("utf-8")),
+    );
+    for (name, edit, expected) in [
+        (
+            "unknown",
+            text.replace("mass_kg = 65000.0", "mass_kg = 65000.0\nmass_t = 65.0"),
+            "initial.mass_t",
+        ),
+        ("negative", text.replace("dt_s = 2.0", "dt_s = -2.0"), "reference.dt_s"),
+        ("heavy", text.replace("mass_kg = 65000.0", "mass_kg = 95000.0"), "initial.mass_kg"),
+        (
+            "unconverged",
+            text.replace("intervals = 60", "intervals = 60\nmax_iterations = 2"),
+            "did not converge",
+        ),
+    ] {
+        let config = dir.join(format!("{name}.toml"));
+        write(&config, &edit);
+        let out_dir = dir.join(name);
+        let out = ilc(&[
+            "plan",
+            config.to_str().expect("utf-8"),
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+        ]);
+        assert!(!out.status.success(), "{name}");
+        let message = stderr(&out);
+        assert!(message.contains(expected), "{name}: {message}");
+        assert!(!out_dir.join("reference.csv").exists(), "{name}: wrote a reference");
+    }
+}

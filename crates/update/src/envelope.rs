@@ -64,25 +64,40 @@ impl Default for EnvelopeSettings {
     }
 }
 
-/// One limit `g(x, u) <= 0`.
+/// One limit of Eq. (22), `g(x, u) <= 0` on the vertical model's state and input (SI),
+/// shared by the learner's constraints and the trajectory planner.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Limit {
+#[non_exhaustive]
+pub enum Limit {
+    /// `T_idle(h, V) - T <= 0`.
     ThrustIdle,
+    /// `T - T_max,climb(h, V) <= 0`.
     ThrustMaxClimb,
+    /// `-C_L <= 0`.
     LiftCoefficientMin,
+    /// `C_L - C_L,max <= 0`.
     LiftCoefficientMax(f64),
+    /// `gamma_min - gamma <= 0`, rad.
     GammaMin(f64),
+    /// `gamma - gamma_max <= 0`, rad.
     GammaMax(f64),
+    /// `CAS - V_MO <= 0`, m/s.
     MaxOperatingCas(f64),
+    /// `Mach - M_MO <= 0`.
     MaxOperatingMach(f64),
+    /// `V_min,CAS(m, h) - CAS <= 0`.
     MinSpeed,
+    /// `h - h_max,act(m) <= 0`.
     MaxAltitude,
+    /// `sign dV/dt - a_l <= 0` (sign +1 or -1), m/s^2.
     AccelLong(f64, f64),
+    /// `sign V dgamma/dt - a_n <= 0` (sign +1 or -1), m/s^2.
     AccelNormal(f64, f64),
 }
 
 impl Limit {
-    fn name(self) -> &'static str {
+    /// A short description, e.g. `"thrust <= max climb"`.
+    pub fn name(self) -> &'static str {
         match self {
             Limit::ThrustIdle => "thrust >= idle",
             Limit::ThrustMaxClimb => "thrust <= max climb",
@@ -103,7 +118,7 @@ impl Limit {
 
     /// Whether the limit involves the input (applied at `k = 0..N`) or only the state
     /// (applied at `k = 1..=N`).
-    fn uses_input(self) -> bool {
+    pub fn uses_input(self) -> bool {
         matches!(
             self,
             Limit::ThrustIdle
@@ -115,8 +130,22 @@ impl Limit {
         )
     }
 
-    /// `g(x, u)`, SI; feasible when `<= 0`.
-    fn value<S: Scalar>(self, model: &VerticalModel, x: &[S; NX], u: &[S; NU], t_s: f64) -> S {
+    /// A characteristic magnitude of `g` (its unit), to scale rows: thrust 10^5 N, speeds
+    /// 100 m/s, Mach and `C_L` 1, angles 0.1 rad, altitude 1000 m, accelerations 1 m/s^2.
+    pub fn scale(self) -> f64 {
+        match self {
+            Limit::ThrustIdle | Limit::ThrustMaxClimb => 1e5,
+            Limit::LiftCoefficientMin | Limit::LiftCoefficientMax(_) => 1.0,
+            Limit::GammaMin(_) | Limit::GammaMax(_) => 0.1,
+            Limit::MaxOperatingCas(_) | Limit::MinSpeed => 100.0,
+            Limit::MaxOperatingMach(_) => 1.0,
+            Limit::MaxAltitude => 1000.0,
+            Limit::AccelLong(..) | Limit::AccelNormal(..) => 1.0,
+        }
+    }
+
+    /// `g(x, u)`, SI; feasible when `<= 0`. `t_s` is the time the wind field is read at.
+    pub fn value<S: Scalar>(self, model: &VerticalModel, x: &[S; NX], u: &[S; NU], t_s: f64) -> S {
         let ac = &model.aircraft;
         let dev = S::cst(model.params.isa_dev_k);
         let (v, h, m) = (x[V], x[H], x[M]);
@@ -184,7 +213,8 @@ pub fn limit_values(
     limits(model, settings).into_iter().map(|l| (l.name(), l.value(model, x, u, t_s))).collect()
 }
 
-fn limits(model: &VerticalModel, settings: &EnvelopeSettings) -> Vec<Limit> {
+/// The limits `settings` asks for, with their values from the model's aircraft.
+pub fn limits(model: &VerticalModel, settings: &EnvelopeSettings) -> Vec<Limit> {
     let ac = &model.aircraft;
     let mut limits = Vec::new();
     if settings.thrust {

@@ -1,0 +1,448 @@
+//! The collocated climb problem as a nonlinear program: Hermite-Simpson collocation in
+//! along-track distance, with the flight envelope at every node and midpoint.
+//!
+//! The independent variable is the along-track distance `s` from the runway's departure
+//! end. The states are `y = (V, gamma, h, m, t)` and the inputs `u = (T, C_L)`; with the
+//! vertical model's time derivatives `f` (Eq. (23)),
+//!
+//! ```text
+//! dy/ds = (V', gamma', h', m', 1) / s',    s' = V cos(gamma) + W
+//! ```
+//!
+//! The mesh has a node at every constrained waypoint, so the procedure's altitude limits are
+//! bounds at nodes; the segment after the last waypoint has a free length `L`. Each interval
+//! of length `H` has the separated Hermite-Simpson defects
+//!
+//! ```text
+//! y_{k+1} - y_k - H/6 (f_k + 4 f_c + f_{k+1}) = 0
+//! y_c - (y_k + y_{k+1})/2 - H/8 (f_k - f_{k+1}) = 0
+//! ```
+//!
+//! Every function of the program is one small [`Element`] of a few variables, generic over
+//! the scalar, so its Jacobian (one dual pass per variable) and the Hessian of its weighted
+//! rows (one hyper-dual pass per pair) are exact.
+
+use crate::problem::ClimbProblem;
+use ilc_atmosphere::num_dual::{Dual64, HyperDual64};
+use ilc_atmosphere::{Scalar, speed};
+use ilc_dynamics::Dynamics;
+use ilc_dynamics::vertical::{self, VerticalModel};
+use ilc_update::envelope::Limit;
+
+/// Variables per collocation point: `V, gamma, h, m, t, T, C_L`.
+pub(crate) const NP: usize = 7;
+/// Index of each variable within a point.
+pub(crate) const IV: usize = 0;
+pub(crate) const IG: usize = 1;
+pub(crate) const IH: usize = 2;
+pub(crate) const IM: usize = 3;
+pub(crate) const IT: usize = 4;
+pub(crate) const ITHRUST: usize = 5;
+pub(crate) const ICL: usize = 6;
+/// States per point (the first five variables).
+pub(crate) const NS: usize = 5;
+
+/// Scale of each point variable (the solver's variable is the physical value divided by it).
+pub(crate) const POINT_SCALE: [f64; NP] = [100.0, 0.1, 1000.0, 1000.0, 100.0, 1e5, 1.0];
+/// Scale of the free final length, m.
+pub(crate) const LENGTH_SCALE: f64 = 1e5;
+/// Shortest final segment, m.
+pub(crate) const MIN_FINAL_LENGTH_M: f64 = 1000.0;
+
+/// The mesh: points `0..P` (even: nodes, odd: midpoints), intervals between nodes.
+#[derive(Clone, Debug)]
+pub(crate) struct Mesh {
+    /// Along-track position of each point on the fixed part, m; for points of the free
+    /// segment, the position of its start.
+    pub base_m: Vec<f64>,
+    /// For points of the free segment, the fraction of `L` past its start (0 elsewhere).
+    pub fraction: Vec<f64>,
+    /// For each interval: fixed length (m), or `None` for an interval of the free segment.
+    pub interval_m: Vec<Option<f64>>,
+    /// Intervals of the free segment.
+    pub free_intervals: usize,
+    /// The node index of each waypoint constraint.
+    pub waypoint_points: Vec<usize>,
+}
+
+impl Mesh {
+    pub fn points(&self) -> usize {
+        self.base_m.len()
+    }
+
+    pub fn intervals(&self) -> usize {
+        self.interval_m.len()
+    }
+
+    /// Along-track position of point `p` for a final length `length_m`.
+    pub fn position<S: Scalar>(&self, p: usize, length_m: S) -> S {
+        length_m * self.fraction[p] + self.base_m[p]
+    }
+
+    /// Length of interval `i` for a final length `length_m`.
+    pub fn interval_length<S: Scalar>(&self, i: usize, length_m: S) -> S {
+        match self.interval_m[i] {
+            Some(h) => S::cst(h),
+            None => length_m / self.free_intervals as f64,
+        }
+    }
+
+    /// A mesh from `start_m` through the waypoints (`stops_m`, increasing, each beyond the
+    /// start) to a free end, with about `intervals` intervals in all for a guessed total
+    /// length: at least two per segment, the rest by length.
+    pub fn new(start_m: f64, stops_m: &[f64], guess_end_m: f64, intervals: usize) -> Self {
+        let mut bounds = vec![start_m];
+        bounds.extend_from_slice(stops_m);
+        let free_start = *bounds.last().unwrap_or(&start_m);
+        let total = (guess_end_m - start_m).max(1.0);
+        let count = |length: f64| ((intervals as f64 * length / total).round() as usize).max(2);
+        let (mut base_m, mut fraction, mut interval_m) = (Vec::new(), Vec::new(), Vec::new());
+        let mut waypoint_points = Vec::new();
+        for w in bounds.windows(2) {
+            let k = count(w[1] - w[0]);
+            let h = (w[1] - w[0]) / k as f64;
+            for j in 0..k {
+                base_m.push(w[0] + j as f64 * h);
+                base_m.push(w[0] + (j as f64 + 0.5) * h);
+                fraction.extend([0.0, 0.0]);
+                interval_m.push(Some(h));
+            }
+            waypoint_points.push(base_m.len());
+        }
+        let free_intervals = count(guess_end_m - free_start);
+        for j in 0..free_intervals {
+            let f = j as f64 / free_intervals as f64;
+            base_m.extend([free_start, free_start]);
+            fraction.extend([f, f + 0.5 / free_intervals as f64]);
+            interval_m.push(None);
+        }
+        base_m.push(free_start);
+        fraction.push(1.0);
+        Self { base_m, fraction, interval_m, free_intervals, waypoint_points }
+    }
+}
+
+/// One function of the program and the variables it reads.
+#[derive(Clone, Debug)]
+pub(crate) enum Element {
+    /// The two Hermite-Simpson defects of an interval (10 equality rows).
+    Defect { interval: usize },
+    /// The envelope limits at a point (one inequality row per limit).
+    Path { point: usize },
+    /// The initial state (5 equality rows).
+    Initial,
+    /// The final altitude, level flight and cruise Mach (3 equality rows).
+    Final,
+    /// A waypoint's altitude window and speed limit at its node (inequality rows).
+    Waypoint { index: usize },
+    /// The free segment's minimum length (one inequality row).
+    FinalLength,
+}
+
+/// The program: mesh, elements, variable layout.
+pub(crate) struct Nlp<'a> {
+    pub problem: &'a ClimbProblem,
+    pub mesh: Mesh,
+    pub limits: Vec<Limit>,
+    pub elements: Vec<Element>,
+    /// Number of variables: `NP` per point and the final length.
+    pub n_vars: usize,
+}
+
+/// Physical values from scaled variables.
+fn unscale<S: Scalar>(v: &[S], scales: &[f64]) -> Vec<S> {
+    v.iter().zip(scales).map(|(x, s)| *x * *s).collect()
+}
+
+impl<'a> Nlp<'a> {
+    pub fn new(problem: &'a ClimbProblem, mesh: Mesh) -> Self {
+        let limits = ilc_update::envelope::limits(&problem.model, &problem.envelope);
+        let mut elements = vec![Element::Initial, Element::Final, Element::FinalLength];
+        elements.extend((0..mesh.intervals()).map(|interval| Element::Defect { interval }));
+        elements.extend((0..mesh.points()).map(|point| Element::Path { point }));
+        elements.extend((0..problem.waypoints.len()).map(|index| Element::Waypoint { index }));
+        let n_vars = mesh.points() * NP + 1;
+        Self { problem, mesh, limits, elements, n_vars }
+    }
+
+    pub fn length_var(&self) -> usize {
+        self.n_vars - 1
+    }
+
+    pub fn var(&self, point: usize, j: usize) -> usize {
+        point * NP + j
+    }
+
+    /// The variables an element reads (solver indices), in the order `eval` takes them.
+    pub fn vars(&self, element: &Element) -> Vec<usize> {
+        let point = |p: usize| (0..NP).map(move |j| p * NP + j);
+        let last = self.mesh.points() - 1;
+        match *element {
+            Element::Defect { interval } => {
+                let mut v: Vec<usize> = (2 * interval..=2 * interval + 2).flat_map(point).collect();
+                v.push(self.length_var());
+                v
+            }
+            Element::Path { point: p } => {
+                let mut v: Vec<usize> = point(p).collect();
+                v.push(self.length_var());
+                v
+            }
+            Element::Initial => point(0).collect(),
+            Element::Final => point(last).collect(),
+            Element::Waypoint { index } => point(self.mesh.waypoint_points[index]).collect(),
+            Element::FinalLength => vec![self.length_var()],
+        }
+    }
+
+    /// Whether the element's rows are equalities.
+    pub fn is_equality(element: &Element) -> bool {
+        matches!(element, Element::Defect { .. } | Element::Initial | Element::Final)
+    }
+
+    /// Number of rows of an element.
+    pub fn rows(&self, element: &Element) -> usize {
+        match *element {
+            Element::Defect { .. } => 2 * NS,
+            Element::Path { .. } => self.limits.len(),
+            Element::Initial => NS,
+            Element::Final => 3,
+            Element::Waypoint { index } => {
+                let w = &self.problem.waypoints[index];
+                usize::from(w.min_alt_m.is_some())
+                    + usize::from(w.max_alt_m.is_some())
+                    + usize::from(w.max_cas_m_s.is_some())
+            }
+            Element::FinalLength => 1,
+        }
+    }
+
+    /// `dy/ds` at a point (physical values) and the time derivatives' along-track speed.
+    fn slope<S: Scalar>(&self, y: &[S], u: &[S], s_m: S) -> [S; NS] {
+        let model: &VerticalModel = &self.problem.model;
+        let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
+        let uu = [u[0], u[1]];
+        let d = model.derivative(&x, &uu, y[IT].value());
+        let ground = d[vertical::X];
+        [
+            d[vertical::V] / ground,
+            d[vertical::GAMMA] / ground,
+            d[vertical::H] / ground,
+            d[vertical::M] / ground,
+            ground.recip(),
+        ]
+    }
+
+    /// The element's rows at scaled variables `v` (as listed by [`Nlp::vars`]), each row in
+    /// units of its scale (`<= 0` for inequalities, `= 0` for equalities).
+    pub fn eval<S: Scalar>(&self, element: &Element, v: &[S]) -> Vec<S> {
+        let problem = self.problem;
+        match *element {
+            Element::Defect { interval } => {
+                let length = v[3 * NP] * LENGTH_SCALE;
+                let p = |k: usize| unscale(&v[k * NP..(k + 1) * NP], &POINT_SCALE);
+                let (a, c, b) = (p(0), p(1), p(2));
+                let s = |q: usize| self.mesh.position(2 * interval + q, length);
+                let fa = self.slope(&a[..NS], &a[NS..], s(0));
+                let fc = self.slope(&c[..NS], &c[NS..], s(1));
+                let fb = self.slope(&b[..NS], &b[NS..], s(2));
+                let h = self.mesh.interval_length(interval, length);
+                let mut rows = Vec::with_capacity(2 * NS);
+                for j in 0..NS {
+                    let simpson = b[j] - a[j] - h / 6.0 * (fa[j] + fc[j] * 4.0 + fb[j]);
+                    rows.push(simpson / POINT_SCALE[j]);
+                }
+                for j in 0..NS {
+                    let interpolation = c[j] - (a[j] + b[j]) * 0.5 - h / 8.0 * (fa[j] - fb[j]);
+                    rows.push(interpolation / POINT_SCALE[j]);
+                }
+                rows
+            }
+            Element::Path { point } => {
+                let y = unscale(&v[..NP], &POINT_SCALE);
+                let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
+                let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
+                let u = [y[ITHRUST], y[ICL]];
+                let t = y[IT].value();
+                self.limits
+                    .iter()
+                    .map(|limit| limit.value(&problem.model, &x, &u, t) / limit.scale())
+                    .collect()
+            }
+            Element::Initial => {
+                let start = &problem.initial;
+                let target = [start.tas_m_s, start.gamma_rad, start.alt_m, start.mass_kg, 0.0];
+                (0..NS).map(|j| v[j] - target[j] / POINT_SCALE[j]).collect()
+            }
+            Element::Final => {
+                let y = unscale(&v[..NP], &POINT_SCALE);
+                let mach = speed::tas_to_mach(y[IV], y[IH], S::cst(problem.model.params.isa_dev_k));
+                vec![
+                    (y[IH] - problem.final_alt_m) / POINT_SCALE[IH],
+                    y[IG] / POINT_SCALE[IG],
+                    mach - problem.cruise_mach,
+                ]
+            }
+            Element::Waypoint { index } => {
+                let w = &problem.waypoints[index];
+                let y = unscale(&v[..NP], &POINT_SCALE);
+                let mut rows = Vec::new();
+                if let Some(min) = w.min_alt_m {
+                    rows.push((-y[IH] + min) / POINT_SCALE[IH]);
+                }
+                if let Some(max) = w.max_alt_m {
+                    rows.push((y[IH] - max) / POINT_SCALE[IH]);
+                }
+                if let Some(max) = w.max_cas_m_s {
+                    let dev = S::cst(problem.model.params.isa_dev_k);
+                    rows.push((speed::tas_to_cas(y[IV], y[IH], dev) - max) / 100.0);
+                }
+                rows
+            }
+            Element::FinalLength => vec![-v[0] + MIN_FINAL_LENGTH_M / LENGTH_SCALE],
+        }
+    }
+
+    /// Values and Jacobian (row-major, `rows x vars`) of an element at `z`.
+    pub fn jacobian(&self, element: &Element, z: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let vars = self.vars(element);
+        let base: Vec<Dual64> = vars.iter().map(|&i| Dual64::from(z[i])).collect();
+        let mut values = Vec::new();
+        let mut jac = vec![vec![0.0; vars.len()]; self.rows(element)];
+        for a in 0..vars.len() {
+            let mut v = base.clone();
+            v[a] = Dual64::new(z[vars[a]], 1.0);
+            let out = self.eval(element, &v);
+            if a == 0 {
+                values = out.iter().map(|o| o.re).collect();
+            }
+            for (r, o) in out.iter().enumerate() {
+                jac[r][a] = o.eps;
+            }
+        }
+        (values, jac)
+    }
+
+    /// The Hessian of `sum_r w_r row_r` of an element at `z` (`vars x vars`, symmetric).
+    pub fn hessian(&self, element: &Element, z: &[f64], weights: &[f64]) -> Vec<Vec<f64>> {
+        let vars = self.vars(element);
+        let n = vars.len();
+        let base: Vec<HyperDual64> = vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
+        let mut hess = vec![vec![0.0; n]; n];
+        for a in 0..n {
+            for b in a..n {
+                let mut v = base.clone();
+                if a == b {
+                    v[a] = HyperDual64::new(z[vars[a]], 1.0, 1.0, 0.0);
+                } else {
+                    v[a] = HyperDual64::new(z[vars[a]], 1.0, 0.0, 0.0);
+                    v[b] = HyperDual64::new(z[vars[b]], 0.0, 1.0, 0.0);
+                }
+                let out = self.eval(element, &v);
+                let value: f64 = out.iter().zip(weights).map(|(o, w)| o.eps1eps2 * w).sum();
+                hess[a][b] = value;
+                hess[b][a] = value;
+            }
+        }
+        hess
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::{ClimbProblem, InitialState};
+    use ilc_dynamics::ModelParameters;
+    use ilc_update::envelope::EnvelopeSettings;
+
+    fn problem() -> ClimbProblem {
+        ClimbProblem {
+            model: VerticalModel::new(
+                ilc_bada::bundled::open_a320().expect("bundled"),
+                ModelParameters::nominal(),
+            ),
+            initial: InitialState {
+                along_track_m: 0.0,
+                tas_m_s: 130.0,
+                gamma_rad: 0.05,
+                alt_m: 1000.0,
+                mass_kg: 65_000.0,
+            },
+            final_alt_m: 10_000.0,
+            cruise_mach: 0.78,
+            cost_index_kg_s: 0.5,
+            envelope: EnvelopeSettings::default(),
+            waypoints: vec![],
+        }
+    }
+
+    /// A plausible point of the program: a climb at 150-200 m/s.
+    fn point(nlp: &Nlp<'_>) -> Vec<f64> {
+        let mut z = vec![0.0; nlp.n_vars];
+        for p in 0..nlp.mesh.points() {
+            let f = p as f64 / nlp.mesh.points() as f64;
+            let y = [
+                150.0 + 50.0 * f,
+                0.05 - 0.03 * f,
+                1000.0 + 9000.0 * f,
+                65_000.0 - 1000.0 * f,
+                600.0 * f,
+                1.1e5 - 4e4 * f,
+                0.5 + 0.1 * f,
+            ];
+            for j in 0..NP {
+                z[p * NP + j] = y[j] / POINT_SCALE[j] * (1.0 + 0.01 * ((p * 7 + j) as f64).sin());
+            }
+        }
+        z[nlp.length_var()] = 150_000.0 / LENGTH_SCALE;
+        z
+    }
+
+    #[test]
+    fn jacobians_and_hessians_match_central_differences() {
+        let problem = problem();
+        let mesh = Mesh::new(0.0, &[], 150_000.0, 6);
+        let nlp = Nlp::new(&problem, mesh);
+        let z = point(&nlp);
+        for element in [
+            Element::Defect { interval: 1 },
+            Element::Defect { interval: 4 },
+            Element::Path { point: 5 },
+            Element::Final,
+        ] {
+            let vars = nlp.vars(&element);
+            let rows = nlp.rows(&element);
+            let weights: Vec<f64> = (0..rows).map(|r| 1.0 + 0.3 * r as f64).collect();
+            let (_, jac) = nlp.jacobian(&element, &z);
+            let hess = nlp.hessian(&element, &z, &weights);
+            // Central differences of the exact Jacobian: truncation ~h^2, h = 1e-5 of a unit
+            // variable.
+            let h = 1e-5;
+            for (b, &vb) in vars.iter().enumerate() {
+                let (mut plus, mut minus) = (z.clone(), z.clone());
+                plus[vb] += h;
+                minus[vb] -= h;
+                let (values_plus, jac_plus) = nlp.jacobian(&element, &plus);
+                let (values_minus, jac_minus) = nlp.jacobian(&element, &minus);
+                for r in 0..rows {
+                    let fd = (values_plus[r] - values_minus[r]) / (2.0 * h);
+                    assert!(
+                        (jac[r][b] - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
+                        "{element:?} d{r}/d{b}: {} vs {fd}",
+                        jac[r][b]
+                    );
+                }
+                for a in 0..vars.len() {
+                    let fd: f64 = (0..rows)
+                        .map(|r| weights[r] * (jac_plus[r][a] - jac_minus[r][a]) / (2.0 * h))
+                        .sum();
+                    assert!(
+                        (hess[a][b] - fd).abs() <= 1e-5 * (1.0 + fd.abs()),
+                        "{element:?} H[{a}][{b}]: {} vs {fd}",
+                        hess[a][b]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,418 @@
+//! `plan`: the fuel-optimal climb from a problem, with the verification outputs of the
+//! collocation (costates, Hamiltonian, active path limits), and its reference trajectory on
+//! the learner's time grid.
+
+use crate::PlannerError;
+use crate::nlp::{self, Element, Mesh, NP, NS, Nlp, POINT_SCALE};
+use crate::problem::{ClimbProblem, Waypoint};
+use crate::sqp::{self, KktResidual, SqpSettings};
+use ilc_atmosphere::isa;
+use ilc_bada::climb::{ClimbSettings, schedule_climb};
+use ilc_dynamics::vertical::{self, VerticalModel};
+use ilc_dynamics::{Discretization, step};
+use ilc_update::envelope::{EnvelopeSettings, limit_values};
+
+/// Settings of the planner.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSettings {
+    /// About how many collocation intervals in all (at least two between waypoints).
+    pub intervals: usize,
+    /// The SQP iteration.
+    pub sqp: SqpSettings,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        Self { intervals: 60, sqp: SqpSettings::default() }
+    }
+}
+
+/// One collocation point of the plan (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanPoint {
+    /// Along-track distance from the departure end, m.
+    pub along_track_m: f64,
+    /// True airspeed, m/s.
+    pub tas_m_s: f64,
+    /// Flight-path angle, rad.
+    pub gamma_rad: f64,
+    /// Altitude, m.
+    pub alt_m: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Time since the start, s.
+    pub time_s: f64,
+    /// Thrust, N.
+    pub thrust_n: f64,
+    /// Lift coefficient.
+    pub cl: f64,
+    /// Whether the point is a mesh node (else an interval midpoint).
+    pub node: bool,
+}
+
+/// The costates at an interval's midpoint, from its Simpson-defect multipliers: the
+/// sensitivity of the cost (kg of fuel, plus the cost index times time) to each state, in
+/// kg per unit of `V` (m/s), `gamma` (rad), `h` (m), `m` (kg) and `t` (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Costate {
+    /// Along-track distance of the midpoint, m.
+    pub along_track_m: f64,
+    /// `p_V, p_gamma, p_h, p_m, p_t`.
+    pub values: [f64; NS],
+    /// The Hamiltonian `p . dy/ds` there, kg/m: constant along an optimal climb of a calm
+    /// atmosphere, zero with the free final distance, and allowed to jump only at waypoints
+    /// whose constraint is active.
+    pub hamiltonian: f64,
+}
+
+/// A path limit that binds somewhere.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActiveLimit {
+    /// The limit.
+    pub name: &'static str,
+    /// Along-track distance of the point, m.
+    pub along_track_m: f64,
+    /// Its multiplier (cost per unit of the limit's scale).
+    pub multiplier: f64,
+}
+
+/// A waypoint as planned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedWaypoint {
+    /// The constraint.
+    pub waypoint: Waypoint,
+    /// Planned altitude there, m.
+    pub alt_m: f64,
+    /// Planned time there, s.
+    pub time_s: f64,
+}
+
+/// The planner's result. A plan that did not converge keeps its last iterate for
+/// inspection, but [`Plan::reference`] refuses it.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Whether the KKT conditions hold to the tolerance.
+    pub converged: bool,
+    /// Why the iteration stopped.
+    pub message: String,
+    /// SQP iterations.
+    pub iterations: usize,
+    /// The KKT residuals of the last iterate.
+    pub residual: KktResidual,
+    /// The collocation points.
+    pub points: Vec<PlanPoint>,
+    /// Fuel burned, kg.
+    pub fuel_kg: f64,
+    /// Duration, s.
+    pub time_s: f64,
+    /// Along-track length of the climb, m.
+    pub distance_m: f64,
+    /// Costates and Hamiltonian at each interval's midpoint.
+    pub costates: Vec<Costate>,
+    /// The path limits with a positive multiplier.
+    pub active: Vec<ActiveLimit>,
+    /// The waypoints beyond the start, as planned.
+    pub waypoints: Vec<PlannedWaypoint>,
+    /// Waypoints at or before the start, not constrained.
+    pub behind_start: Vec<Waypoint>,
+    /// The largest value of any path limit `g` (scaled, `<= 0` when feasible) at the points.
+    pub max_limit_value: f64,
+    /// Whether the end of the climb is held at its shortest distance past the last waypoint
+    /// (1 km): then the final distance is not free, and the Hamiltonian need not vanish.
+    pub end_held_at_last_waypoint: bool,
+    problem: ClimbProblem,
+}
+
+/// Linear interpolation of `ys` over increasing `xs` at `x` (clamped at the ends).
+fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let last = xs.len() - 1;
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[last] {
+        return ys[last];
+    }
+    let i = xs.partition_point(|&v| v <= x).clamp(1, last);
+    let f = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
+    ys[i - 1] + f * (ys[i] - ys[i - 1])
+}
+
+/// The schedule climb (APF speeds, maximum climb thrust) as a first guess.
+fn initial_guess(
+    problem: &ClimbProblem,
+    intervals: usize,
+) -> Result<(Mesh, Vec<f64>), PlannerError> {
+    let i = &problem.initial;
+    let model = &problem.model;
+    let mut settings = ClimbSettings::new(i.alt_m, problem.final_alt_m, i.mass_kg);
+    settings.isa_dev_k = model.params.isa_dev_k;
+    let climb = schedule_climb(&model.aircraft, &settings)
+        .map_err(|e| PlannerError::InitialGuess(e.to_string()))?;
+    let samples = &climb.samples;
+    let s: Vec<f64> = samples.iter().map(|c| i.along_track_m + c.distance_m).collect();
+    let end_m = *s.last().unwrap_or(&i.along_track_m);
+    let stops: Vec<f64> = problem.waypoints.iter().map(|w| w.along_track_m).collect();
+    let free_start = stops.last().copied().unwrap_or(i.along_track_m);
+    if end_m - free_start < 2.0 * nlp::MIN_FINAL_LENGTH_M {
+        return Err(PlannerError::InitialGuess(format!(
+            "the schedule climb reaches {} m at {:.0} m along track, before the last waypoint \
+             at {:.0} m; the planner needs the climb to end beyond the procedure",
+            problem.final_alt_m, end_m, free_start
+        )));
+    }
+    let mesh = Mesh::new(i.along_track_m, &stops, end_m, intervals);
+    let column = |f: &dyn Fn(&ilc_bada::climb::ClimbSample) -> f64| -> Vec<f64> {
+        samples.iter().map(f).collect()
+    };
+    let tas = column(&|c| c.tas_m_s);
+    let alt = column(&|c| c.alt_m);
+    let mass = column(&|c| c.mass_kg);
+    let time = column(&|c| c.time_s);
+    let thrust = column(&|c| c.thrust_n);
+    let gamma = column(&|c| (c.rocd_m_s / c.tas_m_s).clamp(-1.0, 1.0).asin());
+    let length = end_m - free_start;
+    let mut z = vec![0.0; mesh.points() * NP + 1];
+    for p in 0..mesh.points() {
+        let at = mesh.position(p, length);
+        let (v, g, h, m) = (
+            interpolate(&s, &tas, at),
+            interpolate(&s, &gamma, at),
+            interpolate(&s, &alt, at),
+            interpolate(&s, &mass, at),
+        );
+        let rho = isa::density(h, model.params.isa_dev_k);
+        let cl = model.aircraft.lift_coefficient(m, v, rho, g.cos());
+        let point = [v, g, h, m, interpolate(&s, &time, at), interpolate(&s, &thrust, at), cl];
+        for j in 0..NP {
+            z[p * NP + j] = point[j] / POINT_SCALE[j];
+        }
+    }
+    z[mesh.points() * NP] = length / nlp::LENGTH_SCALE;
+    Ok((mesh, z))
+}
+
+/// Plans the fuel-optimal climb of `problem` (paper Section IV) by Hermite-Simpson
+/// collocation and SQP, from the schedule climb as the first guess.
+pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, PlannerError> {
+    let (problem, behind_start) = problem.validated()?;
+    let (mesh, z0) = initial_guess(&problem, settings.intervals)?;
+    let nlp = Nlp::new(&problem, mesh);
+    let result = sqp::solve(&nlp, z0, &settings.sqp)?;
+    let z = &result.z;
+    let length = z[nlp.length_var()] * nlp::LENGTH_SCALE;
+    let points: Vec<PlanPoint> = (0..nlp.mesh.points())
+        .map(|p| {
+            let v = |j: usize| z[p * NP + j] * POINT_SCALE[j];
+            PlanPoint {
+                along_track_m: nlp.mesh.position(p, length),
+                tas_m_s: v(nlp::IV),
+                gamma_rad: v(nlp::IG),
+                alt_m: v(nlp::IH),
+                mass_kg: v(nlp::IM),
+                time_s: v(nlp::IT),
+                thrust_n: v(nlp::ITHRUST),
+                cl: v(nlp::ICL),
+                node: p % 2 == 0,
+            }
+        })
+        .collect();
+    let (first, last) = (points[0], points[points.len() - 1]);
+    let mut costates = Vec::new();
+    let mut active = Vec::new();
+    let mut max_limit_value = f64::NEG_INFINITY;
+    let mut end_held = false;
+    let values = nlp.elements.iter().map(|e| {
+        let v: Vec<f64> = nlp.vars(e).iter().map(|&i| z[i]).collect();
+        nlp.eval(e, &v)
+    });
+    for ((element, multipliers), rows) in nlp.elements.iter().zip(&result.multipliers).zip(values) {
+        match *element {
+            Element::Defect { interval } => {
+                // L = J + lambda . c with c = (y_{k+1} - y_k - ...) / sigma: the costate of
+                // Pontryagin's convention is p = -lambda / sigma, in cost units (1000 kg).
+                let c = points[2 * interval + 1];
+                let mut values = [0.0; NS];
+                for j in 0..NS {
+                    values[j] = -multipliers[j] / POINT_SCALE[j] * 1000.0;
+                }
+                let slope = nlp_slope(&problem.model, &c);
+                let hamiltonian = values.iter().zip(&slope).map(|(p, f)| p * f).sum();
+                costates.push(Costate { along_track_m: c.along_track_m, values, hamiltonian });
+            }
+            Element::Path { point } => {
+                for ((limit, mu), g) in nlp.limits.iter().zip(multipliers).zip(&rows) {
+                    max_limit_value = max_limit_value.max(*g);
+                    if *mu > 1e-9 {
+                        active.push(ActiveLimit {
+                            name: limit.name(),
+                            along_track_m: points[point].along_track_m,
+                            multiplier: *mu,
+                        });
+                    }
+                }
+            }
+            Element::FinalLength => end_held = multipliers[0] > 1e-9,
+            _ => {}
+        }
+    }
+    let waypoints = problem
+        .waypoints
+        .iter()
+        .zip(&nlp.mesh.waypoint_points)
+        .map(|(w, &p)| PlannedWaypoint {
+            waypoint: w.clone(),
+            alt_m: points[p].alt_m,
+            time_s: points[p].time_s,
+        })
+        .collect();
+    Ok(Plan {
+        converged: result.converged,
+        message: result.message,
+        iterations: result.iterations,
+        residual: result.residual,
+        fuel_kg: first.mass_kg - last.mass_kg,
+        time_s: last.time_s - first.time_s,
+        distance_m: last.along_track_m - first.along_track_m,
+        points,
+        costates,
+        active,
+        waypoints,
+        behind_start,
+        max_limit_value,
+        end_held_at_last_waypoint: end_held,
+        problem,
+    })
+}
+
+/// `dy/ds` of a plan point (f64).
+fn nlp_slope(model: &VerticalModel, p: &PlanPoint) -> [f64; NS] {
+    use ilc_dynamics::Dynamics;
+    let x = [p.tas_m_s, p.gamma_rad, p.along_track_m, p.alt_m, p.mass_kg];
+    let d = model.derivative(&x, &[p.thrust_n, p.cl], p.time_s);
+    let ground = d[vertical::X];
+    [
+        d[vertical::V] / ground,
+        d[vertical::GAMMA] / ground,
+        d[vertical::H] / ground,
+        d[vertical::M] / ground,
+        1.0 / ground,
+    ]
+}
+
+/// The plan on the learner's time grid, re-integrated with the discrete step map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// Sample period, s.
+    pub dt_s: f64,
+    /// `x*(0..=N)` in the vertical model's layout `(V, gamma, x, h, m)`.
+    pub states: Vec<[f64; vertical::NX]>,
+    /// `u*(0..N)`: `(T, C_L)`.
+    pub inputs: Vec<[f64; vertical::NU]>,
+    /// Largest distance of the re-integrated altitude from the plan's, m.
+    pub max_alt_gap_m: f64,
+    /// Largest distance of the re-integrated speed from the plan's, m/s.
+    pub max_tas_gap_m_s: f64,
+    /// The limit with the largest value `g` along the reference (SI, `<= 0` when feasible).
+    pub worst_limit: (&'static str, f64),
+}
+
+impl Plan {
+    /// The problem the plan solves.
+    pub fn problem(&self) -> &ClimbProblem {
+        &self.problem
+    }
+
+    /// The plan's state and input at time `t_s` by linear interpolation between the points.
+    pub fn at_time(&self, t_s: f64) -> PlanPoint {
+        let times: Vec<f64> = self.points.iter().map(|p| p.time_s).collect();
+        let column = |f: fn(&PlanPoint) -> f64| -> f64 {
+            let ys: Vec<f64> = self.points.iter().map(f).collect();
+            interpolate(&times, &ys, t_s)
+        };
+        PlanPoint {
+            along_track_m: column(|p| p.along_track_m),
+            tas_m_s: column(|p| p.tas_m_s),
+            gamma_rad: column(|p| p.gamma_rad),
+            alt_m: column(|p| p.alt_m),
+            mass_kg: column(|p| p.mass_kg),
+            time_s: t_s,
+            thrust_n: column(|p| p.thrust_n),
+            cl: column(|p| p.cl),
+            node: false,
+        }
+    }
+
+    /// The reference on a grid of `dt_s` over the climb's duration: the planned inputs at each
+    /// sample, corrected by a proportional law on speed and path angle towards the planned
+    /// states (gains 0.05/s and 0.2/s) so that the open-loop drift of the re-integration stays
+    /// small, and held over each step of the RK4 step map. The recorded inputs are the ones
+    /// flown, so `x*(k+1) = Phi(x*(k), u*(k))` holds exactly.
+    pub fn reference(&self, dt_s: f64) -> Result<Reference, PlannerError> {
+        if !self.converged {
+            return Err(PlannerError::Problem {
+                key: "plan".into(),
+                message: format!(
+                    "did not converge ({}; KKT residual {:.2e}): no reference",
+                    self.message,
+                    self.residual.max()
+                ),
+            });
+        }
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            return Err(PlannerError::Problem {
+                key: "dt_s".into(),
+                message: format!("{dt_s}: expected a positive number of seconds"),
+            });
+        }
+        let model = &self.problem.model;
+        let ac = &model.aircraft;
+        let dev = model.params.isa_dev_k;
+        let disc = Discretization::new(dt_s);
+        let n = (self.time_s / dt_s).floor() as usize;
+        let start = self.points[0];
+        let mut x =
+            [start.tas_m_s, start.gamma_rad, start.along_track_m, start.alt_m, start.mass_kg];
+        let mut states = vec![x];
+        let mut inputs = Vec::with_capacity(n);
+        let (mut max_alt_gap_m, mut max_tas_gap_m_s) = (0.0_f64, 0.0_f64);
+        let mut worst_limit = ("none", f64::NEG_INFINITY);
+        let envelope: &EnvelopeSettings = &self.problem.envelope;
+        use ilc_dynamics::Dynamics;
+        for k in 0..n {
+            let t = k as f64 * dt_s;
+            let target = self.at_time(t);
+            let (v, gamma, h, m) =
+                (x[vertical::V], x[vertical::GAMMA], x[vertical::H], x[vertical::M]);
+            let q_s = 0.5 * isa::density(h, dev) * v * v * ac.wing_area_m2();
+            let mut cl = target.cl + m * v * 0.2 * (target.gamma_rad - gamma) / q_s;
+            let (idle, max_climb) = (ac.thrust_idle(h, v, dev), ac.thrust_max_climb(h, v, dev));
+            let mut thrust =
+                (target.thrust_n + m * 0.05 * (target.tas_m_s - v)).clamp(idle, max_climb);
+            // Envelope protection: the accelerations are affine in thrust (1/m) and in C_L
+            // (q S / m), so a step that would exceed a_l or a_n is cut back to the limit.
+            // The drag changes with C_L, so the two cuts are repeated until they settle.
+            let (a_l, a_n) = (ac.acc_long_max_m_s2(), ac.acc_norm_max_m_s2());
+            for _ in 0..4 {
+                let d = model.derivative(&x, &[thrust, cl], t);
+                let excess_long = d[vertical::V] - d[vertical::V].clamp(-a_l, a_l);
+                thrust =
+                    (thrust - excess_long * m / model.params.thrust_factor).clamp(idle, max_climb);
+                let normal = v * d[vertical::GAMMA];
+                cl -= (normal - normal.clamp(-a_n, a_n)) * m / q_s;
+            }
+            let u = [thrust, cl];
+            for (name, g) in limit_values(model, envelope, &x, &u, t) {
+                if g > worst_limit.1 {
+                    worst_limit = (name, g);
+                }
+            }
+            inputs.push(u);
+            x = step(model, &disc, &x, &u, k);
+            states.push(x);
+            let planned = self.at_time(t + dt_s);
+            max_alt_gap_m = max_alt_gap_m.max((x[vertical::H] - planned.alt_m).abs());
+            max_tas_gap_m_s = max_tas_gap_m_s.max((x[vertical::V] - planned.tas_m_s).abs());
+        }
+        Ok(Reference { dt_s, states, inputs, max_alt_gap_m, max_tas_gap_m_s, worst_limit })
+    }
+}

@@ -1,0 +1,112 @@
+//! What to plan: the aircraft, the initial state, the cruise condition, the envelope and
+//! the procedure's waypoint constraints.
+
+use crate::PlannerError;
+use ilc_dynamics::VerticalModel;
+use ilc_update::envelope::EnvelopeSettings;
+
+/// The state the climb starts from (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialState {
+    /// Along-track distance from the runway's departure end, m.
+    pub along_track_m: f64,
+    /// True airspeed, m/s.
+    pub tas_m_s: f64,
+    /// Flight-path angle, rad.
+    pub gamma_rad: f64,
+    /// Altitude, m.
+    pub alt_m: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+}
+
+/// A constraint of the procedure at an along-track position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Waypoint {
+    /// The fix's name.
+    pub name: String,
+    /// Along-track distance from the departure end, m.
+    pub along_track_m: f64,
+    /// Lowest altitude there, m.
+    pub min_alt_m: Option<f64>,
+    /// Highest altitude there, m.
+    pub max_alt_m: Option<f64>,
+    /// Highest CAS there, m/s.
+    pub max_cas_m_s: Option<f64>,
+}
+
+/// The fuel-optimal climb problem (paper Section IV).
+#[derive(Clone, Debug)]
+pub struct ClimbProblem {
+    /// The nominal vertical model (aircraft and parameters).
+    pub model: VerticalModel,
+    /// Where the climb starts.
+    pub initial: InitialState,
+    /// Cruise altitude, m: the climb ends there in level flight.
+    pub final_alt_m: f64,
+    /// Cruise Mach number at the end of the climb.
+    pub cruise_mach: f64,
+    /// Cost of time, kg of fuel per second: the cost is `fuel + cost_index * time`.
+    pub cost_index_kg_s: f64,
+    /// The limits of Eq. (22) along the climb.
+    pub envelope: EnvelopeSettings,
+    /// Waypoint constraints beyond the start, by increasing along-track distance.
+    pub waypoints: Vec<Waypoint>,
+}
+
+impl ClimbProblem {
+    /// Checks the problem's numbers and orders the waypoints; waypoints at or before the
+    /// start are dropped (the climb begins past them) and returned.
+    pub fn validated(mut self) -> Result<(Self, Vec<Waypoint>), PlannerError> {
+        let bad = |key: &str, message: String| PlannerError::Problem { key: key.into(), message };
+        let i = &self.initial;
+        for (key, value) in [
+            ("initial.tas_m_s", i.tas_m_s),
+            ("initial.alt_m", i.alt_m),
+            ("initial.mass_kg", i.mass_kg),
+            ("final_alt_m", self.final_alt_m),
+            ("cruise_mach", self.cruise_mach),
+        ] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(bad(key, format!("{value}: expected a positive number")));
+            }
+        }
+        if !(i.gamma_rad.is_finite() && i.along_track_m.is_finite()) {
+            return Err(bad("initial", "the path angle and position must be finite".into()));
+        }
+        if !(self.cost_index_kg_s >= 0.0 && self.cost_index_kg_s.is_finite()) {
+            return Err(bad("cost_index", format!("{}: expected >= 0", self.cost_index_kg_s)));
+        }
+        if !(self.final_alt_m > i.alt_m) {
+            return Err(bad(
+                "final_alt_m",
+                format!("{} m: expected above the initial {} m", self.final_alt_m, i.alt_m),
+            ));
+        }
+        let ac = &self.model.aircraft;
+        if !(i.mass_kg >= ac.minimum_mass_kg() && i.mass_kg <= ac.maximum_mass_kg()) {
+            return Err(bad(
+                "initial.mass_kg",
+                format!(
+                    "{} kg: expected within the aircraft's {} to {} kg",
+                    i.mass_kg,
+                    ac.minimum_mass_kg(),
+                    ac.maximum_mass_kg()
+                ),
+            ));
+        }
+        self.waypoints.sort_by(|a, b| a.along_track_m.total_cmp(&b.along_track_m));
+        let (behind, ahead): (Vec<_>, Vec<_>) =
+            self.waypoints.drain(..).partition(|w| w.along_track_m <= i.along_track_m);
+        self.waypoints = ahead;
+        for pair in self.waypoints.windows(2) {
+            if pair[1].along_track_m - pair[0].along_track_m < 1.0 {
+                return Err(bad(
+                    "waypoints",
+                    format!("{} and {} are less than 1 m apart", pair[0].name, pair[1].name),
+                ));
+            }
+        }
+        Ok((self, behind))
+    }
+}

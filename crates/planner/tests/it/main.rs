@@ -1,0 +1,4 @@
+//! Integration tests of ilc-planner.
+
+mod plan;
+mod procedure;
