@@ -25,6 +25,7 @@
 //! intervals = 60
 //! tolerance = 1e-6
 //! max_iterations = 200
+//! max_climb_thrust_fraction = 1.0   # a margin below 1 leaves the learner thrust authority
 //!
 //! [reference]
 //! dt_s = 2.0                  # the learner's sample period
@@ -89,6 +90,7 @@ struct RawPlanner {
     intervals: Option<Spanned<usize>>,
     tolerance: Option<Spanned<f64>>,
     max_iterations: Option<Spanned<usize>>,
+    max_climb_thrust_fraction: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -130,6 +132,8 @@ pub struct PlanConfig {
     pub sqp: SqpSettings,
     /// The learner's sample period, s.
     pub dt_s: f64,
+    /// The fraction of maximum climb thrust the plan may use (1: all of it).
+    pub max_climb_thrust_fraction: f64,
 }
 
 impl PlanConfig {
@@ -188,6 +192,15 @@ impl PlanConfig {
                     format!("{}: expected at least {min}", v.get_ref()),
                 )),
             };
+        let max_climb_thrust_fraction = match &raw.planner.max_climb_thrust_fraction {
+            Some(f) => check(
+                f,
+                "planner.max_climb_thrust_fraction",
+                *f.get_ref() > 0.5 && *f.get_ref() <= 1.0,
+                "a fraction in (0.5, 1]",
+            )?,
+            None => 1.0,
+        };
         sqp.max_iterations =
             count(&raw.planner.max_iterations, "planner.max_iterations", sqp.max_iterations, 1)?;
         Ok(Self {
@@ -211,6 +224,7 @@ impl PlanConfig {
             intervals: count(&raw.planner.intervals, "planner.intervals", 60, 4)?,
             sqp,
             dt_s: positive(&raw.reference.dt_s, "reference.dt_s")?,
+            max_climb_thrust_fraction,
         })
     }
 
@@ -252,7 +266,11 @@ impl PlanConfig {
             cruise_mach: self.cruise_mach,
             cost_index_kg_s: self.cost_index_kg_s,
             // A continuous climb: the path angle never goes negative.
-            envelope: EnvelopeSettings { gamma_min_rad: Some(0.0), ..EnvelopeSettings::default() },
+            envelope: EnvelopeSettings {
+                gamma_min_rad: Some(0.0),
+                max_climb_thrust_fraction: self.max_climb_thrust_fraction,
+                ..EnvelopeSettings::default()
+            },
             waypoints,
         }
     }

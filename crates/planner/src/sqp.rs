@@ -2,14 +2,17 @@
 //! solver.
 //!
 //! Each iteration linearises every element at the current point and solves
-//! `min 1/2 d^T B d + grad J^T d` subject to `c + A_eq d = 0`, `g + A_in d <= 0`, where `B`
-//! is the exact Hessian of the Lagrangian made convex element by element (each element's
-//! Hessian projected onto the positive semi-definite cone by its eigendecomposition) plus a
-//! small proximal term. A backtracking line search on the l1 merit function
-//! `J + rho (||c||_1 + ||max(g, 0)||_1)` globalises the step; the multipliers move with the
-//! step towards the QP's. The iteration stops when the KKT conditions hold: stationarity of
-//! the Lagrangian, feasibility and complementarity, each in the scaled units of the
-//! program.
+//! `min 1/2 d^T B d + grad J^T d` subject to `c + A_eq d = 0`, `g + A_in d <= 0`. Far from a
+//! solution `B` is the Hessian of the Lagrangian made convex element by element (each
+//! element's Hessian projected onto the positive semi-definite cone); once the KKT residual is
+//! below 1e-3, `B` is the exact Hessian plus `rho A_eq^T A_eq`, a term that vanishes on the
+//! QP's feasible set and so leaves its step and multipliers those of Newton's method, falling
+//! back to the projected form when that step is poor. A small proximal term keeps `B`
+//! positive definite. Inequalities far from binding are left out of the QP (the merit
+//! function still counts them). A non-monotone backtracking line search on the l1 merit
+//! function `J + rho (||c||_1 + ||max(g, 0)||_1)` globalises the step, and the multipliers
+//! are the QP's. The iteration stops when the KKT conditions hold: stationarity of the
+//! Lagrangian, feasibility and complementarity, each in the scaled units of the program.
 
 use crate::PlannerError;
 use crate::nlp::Nlp;
@@ -186,10 +189,11 @@ const SCREEN: f64 = 1.0;
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Curvature {
     /// The exact Hessian of the Lagrangian plus `rho` times the squared linearised equality
-    /// and active inequality rows. The added term vanishes on the QP's feasible set (and has
-    /// zero gradient there), so the step and multipliers are the exact-Hessian ones, while it
-    /// makes `P` positive definite wherever the Hessian is, on the tangent space of the
-    /// active constraints: the second-order condition of a strict minimum.
+    /// rows. The added term vanishes on the QP's feasible set (with zero gradient there), so
+    /// the step and multipliers are the exact-Hessian ones, while it makes `P` positive
+    /// definite when the Hessian is on the null space of the equalities (Finsler). Active
+    /// inequalities are not added: a row the QP makes inactive would bias its multipliers
+    /// (seen as stationarity stuck near 1e-3 on a 120-interval mesh).
     Augmented { rho: f64 },
     /// Each element's Hessian projected onto the positive semi-definite cone: always convex,
     /// but it drops negative curvature and so converges only linearly. The fallback.
@@ -412,7 +416,7 @@ pub(crate) fn solve(
             merit.history.remove(0);
         }
         // Far from a solution the projected curvature is the safe model; near one (KKT
-        // residual below 1e-3, after a full step) the exact curvature gives Newton's fast
+        // residual below 1e-3) the exact curvature gives Newton's fast
         // local convergence. An exact step the line search cuts below a quarter is
         // discarded for a projected one, and the augmentation grows for the next try.
         let mut taken = None;

@@ -26,6 +26,10 @@ use ilc_dynamics::vertical::{self, CL, GAMMA, H, M, NU, NX, THRUST, V, VerticalM
 pub struct EnvelopeSettings {
     /// Idle thrust `<= T <=` maximum climb thrust (BADA, at the sample's state).
     pub thrust: bool,
+    /// The fraction of maximum climb thrust the upper thrust limit allows (1 by default). A
+    /// planner may keep a margin below 1, so that the learner, allowed the full thrust, has
+    /// authority left to make up for an aircraft that climbs worse than the nominal one.
+    pub max_climb_thrust_fraction: f64,
     /// `0 <= C_L <= C_L,max` of the clean configuration
     /// ([`ilc_bada::Aircraft::lift_coefficient_max`]).
     pub lift_coefficient: bool,
@@ -52,6 +56,7 @@ impl Default for EnvelopeSettings {
     fn default() -> Self {
         Self {
             thrust: true,
+            max_climb_thrust_fraction: 1.0,
             lift_coefficient: true,
             gamma_min_rad: Some(-5f64.to_radians()),
             gamma_max_rad: Some(15f64.to_radians()),
@@ -71,8 +76,8 @@ impl Default for EnvelopeSettings {
 pub enum Limit {
     /// `T_idle(h, V) - T <= 0`.
     ThrustIdle,
-    /// `T - T_max,climb(h, V) <= 0`.
-    ThrustMaxClimb,
+    /// `T - f T_max,climb(h, V) <= 0`, with `f` the fraction of maximum climb thrust allowed.
+    ThrustMaxClimb(f64),
     /// `-C_L <= 0`.
     LiftCoefficientMin,
     /// `C_L - C_L,max <= 0`.
@@ -100,7 +105,7 @@ impl Limit {
     pub fn name(self) -> &'static str {
         match self {
             Limit::ThrustIdle => "thrust >= idle",
-            Limit::ThrustMaxClimb => "thrust <= max climb",
+            Limit::ThrustMaxClimb(_) => "thrust <= max climb",
             Limit::LiftCoefficientMin => "C_L >= 0",
             Limit::LiftCoefficientMax(_) => "C_L <= C_L,max",
             Limit::GammaMin(_) => "gamma >= gamma_min",
@@ -122,7 +127,7 @@ impl Limit {
         matches!(
             self,
             Limit::ThrustIdle
-                | Limit::ThrustMaxClimb
+                | Limit::ThrustMaxClimb(_)
                 | Limit::LiftCoefficientMin
                 | Limit::LiftCoefficientMax(_)
                 | Limit::AccelLong(..)
@@ -134,7 +139,7 @@ impl Limit {
     /// 100 m/s, Mach and `C_L` 1, angles 0.1 rad, altitude 1000 m, accelerations 1 m/s^2.
     pub fn scale(self) -> f64 {
         match self {
-            Limit::ThrustIdle | Limit::ThrustMaxClimb => 1e5,
+            Limit::ThrustIdle | Limit::ThrustMaxClimb(_) => 1e5,
             Limit::LiftCoefficientMin | Limit::LiftCoefficientMax(_) => 1.0,
             Limit::GammaMin(_) | Limit::GammaMax(_) => 0.1,
             Limit::MaxOperatingCas(_) | Limit::MinSpeed => 100.0,
@@ -151,7 +156,9 @@ impl Limit {
         let (v, h, m) = (x[V], x[H], x[M]);
         match self {
             Limit::ThrustIdle => ac.thrust_idle(h, v, dev) - u[THRUST],
-            Limit::ThrustMaxClimb => u[THRUST] - ac.thrust_max_climb(h, v, dev),
+            Limit::ThrustMaxClimb(fraction) => {
+                u[THRUST] - ac.thrust_max_climb(h, v, dev) * fraction
+            }
             Limit::LiftCoefficientMin => -u[CL],
             Limit::LiftCoefficientMax(cl_max) => u[CL] - cl_max,
             Limit::GammaMin(gamma_min) => -x[GAMMA] + gamma_min,
@@ -218,7 +225,8 @@ pub fn limits(model: &VerticalModel, settings: &EnvelopeSettings) -> Vec<Limit> 
     let ac = &model.aircraft;
     let mut limits = Vec::new();
     if settings.thrust {
-        limits.extend([Limit::ThrustIdle, Limit::ThrustMaxClimb]);
+        limits
+            .extend([Limit::ThrustIdle, Limit::ThrustMaxClimb(settings.max_climb_thrust_fraction)]);
     }
     if settings.lift_coefficient {
         limits.extend([

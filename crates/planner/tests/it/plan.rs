@@ -181,3 +181,18 @@ fn bad_problems_are_errors() {
     let error = plan(p, &PlanSettings::default()).expect_err("ends before PINAR");
     assert!(error.to_string().contains("before the last waypoint"), "{error}");
 }
+
+#[test]
+fn a_thrust_margin_keeps_every_planned_thrust_below_its_fraction() {
+    let mut p = problem();
+    p.envelope.max_climb_thrust_fraction = 0.92;
+    let margin = solve(p, 60);
+    let full = solve(problem(), 60);
+    let ac = &margin.problem().model.aircraft;
+    for point in &margin.points {
+        let limit = 0.92 * ac.thrust_max_climb(point.alt_m, point.tas_m_s, 0.0);
+        assert!(point.thrust_n <= limit * (1.0 + 1e-6), "{} N above {} N", point.thrust_n, limit);
+    }
+    // Less thrust climbs slower and burns more fuel to the same cruise point.
+    assert!(margin.time_s > full.time_s && margin.fuel_kg > full.fuel_kg);
+}

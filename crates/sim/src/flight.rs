@@ -1,0 +1,265 @@
+//! The record of one simulated flight: true and measured states, the inputs the engine
+//! produced, the gusts, the envelope and saturation events, and why it stopped, if it did.
+
+use std::fmt;
+
+/// The per-flight draws of the atmosphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightConditions {
+    /// The flight's temperature deviation from ISA, K (the scenario's plus this flight's
+    /// variation).
+    pub isa_dev_k: f64,
+    /// The factor `1 + eps` on the scenario's wind speed.
+    pub wind_scale: f64,
+}
+
+/// What an [`EnvelopeEvent`] reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum EventKind {
+    /// The commanded thrust was outside the true engine's range and was clipped to it;
+    /// `value` is by how much, N.
+    Saturated,
+    /// The flight exceeded a limit of Eq. (22); `value` is the limit's `g(x, u) > 0` in its
+    /// SI unit (see [`ilc_update::envelope::Limit`]).
+    Exceeded,
+}
+
+/// A run of consecutive samples at which one limit was exceeded (or the thrust saturated).
+///
+/// Consecutive samples of the same limit are merged into one event: a dip below the minimum
+/// speed lasting 40 samples is one event with its first and last sample and its worst value,
+/// not 40 lines. Limits that involve the input are evaluated at the input's samples
+/// `k = 0..N-1` with the state `x(k)` the input meets; limits on the state alone at the
+/// states `k = 1..=N` (the convention of `ilc_update::envelope`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvelopeEvent {
+    /// Saturation or exceedance.
+    pub kind: EventKind,
+    /// The limit's name, from [`ilc_update::envelope::Limit::name`] (e.g. `"thrust <= max
+    /// climb"`, `"CAS >= C_v V_stall"`).
+    pub limit: &'static str,
+    /// The first sample of the run.
+    pub first_k: usize,
+    /// The last sample of the run (equal to `first_k` for a single sample).
+    pub last_k: usize,
+    /// The time of the first sample, s.
+    pub t_s: f64,
+    /// The sample of the worst value.
+    pub worst_k: usize,
+    /// The worst (largest) value over the run, positive, SI (N for saturation).
+    pub value: f64,
+}
+
+impl EnvelopeEvent {
+    /// The number of samples of the run.
+    pub fn samples(&self) -> usize {
+        self.last_k - self.first_k + 1
+    }
+
+    /// Whether the run covers sample `k`.
+    pub fn covers(&self, k: usize) -> bool {
+        (self.first_k..=self.last_k).contains(&k)
+    }
+}
+
+impl fmt::Display for EnvelopeEvent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.kind {
+            EventKind::Saturated => "saturated",
+            EventKind::Exceeded => "exceeded",
+        };
+        write!(
+            f,
+            "{} {what} at samples {}..={} (from t = {} s), worst {} at sample {}",
+            self.limit, self.first_k, self.last_k, self.t_s, self.value, self.worst_k
+        )
+    }
+}
+
+/// Why a flight stopped before its last input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum StopReason {
+    /// The planned initial state (or the true initial mass) is not finite; nothing was flown.
+    NonFiniteInitialState {
+        /// The state's name with unit.
+        state: &'static str,
+    },
+    /// The commanded input `u(k)` is not finite.
+    NonFiniteInput {
+        /// The input's name with unit.
+        input: &'static str,
+    },
+    /// The step from `x(k)` gave a non-finite state `x(k+1)`.
+    NonFiniteState {
+        /// The first non-finite state's name with unit.
+        state: &'static str,
+    },
+    /// The step from `x(k)` gave a finite `x(k+1)` with a non-positive speed or mass, where
+    /// Eq. (23) (which divides by both) means nothing.
+    NonPhysicalState {
+        /// The state's name with unit.
+        state: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StopReason::NonFiniteInitialState { state } => {
+                write!(f, "the initial state {state} is not finite")
+            }
+            StopReason::NonFiniteInput { input } => write!(f, "the input {input} is not finite"),
+            StopReason::NonFiniteState { state } => {
+                write!(f, "the next state {state} is not finite")
+            }
+            StopReason::NonPhysicalState { state, value } => {
+                write!(f, "the next state {state} = {value} is not positive")
+            }
+        }
+    }
+}
+
+/// Where and why a flight stopped.
+///
+/// `k` is the sample whose step could not be flown: the flight holds the finite states
+/// `x(0..=k)` and the `k` inputs that produced them. (For a non-finite initial state, `k = 0`
+/// and no state is recorded.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stop {
+    /// The sample whose step failed.
+    pub k: usize,
+    /// Why.
+    pub reason: StopReason,
+}
+
+impl fmt::Display for Stop {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "flight stopped at sample {}: {}", self.k, self.reason)
+    }
+}
+
+/// One simulated flight.
+///
+/// Index conventions: `states[k]` is `x(k)` and `measured[k]` its measurement, for
+/// `k = 0..=K` (`K = N` for a complete flight of `N` inputs); `applied_inputs[k]`, the input
+/// the engine produced at sample `k` after saturation, and `gusts[k]`, the gust held over
+/// that sample, for `k = 0..K`. The learner's lifted output `y = [y(1) .. y(N)]` is
+/// `measured[1..]`; `measured[0]` is a noisy measurement of the true initial state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Flight {
+    /// The true states `x(0..=K)`, SI, layout of `ilc_dynamics::vertical`.
+    pub states: Vec<[f64; 5]>,
+    /// The measured states `x(k) + mu(k)`, `k = 0..=K`.
+    pub measured: Vec<[f64; 5]>,
+    /// The inputs flown, after clamping the thrust to the true engine's range, `k = 0..K`.
+    pub applied_inputs: Vec<[f64; 2]>,
+    /// The gust `[a_g m/s^2, q_g rad/s]` held over each sample, `k = 0..K`.
+    pub gusts: Vec<[f64; 2]>,
+    /// The flight's temperature deviation and wind scale.
+    pub conditions: FlightConditions,
+    /// Saturations and envelope exceedances, in order of their first sample.
+    pub events: Vec<EnvelopeEvent>,
+    /// Why the flight stopped early, if it did (`None`: all inputs flown).
+    pub stopped: Option<Stop>,
+}
+
+impl Flight {
+    /// Whether every input was flown.
+    pub fn completed(&self) -> bool {
+        self.stopped.is_none()
+    }
+
+    /// The events of one kind.
+    pub fn events_of(&self, kind: EventKind) -> impl Iterator<Item = &EnvelopeEvent> {
+        self.events.iter().filter(move |e| e.kind == kind)
+    }
+
+    /// The events of the limit named `limit`.
+    pub fn events_named<'a>(
+        &'a self,
+        limit: &'a str,
+    ) -> impl Iterator<Item = &'a EnvelopeEvent> + 'a {
+        self.events.iter().filter(move |e| e.limit == limit)
+    }
+}
+
+/// Collects events sample by sample and merges consecutive samples of the same limit.
+#[derive(Debug, Default)]
+pub(crate) struct EventLog {
+    events: Vec<EnvelopeEvent>,
+    /// For each (kind, limit) seen, the index of its latest event.
+    latest: Vec<(EventKind, &'static str, usize)>,
+}
+
+impl EventLog {
+    /// Records that `limit` was violated by `value > 0` at sample `k` (time `t_s`).
+    pub(crate) fn record(
+        &mut self,
+        kind: EventKind,
+        limit: &'static str,
+        k: usize,
+        t_s: f64,
+        value: f64,
+    ) {
+        let latest = self.latest.iter_mut().find(|(kd, name, _)| *kd == kind && *name == limit);
+        if let Some((_, _, index)) = latest {
+            let event = &mut self.events[*index];
+            if event.last_k + 1 == k {
+                event.last_k = k;
+                if value > event.value {
+                    event.value = value;
+                    event.worst_k = k;
+                }
+                return;
+            }
+            *index = self.events.len();
+        } else {
+            self.latest.push((kind, limit, self.events.len()));
+        }
+        self.events.push(EnvelopeEvent {
+            kind,
+            limit,
+            first_k: k,
+            last_k: k,
+            t_s,
+            worst_k: k,
+            value,
+        });
+    }
+
+    /// The events, in order of their first sample.
+    pub(crate) fn into_events(self) -> Vec<EnvelopeEvent> {
+        self.events
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn consecutive_samples_merge_and_gaps_split() {
+        // Samples in time order, as the simulator records them.
+        let mut log = EventLog::default();
+        log.record(EventKind::Exceeded, "a", 3, 3.0, 1.0);
+        log.record(EventKind::Exceeded, "a", 4, 4.0, 5.0);
+        log.record(EventKind::Saturated, "a", 4, 4.0, 9.0);
+        log.record(EventKind::Exceeded, "b", 4, 4.0, 1.0);
+        log.record(EventKind::Exceeded, "a", 5, 5.0, 2.0);
+        log.record(EventKind::Exceeded, "a", 8, 8.0, 0.5);
+        let events = log.into_events();
+        let summary: Vec<_> =
+            events.iter().map(|e| (e.limit, e.first_k, e.last_k, e.worst_k, e.value)).collect();
+        assert_eq!(
+            summary,
+            [("a", 3, 5, 4, 5.0), ("a", 4, 4, 4, 9.0), ("b", 4, 4, 4, 1.0), ("a", 8, 8, 8, 0.5)]
+        );
+        assert_eq!(events[0].samples(), 3);
+        assert!(events[0].covers(5) && !events[0].covers(6));
+        assert_eq!(events[1].kind, EventKind::Saturated);
+    }
+}

@@ -1,0 +1,175 @@
+//! The true aircraft of one flight as a [`Dynamics`] model: the true vertical model of
+//! Eq. (23) under the flight's wind scale, plus the gust held over the current sample.
+
+use ilc_atmosphere::Scalar;
+use ilc_atmosphere::wind::{Calm, WindModel};
+use ilc_dynamics::vertical::{GAMMA, NU, NX, V, VerticalModel};
+use ilc_dynamics::{Dynamics, ModelParameters};
+
+/// The true aircraft of one flight: `f(x, u) + (a_g, q_g, 0, 0, 0)`, where `f` is the true
+/// [`VerticalModel`] (Eq. (23) with wind) with the flight's wind scaled by `s = 1 + eps`,
+/// and `a_g` (m/s^2, on `dV/dt`) and `q_g` (rad/s, on `dgamma/dt`) are the gust, constant
+/// over a sample.
+///
+/// **Wind scaling.** The atmosphere crate's wind fields keep their parameters private, and
+/// [`VerticalModel`] reads the concrete [`WindModel`] enum, so a scaled copy of the wind
+/// cannot be built from outside. The wind enters Eq. (23) linearly, though, through the
+/// along-track wind `W` and its vertical gradient `dW/dh` only (the forces are air-relative).
+/// So the derivative under the wind `s W` is exactly
+///
+/// ```text
+/// f_s = f_calm + s (f_W - f_calm)
+/// ```
+///
+/// with `f_W` the model under the scenario's wind and `f_calm` the same model in calm air;
+/// this type evaluates both when `s != 1` and the wind is not calm (and only `f_W`
+/// otherwise, so a flight with `s = 1` integrates exactly the true model). The identity is
+/// checked against a wind field built with a scaled speed in this module's tests.
+///
+/// A non-finite state or input gives a NaN derivative without evaluating the model: the
+/// tabulated wind's interpolation assumes a finite altitude, and the simulator stops the
+/// flight at the first non-finite state anyway.
+#[derive(Clone, Debug)]
+pub struct FlightModel {
+    truth: VerticalModel,
+    calm: Option<VerticalModel>,
+    wind_scale: f64,
+    gust: [f64; 2],
+}
+
+impl FlightModel {
+    /// The true model `truth` with its wind scaled by `wind_scale` and no gust yet.
+    pub fn new(truth: VerticalModel, wind_scale: f64) -> Self {
+        let calm_wind = matches!(truth.params.wind, WindModel::Calm(_));
+        let calm = (wind_scale != 1.0 && !calm_wind).then(|| {
+            let params = ModelParameters { wind: WindModel::Calm(Calm), ..truth.params.clone() };
+            VerticalModel::new(truth.aircraft.clone(), params)
+        });
+        Self { truth, calm, wind_scale, gust: [0.0; 2] }
+    }
+
+    /// The true vertical model (with the scenario's, unscaled wind).
+    pub fn truth(&self) -> &VerticalModel {
+        &self.truth
+    }
+
+    /// The factor on the scenario's wind.
+    pub fn wind_scale(&self) -> f64 {
+        self.wind_scale
+    }
+
+    /// The gust `[a_g m/s^2, q_g rad/s]` held over the current sample.
+    pub fn gust(&self) -> [f64; 2] {
+        self.gust
+    }
+
+    /// Sets the gust for the next sample: along-path acceleration `accel_m_s2` (on `dV/dt`)
+    /// and turn rate `turn_rad_s` (on `dgamma/dt`).
+    pub fn set_gust(&mut self, accel_m_s2: f64, turn_rad_s: f64) {
+        self.gust = [accel_m_s2, turn_rad_s];
+    }
+
+    /// `f(x, u)` without the gust: the flight's deterministic dynamics.
+    pub fn derivative_without_gust<S: Scalar>(
+        &self,
+        x: &[S; NX],
+        u: &[S; NU],
+        t_s: f64,
+    ) -> [S; NX] {
+        if !x.iter().chain(u).all(|v| v.value().is_finite()) {
+            return [S::cst(f64::NAN); NX];
+        }
+        let windy = self.truth.derivative(x, u, t_s);
+        match &self.calm {
+            None => windy,
+            Some(calm_model) => {
+                let calm = calm_model.derivative(x, u, t_s);
+                std::array::from_fn(|i| calm[i] + (windy[i] - calm[i]) * self.wind_scale)
+            }
+        }
+    }
+}
+
+impl Dynamics<NX, NU> for FlightModel {
+    const STATE_NAMES: [&'static str; NX] = VerticalModel::STATE_NAMES;
+    const INPUT_NAMES: [&'static str; NU] = VerticalModel::INPUT_NAMES;
+
+    /// Eq. (23) with the flight's wind, plus the gust on `dV/dt` and `dgamma/dt`.
+    fn derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
+        let mut dx = self.derivative_without_gust(x, u, t_s);
+        dx[V] += self.gust[0];
+        dx[GAMMA] += self.gust[1];
+        dx
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use ilc_atmosphere::wind::{BoundaryLayerLaw, BoundaryLayerWind, ProfileRow, WindProfile};
+    use ilc_dynamics::vertical::{H, M, X};
+
+    fn boundary_layer(speed_m_s: f64) -> WindModel {
+        let law = BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 };
+        let wind = BoundaryLayerWind::new(law, speed_m_s, 10.0, 600.0, 4000.0, 2.0);
+        WindModel::BoundaryLayer(wind.expect("valid wind"))
+    }
+
+    fn model(wind: WindModel) -> VerticalModel {
+        let params = ModelParameters { wind, course_rad: 5.5, ..ModelParameters::nominal() };
+        VerticalModel::new(ilc_bada::bundled::open_a320().expect("bundled aircraft"), params)
+    }
+
+    #[test]
+    fn scaled_wind_equals_a_wind_field_of_scaled_speed() {
+        let x = [150.0, 0.06, 3000.0, 1200.0, 65_000.0];
+        let u = [110_000.0, 0.55];
+        for scale in [0.7, 1.3] {
+            let flight = FlightModel::new(model(boundary_layer(10.0)), scale);
+            let direct = model(boundary_layer(10.0 * scale));
+            let got = flight.derivative(&x, &u, 0.0);
+            let want = direct.derivative(&x, &u, 0.0);
+            // The superposition adds and subtracts terms of size |f| (x' is about 150 m/s),
+            // so the rounding is a few ulps of that: 1e-12 relative is ample.
+            for i in [V, GAMMA, X, H, M] {
+                assert_relative_eq!(got[i], want[i], max_relative = 1e-12, epsilon = 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn unit_scale_and_no_gust_is_exactly_the_true_model() {
+        let truth = model(boundary_layer(10.0));
+        let flight = FlightModel::new(truth.clone(), 1.0);
+        let x = [150.0, 0.06, 3000.0, 1200.0, 65_000.0];
+        let u = [110_000.0, 0.55];
+        assert_eq!(flight.derivative(&x, &u, 0.0), truth.derivative(&x, &u, 0.0));
+    }
+
+    #[test]
+    fn gust_adds_to_speed_and_path_angle_rates() {
+        let truth = model(boundary_layer(10.0));
+        let mut flight = FlightModel::new(truth.clone(), 1.0);
+        flight.set_gust(0.3, -0.002);
+        let x = [150.0, 0.06, 3000.0, 1200.0, 65_000.0];
+        let u = [110_000.0, 0.55];
+        let (got, base) = (flight.derivative(&x, &u, 0.0), truth.derivative(&x, &u, 0.0));
+        assert_eq!(got[V], base[V] + 0.3);
+        assert_eq!(got[GAMMA], base[GAMMA] - 0.002);
+        assert_eq!(got[X..], base[X..]);
+    }
+
+    #[test]
+    fn non_finite_state_gives_nan_without_panicking() {
+        // A tabulated wind at a NaN altitude would index out of its table.
+        let rows = [
+            ProfileRow { alt_m: 0.0, speed_m_s: 5.0, from_direction_rad: 1.0 },
+            ProfileRow { alt_m: 3000.0, speed_m_s: 20.0, from_direction_rad: 1.5 },
+        ];
+        let wind = WindModel::Profile(WindProfile::new(&rows).expect("valid"));
+        let flight = FlightModel::new(model(wind), 1.2);
+        let d = flight.derivative(&[150.0, 0.06, 0.0, f64::NAN, 65_000.0], &[1e5, 0.5], 0.0);
+        assert!(d.iter().all(|v| v.is_nan()));
+    }
+}

@@ -1,0 +1,263 @@
+//! The simulator: one open-loop (feedforward) flight of the true aircraft under commanded
+//! inputs, with thrust saturation, gusts, measurement noise and envelope reporting.
+
+use crate::SimError;
+use crate::flight::{EventKind, EventLog, Flight, FlightConditions, Stop, StopReason};
+use crate::model::FlightModel;
+use crate::noise::{GaussMarkov, standard_normal};
+use crate::seed::{Source, source_rng};
+use crate::settings::{Scenario, validate_discretization};
+use ilc_bada::Aircraft;
+use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel};
+use ilc_dynamics::{Discretization, Dynamics, step};
+use ilc_update::envelope::{EnvelopeSettings, Limit, limits};
+
+/// The name of a saturation at maximum climb thrust: that of the envelope's upper thrust
+/// limit ([`Limit::name`]; a test checks they agree).
+pub const THRUST_MAX_CLIMB: &str = "thrust <= max climb";
+/// The name of a saturation at idle thrust: that of the envelope's lower thrust limit.
+pub const THRUST_IDLE: &str = "thrust >= idle";
+
+/// The realistic aircraft of a campaign: the true vertical model of Eq. (23) (the
+/// scenario's parameters, the repetitive disturbance) flown open loop under commanded
+/// inputs, with the scenario's trial-uncorrelated noise.
+///
+/// One sample `k` of [`Simulator::fly`]:
+///
+/// 1. the commanded thrust is clamped to `[T_idle, T_max,climb]` of the true aircraft at
+///    `x(k)` (BADA, at the flight's temperature deviation); the true engine then produces
+///    `thrust_factor` times the clamped command (Eq. (23) through [`VerticalModel`]), so a
+///    thrust deficit also lowers the attainable maximum. A clamp is a
+///    [`EventKind::Saturated`] event;
+/// 2. the limits of Eq. (22) that involve the input are evaluated at `(x(k), u(k))`;
+/// 3. the RK4 step map of `ilc-dynamics` ([`step`], Eq. (6)) integrates the true model with
+///    the flight's wind and the gust `w(k)` held over the sample ([`FlightModel`]);
+/// 4. a non-finite `x(k+1)` (or a non-positive speed or mass) stops the flight; otherwise the
+///    state limits are evaluated at `x(k+1)` and `x(k+1)` is measured with noise.
+///
+/// The envelope is that of [`ilc_update::envelope::limits`] with the default
+/// [`EnvelopeSettings`] (every limit, path angle within -5 and +15 degrees), evaluated on the
+/// true aircraft at the flight's temperature deviation. The acceleration limits use the
+/// flight's dynamics without the gust: they bound the manoeuvre the inputs command, and the
+/// gust is turbulence on top of it. The simulator reports exceedances; it never alters the
+/// trajectory to avoid them (only the engine's thrust range is physical).
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    truth: VerticalModel,
+    scenario: Scenario,
+    disc: Discretization,
+    limits: Vec<Limit>,
+}
+
+impl Simulator {
+    /// The simulator of `aircraft` under `scenario`, sampled by `disc`.
+    ///
+    /// Rejects non-finite or out-of-range settings with [`SimError::InvalidSetting`] naming
+    /// the field: negative or NaN standard deviations, a non-positive drag or thrust factor,
+    /// a non-positive sample time, zero RK4 sub-steps.
+    pub fn new(
+        aircraft: Aircraft,
+        scenario: Scenario,
+        disc: Discretization,
+    ) -> Result<Self, SimError> {
+        scenario.validate()?;
+        validate_discretization(&disc)?;
+        let truth = VerticalModel::new(aircraft, scenario.truth.clone());
+        let limits = limits(&truth, &EnvelopeSettings::default());
+        Ok(Self { truth, scenario, disc, limits })
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The discretisation.
+    pub fn discretization(&self) -> &Discretization {
+        &self.disc
+    }
+
+    /// The true vertical model (the scenario's parameters, before per-flight variations).
+    pub fn truth(&self) -> &VerticalModel {
+        &self.truth
+    }
+
+    /// The envelope limits every flight is checked against.
+    pub fn limits(&self) -> &[Limit] {
+        &self.limits
+    }
+
+    /// One flight of the inputs `u(0..N)` (SI, layout `(T N, C_L)`), open loop, from the
+    /// planned initial state with the true initial mass
+    /// ([`ilc_dynamics::ModelParameters::initial_mass_kg`]). All the flight's noise comes
+    /// from `seed` (see [`crate::flight_seed`]): the same seed gives a bit-identical flight.
+    ///
+    /// Never panics: a non-finite input or state ends the flight with
+    /// [`Flight::stopped`] set and keeps what was flown.
+    pub fn fly(&self, planned_x0: &[f64; NX], inputs: &[[f64; NU]], seed: u64) -> Flight {
+        let noise = &self.scenario.noise;
+        let dt = self.disc.dt_s;
+
+        // The flight's atmosphere, then its own generators for gusts and measurements.
+        let mut atmosphere_rng = source_rng(seed, Source::Atmosphere);
+        let conditions = FlightConditions {
+            isa_dev_k: self.truth.params.isa_dev_k
+                + noise.isa_dev_std_k * standard_normal(&mut atmosphere_rng),
+            wind_scale: 1.0 + noise.wind_scale_std * standard_normal(&mut atmosphere_rng),
+        };
+        let mut truth = self.truth.clone();
+        truth.params.isa_dev_k = conditions.isa_dev_k;
+        let mut model = FlightModel::new(truth, conditions.wind_scale);
+        let mut gust_rng = source_rng(seed, Source::Gust);
+        let mut gust = GaussMarkov::new(
+            [noise.gust_accel_std_m_s2, noise.gust_turn_std_rad_s],
+            noise.gust_time_constant_s,
+            dt,
+            &mut gust_rng,
+        );
+        let mut measurement_rng = source_rng(seed, Source::Measurement);
+        let mut measure = |x: &[f64; NX]| -> [f64; NX] {
+            std::array::from_fn(|i| {
+                x[i] + noise.measurement_std[i] * standard_normal(&mut measurement_rng)
+            })
+        };
+
+        let n = inputs.len();
+        let mut flight = Flight {
+            states: Vec::with_capacity(n + 1),
+            measured: Vec::with_capacity(n + 1),
+            applied_inputs: Vec::with_capacity(n),
+            gusts: Vec::with_capacity(n),
+            conditions,
+            events: Vec::new(),
+            stopped: None,
+        };
+        let mut x = *planned_x0;
+        x[M] = self.truth.params.initial_mass_kg(planned_x0[M]);
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let state = VerticalModel::STATE_NAMES[i];
+            flight.stopped =
+                Some(Stop { k: 0, reason: StopReason::NonFiniteInitialState { state } });
+            return flight;
+        }
+        flight.states.push(x);
+        flight.measured.push(measure(&x));
+
+        let mut log = EventLog::default();
+        for (k, command) in inputs.iter().enumerate() {
+            let t_s = k as f64 * dt;
+            if let Some(i) = command.iter().position(|v| !v.is_finite()) {
+                let input = VerticalModel::INPUT_NAMES[i];
+                flight.stopped = Some(Stop { k, reason: StopReason::NonFiniteInput { input } });
+                break;
+            }
+            let u = self.saturate(model.truth(), &x, command, k, t_s, &mut log);
+            self.check_limits(&model, &x, &u, k, t_s, true, &mut log);
+
+            let [accel, turn] = gust.value();
+            model.set_gust(accel, turn);
+            let next = step(&model, &self.disc, &x, &u, k);
+            if let Some(reason) = unflyable(&next) {
+                flight.stopped = Some(Stop { k, reason });
+                break;
+            }
+            x = next;
+            flight.states.push(x);
+            flight.measured.push(measure(&x));
+            flight.applied_inputs.push(u);
+            flight.gusts.push([accel, turn]);
+            self.check_limits(&model, &x, &u, k + 1, t_s + dt, false, &mut log);
+            gust.advance(&mut gust_rng);
+        }
+        flight.events = log.into_events();
+        flight
+    }
+
+    /// The command with its thrust clamped to the true engine's range at `x`, and the clamp
+    /// recorded as a saturation event.
+    fn saturate(
+        &self,
+        truth: &VerticalModel,
+        x: &[f64; NX],
+        command: &[f64; NU],
+        k: usize,
+        t_s: f64,
+        log: &mut EventLog,
+    ) -> [f64; NU] {
+        let (ac, dev) = (&truth.aircraft, truth.params.isa_dev_k);
+        let idle = ac.thrust_idle(x[H], x[V], dev);
+        let max_climb = ac.thrust_max_climb(x[H], x[V], dev);
+        let mut u = *command;
+        // Explicit comparisons rather than f64::clamp, which panics on inverted bounds.
+        if u[THRUST] > max_climb {
+            log.record(EventKind::Saturated, THRUST_MAX_CLIMB, k, t_s, u[THRUST] - max_climb);
+            u[THRUST] = max_climb;
+        } else if u[THRUST] < idle {
+            log.record(EventKind::Saturated, THRUST_IDLE, k, t_s, idle - u[THRUST]);
+            u[THRUST] = idle;
+        }
+        u
+    }
+
+    /// Evaluates the limits that involve the input (`with_input`, at `(x(k), u(k))`) or the
+    /// state alone (at `x(k)`), and records each exceeded one.
+    #[allow(clippy::too_many_arguments)]
+    fn check_limits(
+        &self,
+        model: &FlightModel,
+        x: &[f64; NX],
+        u: &[f64; NU],
+        k: usize,
+        t_s: f64,
+        with_input: bool,
+        log: &mut EventLog,
+    ) {
+        // The acceleration limits read the flight's own dynamics (scaled wind, no gust).
+        let mut rates: Option<[f64; NX]> = None;
+        for &limit in self.limits.iter().filter(|l| l.uses_input() == with_input) {
+            let value = match limit {
+                Limit::AccelLong(sign, a_l) => {
+                    let dx = *rates.get_or_insert_with(|| model.derivative_without_gust(x, u, t_s));
+                    sign * dx[vertical::V] - a_l
+                }
+                Limit::AccelNormal(sign, a_n) => {
+                    let dx = *rates.get_or_insert_with(|| model.derivative_without_gust(x, u, t_s));
+                    sign * x[V] * dx[GAMMA] - a_n
+                }
+                other => other.value(model.truth(), x, u, t_s),
+            };
+            if value > 0.0 {
+                log.record(EventKind::Exceeded, limit.name(), k, t_s, value);
+            }
+        }
+    }
+}
+
+/// Why the state `x` cannot be flown on, if it cannot.
+fn unflyable(x: &[f64; NX]) -> Option<StopReason> {
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        return Some(StopReason::NonFiniteState { state: VerticalModel::STATE_NAMES[i] });
+    }
+    for i in [V, M] {
+        if !(x[i] > 0.0) {
+            let state = VerticalModel::STATE_NAMES[i];
+            return Some(StopReason::NonPhysicalState { state, value: x[i] });
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ilc_dynamics::ModelParameters;
+
+    #[test]
+    fn saturation_names_are_the_envelope_thrust_limits() {
+        let aircraft = ilc_bada::bundled::open_a320().expect("bundled aircraft");
+        let model = VerticalModel::new(aircraft, ModelParameters::nominal());
+        let names: Vec<_> =
+            limits(&model, &EnvelopeSettings::default()).iter().map(|l| l.name()).collect();
+        assert!(names.contains(&THRUST_MAX_CLIMB) && names.contains(&THRUST_IDLE), "{names:?}");
+    }
+}

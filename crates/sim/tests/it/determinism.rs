@@ -1,0 +1,94 @@
+//! Seeds: the same seed gives the same flight bit for bit, different seeds different noise,
+//! one seed per flight, and each noise source its own stream.
+
+use crate::{reference, simulator};
+use approx::assert_relative_eq;
+use ilc_atmosphere::wind::{BoundaryLayerLaw, BoundaryLayerWind, WindModel};
+use ilc_dynamics::ModelParameters;
+use ilc_sim::{Flight, NoiseSettings, flight_seed};
+use std::collections::HashSet;
+
+fn all_noise() -> NoiseSettings {
+    NoiseSettings {
+        gust_accel_std_m_s2: 0.05,
+        gust_turn_std_rad_s: 2e-4,
+        gust_time_constant_s: 5.0,
+        measurement_std: [0.5, 1e-3, 10.0, 5.0, 20.0],
+        isa_dev_std_k: 2.0,
+        wind_scale_std: 0.1,
+    }
+}
+
+fn windy_truth() -> ModelParameters {
+    let law = BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 };
+    let wind = BoundaryLayerWind::new(law, 8.0, 10.0, 600.0, 5000.0, 0.3).expect("valid wind");
+    ModelParameters {
+        drag_factor: 1.05,
+        isa_dev_k: 8.0,
+        wind: WindModel::BoundaryLayer(wind),
+        course_rad: 2.5,
+        ..ModelParameters::nominal()
+    }
+}
+
+fn bits(flight: &Flight) -> Vec<u64> {
+    let rows = flight.states.iter().chain(&flight.measured).flat_map(|x| x.map(f64::to_bits));
+    let inputs =
+        flight.applied_inputs.iter().chain(&flight.gusts).flat_map(|u| u.map(f64::to_bits));
+    rows.chain(inputs)
+        .chain([flight.conditions.isa_dev_k.to_bits(), flight.conditions.wind_scale.to_bits()])
+        .collect()
+}
+
+#[test]
+fn the_same_seed_gives_the_same_flight_and_another_seed_another() {
+    let reference = reference();
+    let sim = simulator(&reference, windy_truth(), all_noise());
+    let fly = |seed| sim.fly(&reference.states[0], &reference.inputs, seed);
+    let (a, b, c) = (fly(flight_seed(5, 0)), fly(flight_seed(5, 0)), fly(flight_seed(5, 1)));
+    assert!(a.completed() && c.completed());
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.events, b.events);
+    // Every source differs with the seed.
+    assert_ne!(a.conditions.isa_dev_k, c.conditions.isa_dev_k);
+    assert_ne!(a.conditions.wind_scale, c.conditions.wind_scale);
+    assert_ne!(a.gusts[0], c.gusts[0]);
+    assert_ne!(a.measured[1], c.measured[1]);
+    let noise = |f: &Flight, k: usize| f.measured[k][3] - f.states[k][3];
+    assert!((1..50).all(|k| noise(&a, k) != noise(&c, k)));
+}
+
+#[test]
+fn each_flight_of_a_campaign_gets_its_own_seed() {
+    let seeds: HashSet<u64> = (0..10_000).map(|f| flight_seed(2024, f)).collect();
+    assert_eq!(seeds.len(), 10_000);
+    let other: HashSet<u64> = (0..10_000).map(|f| flight_seed(2025, f)).collect();
+    assert!(seeds.is_disjoint(&other));
+}
+
+#[test]
+fn noise_sources_do_not_share_draws() {
+    // Common random numbers: with the same seed, doubling the measurement noise doubles each
+    // draw, and switching the gusts and the atmosphere off leaves the draws unchanged.
+    let reference = reference();
+    let truth = ModelParameters::nominal();
+    let base = all_noise();
+    let doubled =
+        NoiseSettings { measurement_std: base.measurement_std.map(|s| 2.0 * s), ..base.clone() };
+    let measurement_only =
+        NoiseSettings { measurement_std: base.measurement_std, ..NoiseSettings::none() };
+    let fly = |noise: NoiseSettings| {
+        simulator(&reference, truth.clone(), noise).fly(&reference.states[0], &reference.inputs, 77)
+    };
+    let (a, b, c) = (fly(base), fly(doubled), fly(measurement_only));
+    for k in 0..a.states.len() {
+        for i in 0..5 {
+            let draw = |f: &Flight| f.measured[k][i] - f.states[k][i];
+            // Measured minus true rounds at the scale of the state (6.5e4 kg at worst, an ulp
+            // of 1.5e-11 against draws of order 1): 1e-9 absolute is ample.
+            assert_relative_eq!(draw(&b), 2.0 * draw(&a), epsilon = 1e-9, max_relative = 1e-9);
+            assert_relative_eq!(draw(&c), draw(&a), epsilon = 1e-9, max_relative = 1e-9);
+        }
+    }
+    assert_eq!(a.gusts, b.gusts);
+}
