@@ -44,7 +44,13 @@ enum Task {
         args: Vec<String>,
     },
     /// Run the main job on the bundled defaults.
-    RunCampaign,
+    RunCampaign {
+        /// The campaign file (default fixtures/campaigns/default.toml).
+        config: Option<PathBuf>,
+        /// The output directory (default `target/campaigns/<name>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn workspace_root() -> PathBuf {
@@ -96,18 +102,23 @@ fn main() -> Result<()> {
             all.extend(args.iter().map(String::as_str));
             cargo(&all, &[])
         }
-        Task::RunCampaign => {
-            eprintln!(
-                "The learning campaign (simulator, Kalman filter, input update over flights) is \
-                 not built yet: it arrives with the campaign issue. Until then this runs the \
-                 performance model of the bundled open A320 over a climb profile."
-            );
-            let points = workspace_root().join("fixtures/points/a320-climb.csv");
-            let points = points.to_str().context("non-UTF-8 workspace path")?;
-            cargo(
-                &["run", "--release", "--quiet", "--bin", "ilc", "--", "perf", "--points", points],
-                &[],
-            )
+        Task::RunCampaign { config, out } => {
+            let root = workspace_root();
+            let config = config.unwrap_or_else(|| root.join("fixtures/campaigns/default.toml"));
+            let config = config.to_str().context("non-UTF-8 campaign path")?.to_string();
+            let mut args =
+                vec!["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign", &config];
+            let out = out.map(|o| o.to_string_lossy().into_owned());
+            match &out {
+                Some(out) => args.extend(["--out", out]),
+                None => {
+                    // The default location holds the previous default run, which this one
+                    // replaces (said here, not silently); a chosen --out is never replaced.
+                    eprintln!("run-campaign: replacing the outputs under target/campaigns/");
+                    args.push("--force");
+                }
+            }
+            cargo(&args, &[])
         }
     }
 }

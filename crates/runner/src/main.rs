@@ -4,6 +4,7 @@
 //! prints the legs of a SID procedure file. The learning campaign commands arrive with later
 //! issues.
 
+mod campaign;
 mod output;
 mod perf;
 mod plan;
@@ -56,6 +57,20 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a learning campaign (TOML): flights of the true aircraft, the Kalman estimate of
+    /// the repetitive disturbance and the constrained input update after each; writes
+    /// summary.json, flights.csv and trajectories/ under --out (default
+    /// `target/campaigns/<name>`).
+    Campaign {
+        /// The campaign file, e.g. fixtures/campaigns/default.toml.
+        config: PathBuf,
+        /// The output directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace the outputs of an earlier run.
+        #[arg(long)]
+        force: bool,
+    },
     /// Plan the fuel-optimal continuous climb of a planner configuration (TOML) and write
     /// DIR/reference.csv, DIR/reference.json and DIR/plan.json.
     Plan {
@@ -82,6 +97,9 @@ fn run() -> Result<()> {
         }
         Command::Procedure { file, json } => {
             output::write_stdout(procedure::report(&file, json)?.as_bytes())
+        }
+        Command::Campaign { config, out, force } => {
+            output::write_stdout(campaign::campaign(&config, out, force)?.as_bytes())
         }
         Command::Plan { config, out, force } => {
             output::write_stdout(plan::write(&config, &out, force)?.as_bytes())

@@ -372,3 +372,89 @@ fn a_bad_plan_config_names_the_file_line_and_key_and_writes_nothing() {
         assert!(!out_dir.join("reference.csv").exists(), "{name}: wrote a reference");
     }
 }
+
+/// The default campaign with fewer flights, its paths made absolute.
+fn short_campaign(dir: &Path, flights: usize, extra: &str) -> PathBuf {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
+    let text = std::fs::read_to_string(fixtures.join("campaigns/default.toml")).expect("fixture");
+    let text = text
+        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
+        .replace("flights = 10", &format!("flights = {flights}{extra}"))
+        .replace("flights = 20", "flights = 3");
+    let path = dir.join("campaign.toml");
+    write(&path, &text);
+    path
+}
+
+#[test]
+fn campaign_learns_and_writes_its_outputs_and_keeps_them_unless_forced() {
+    let dir = scratch("campaign");
+    let config = short_campaign(&dir, 4, "");
+    let out_dir = dir.join("out");
+    let args =
+        ["campaign", config.to_str().expect("utf-8"), "--out", out_dir.to_str().expect("utf-8")];
+    let out = ilc(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
+    )
+    .expect("JSON");
+    let floor = summary["noise_floor"].as_f64().expect("noise floor");
+    let flights = summary["flights"].as_array().expect("flights");
+    assert_eq!(flights.len(), 4);
+    let e: Vec<f64> = flights.iter().map(|f| f["weighted_error"].as_f64().expect("e_w")).collect();
+    // The paper's situation: the first aircraft ends far below the plan; learning brings the
+    // error down by an order of magnitude within two flights, towards the noise floor.
+    assert!(flights[0]["final_alt_error_m"].as_f64().expect("alt") < -1000.0);
+    assert!(e[2] < 0.1 * e[0] && e[3] < 0.1 * e[0], "{e:?}");
+    assert!(e[3] < 3.0 * floor, "{e:?} against {floor}");
+    for f in flights {
+        assert_eq!(f["update_status"], "solved");
+        for key in ["fuel_kg", "update_ms"] {
+            assert!(f[key].as_f64().is_some_and(f64::is_finite), "{key}");
+        }
+    }
+    let csv = std::fs::read_to_string(out_dir.join("flights.csv")).expect("flights.csv");
+    assert_eq!(csv.lines().count(), 5);
+    for j in 1..=4 {
+        assert!(out_dir.join(format!("trajectories/flight_{j}.csv")).exists());
+    }
+    let again = ilc(&args);
+    assert!(!again.status.success());
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+}
+
+#[test]
+fn a_bad_campaign_names_the_file_and_key_and_writes_nothing() {
+    let dir = scratch("campaign-bad");
+    for (name, extra, expected) in [
+        ("unknown", "\nflightz = 3", "flightz"),
+        ("norm", "", "learning.norm"),
+        ("zero", "", "flights"),
+    ] {
+        let case = dir.join(name);
+        std::fs::create_dir_all(&case).expect("dir");
+        let config = short_campaign(&case, 2, extra);
+        let text = std::fs::read_to_string(&config).expect("config");
+        let text = match name {
+            "norm" => text.replace("norm = \"l2\"", "norm = \"l3\""),
+            "zero" => text.replacen("flights = 2", "flights = 0", 1),
+            _ => text,
+        };
+        write(&config, &text);
+        let out_dir = case.join("out");
+        let out = ilc(&[
+            "campaign",
+            config.to_str().expect("utf-8"),
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+        ]);
+        assert!(!out.status.success(), "{name}");
+        let message = stderr(&out);
+        assert!(
+            message.contains("campaign.toml") && message.contains(expected),
+            "{name}: {message}"
+        );
+        assert!(!out_dir.join("summary.json").exists(), "{name}");
+    }
+}

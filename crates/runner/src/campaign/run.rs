@@ -1,0 +1,281 @@
+//! One campaign: flights of the true aircraft, each followed by the Kalman update of the
+//! disturbance estimate (Eqs. (13)-(14)), the input update (Eqs. (15)-(17)) and the next
+//! reference (Eq. (19)); and the noise floor.
+
+use super::config::CampaignConfig;
+use anyhow::{Context, Result, bail};
+use faer::Col;
+use ilc_dynamics::linearize::linearize_along;
+use ilc_dynamics::vertical::{H, M, NU, NX, X};
+use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
+use ilc_estimation::{Covariance, KalmanFilter, KalmanSettings, input_free_measurement};
+use ilc_lifted::{LiftedSystem, Scaling};
+use ilc_sim::{Scenario, Simulator, flight_seed};
+use ilc_update::envelope::{EnvelopeSettings, envelope_constraints};
+use ilc_update::{ConstraintSet, InputUpdate, next_reference};
+use std::path::Path;
+use std::time::Instant;
+
+/// The planned reference.
+pub struct PlannedReference {
+    /// Sample period, s.
+    pub dt_s: f64,
+    /// `x*(0..=N)`.
+    pub states: Vec<[f64; NX]>,
+    /// `u*(0..N)`.
+    pub inputs: Vec<[f64; NU]>,
+}
+
+impl PlannedReference {
+    /// Reads a reference JSON (`dt_s`, `states`, `inputs`), as `ilc plan` writes it.
+    pub fn load(path: &Path) -> Result<Self> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{file}: cannot read the reference"))?;
+        let json: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("{file}: not JSON"))?;
+        let dt_s =
+            json["dt_s"].as_f64().with_context(|| format!("{file}: dt_s: expected a number"))?;
+        let rows = |key: &str, width: usize| -> Result<Vec<Vec<f64>>> {
+            let array = json[key]
+                .as_array()
+                .with_context(|| format!("{file}: {key}: expected an array"))?;
+            array
+                .iter()
+                .enumerate()
+                .map(|(k, row)| {
+                    let values: Option<Vec<f64>> = row
+                        .as_array()
+                        .map(|r| r.iter().filter_map(serde_json::Value::as_f64).collect());
+                    match values {
+                        Some(v) if v.len() == width && v.iter().all(|x| x.is_finite()) => Ok(v),
+                        _ => bail!("{file}: {key}[{k}]: expected {width} finite numbers"),
+                    }
+                })
+                .collect()
+        };
+        let states: Vec<[f64; NX]> =
+            rows("states", NX)?.into_iter().map(|v| std::array::from_fn(|i| v[i])).collect();
+        let inputs: Vec<[f64; NU]> =
+            rows("inputs", NU)?.into_iter().map(|v| std::array::from_fn(|i| v[i])).collect();
+        if inputs.is_empty() || states.len() != inputs.len() + 1 {
+            bail!(
+                "{file}: expected N + 1 states for N >= 1 inputs, found {} and {}",
+                states.len(),
+                inputs.len()
+            );
+        }
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            bail!("{file}: dt_s = {dt_s}: expected a positive number of seconds");
+        }
+        Ok(Self { dt_s, states, inputs })
+    }
+}
+
+/// What one flight gave.
+#[derive(Clone, Debug)]
+pub struct FlightRecord {
+    /// Flight index, from 1.
+    pub j: usize,
+    /// e_w of Eq. (24) on the measured deviations.
+    pub weighted_error: f64,
+    /// RMS of each state's measured deviation.
+    pub rms: [f64; NX],
+    /// Largest absolute measured deviation of each state.
+    pub max_abs: [f64; NX],
+    /// True altitude minus planned altitude at the end of the climb, m.
+    pub final_alt_error_m: f64,
+    /// True fuel burned, kg.
+    pub fuel_kg: f64,
+    /// Time errors at the waypoints (true minus planned time at their along-track
+    /// positions), s: `(name, error)`.
+    pub waypoint_time_errors_s: Vec<(String, f64)>,
+    /// The update after this flight: status, iterations, wall time.
+    pub update_status: String,
+    /// Interior-point iterations of the update.
+    pub update_iterations: u32,
+    /// Wall time of the Kalman update, input update and next reference, ms.
+    pub update_ms: f64,
+    /// Envelope excursions of the true flight (`limit` and sample range).
+    pub envelope_events: Vec<String>,
+    /// Whether the flight stopped early (non-finite state), and why.
+    pub stopped: Option<String>,
+    /// The flight: true states, measured states, applied inputs, and the reference handed to
+    /// the next aircraft (Eq. (19)).
+    pub true_states: Vec<[f64; NX]>,
+    /// Measured states, samples `0..=N`.
+    pub measured: Vec<[f64; NX]>,
+    /// Inputs applied by the engine and wing, `0..N`.
+    pub applied_inputs: Vec<[f64; NU]>,
+    /// The next reference's states `x_N(1..=N)` (Eq. (19)), if the update succeeded.
+    pub next_reference: Option<Vec<[f64; NX]>>,
+}
+
+/// A finished campaign.
+pub struct CampaignResult {
+    /// One record per flight.
+    pub flights: Vec<FlightRecord>,
+    /// The mean e_w of flights of the nominal aircraft under noise alone.
+    pub noise_floor: f64,
+    /// e_w of each noise-floor flight.
+    pub noise_floor_flights: Vec<f64>,
+    /// The reference.
+    pub reference: PlannedReference,
+    /// Waypoints (name, along-track m) the time errors refer to.
+    pub waypoints: Vec<(String, f64)>,
+}
+
+fn lifted_deviation(measured: &[[f64; NX]], reference: &[[f64; NX]]) -> Col<f64> {
+    let n = reference.len() - 1;
+    Col::from_fn(n * NX, |r| measured[r / NX + 1][r % NX] - reference[r / NX + 1][r % NX])
+}
+
+/// The time at which a trajectory passes `along_track_m` (linear interpolation), if it does.
+fn passing_time(states: &[[f64; NX]], dt_s: f64, along_track_m: f64) -> Option<f64> {
+    states.windows(2).enumerate().find_map(|(k, w)| {
+        let (a, b) = (w[0][X], w[1][X]);
+        (a <= along_track_m && b > along_track_m)
+            .then(|| (k as f64 + (along_track_m - a) / (b - a)) * dt_s)
+    })
+}
+
+/// Runs the campaign of `config` with its reference; `waypoints` are (name, along-track m)
+/// for the 4-D time errors.
+pub fn run(config: &CampaignConfig, waypoints: Vec<(String, f64)>) -> Result<CampaignResult> {
+    let reference = PlannedReference::load(&config.reference_file)?;
+    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
+    let n = reference.inputs.len();
+    let disc = Discretization::new(reference.dt_s);
+    let nominal = VerticalModel::new(aircraft.clone(), ModelParameters::nominal());
+    let lin = linearize_along(&nominal, &disc, &reference.states, &reference.inputs)?;
+    let lifted = LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?;
+    let learning = &config.learning;
+    let state_cost = Scaling::new(n, &learning.state_scale, &learning.state_weight, None)?;
+    let input_cost = Scaling::new(n, &learning.input_scale, &[1.0; NU], None)?;
+    let mut constraints = ConstraintSet::new(n, NX, NU);
+    constraints.extend(envelope_constraints(
+        &nominal,
+        reference.dt_s,
+        &reference.states,
+        &reference.inputs,
+        &EnvelopeSettings::default(),
+    )?)?;
+    let mut update =
+        InputUpdate::new(&lifted, constraints, &state_cost, &input_cost, &learning.update)?;
+    let kalman_settings = KalmanSettings::new(
+        Covariance::from_std(&learning.p0_std)?,
+        Covariance::from_std(&learning.omega_std)?,
+        Covariance::from_std(&learning.kalman_measurement_std)?,
+    );
+    let mut kalman = KalmanFilter::block(n, lifted.c(), &kalman_settings, lifted.d0())?;
+    let truth = Simulator::new(
+        aircraft.clone(),
+        Scenario { truth: config.truth.clone(), noise: config.noise.clone() },
+        disc,
+    )?;
+    let x_desired = Col::from_fn(n * NX, |r| reference.states[r / NX + 1][r % NX]);
+    let u_desired = Col::from_fn(n * NU, |r| reference.inputs[r / NU][r % NU]);
+    let planned_times: Vec<Option<f64>> = waypoints
+        .iter()
+        .map(|(_, s)| passing_time(&reference.states, reference.dt_s, *s))
+        .collect();
+
+    let mut u = Col::<f64>::zeros(n * NU);
+    let mut flights = Vec::with_capacity(config.flights);
+    for j in 1..=config.flights {
+        let inputs: Vec<[f64; NU]> = (0..n)
+            .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + u[k * NU + i]))
+            .collect();
+        let flight = truth.fly(&reference.states[0], &inputs, flight_seed(config.seed, j));
+        let complete = flight.stopped.is_none() && flight.measured.len() == n + 1;
+        let start = Instant::now();
+        let (mut status, mut iterations, mut next) =
+            ("skipped: incomplete flight".to_string(), 0, None);
+        let mut weighted_error = f64::NAN;
+        let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
+        if complete {
+            let y = lifted_deviation(&flight.measured, &reference.states);
+            weighted_error = state_cost.weighted_error(y.as_ref());
+            for i in 0..NX {
+                let values: Vec<f64> = (0..n).map(|k| y[k * NX + i]).collect();
+                rms[i] = (values.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+                max_abs[i] = values.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            }
+            let z = input_free_measurement(&lifted, u.as_ref(), y.as_ref())?;
+            kalman.update(z.as_ref()).with_context(|| format!("Kalman update after flight {j}"))?;
+            let outcome = update.solve(kalman.estimate())?;
+            status = outcome.status.name().to_string();
+            iterations = outcome.iterations;
+            // A failed update keeps the previous input (and says so in the status).
+            if let Some(solution) = outcome.solution {
+                u = solution.input;
+                let reference_next = next_reference(
+                    &lifted,
+                    u.as_ref(),
+                    x_desired.as_ref(),
+                    u_desired.as_ref(),
+                    x_desired.as_ref(),
+                )?;
+                next = Some(
+                    (0..n)
+                        .map(|k| std::array::from_fn(|i| reference_next.states[k * NX + i]))
+                        .collect(),
+                );
+            }
+        }
+        let update_ms = start.elapsed().as_secs_f64() * 1e3;
+        let last = flight.states.len() - 1;
+        let waypoint_time_errors_s = waypoints
+            .iter()
+            .zip(&planned_times)
+            .filter_map(|((name, s), planned)| {
+                let flown = passing_time(&flight.states, reference.dt_s, *s)?;
+                Some((name.clone(), flown - (*planned)?))
+            })
+            .collect();
+        flights.push(FlightRecord {
+            j,
+            weighted_error,
+            rms,
+            max_abs,
+            final_alt_error_m: flight.states[last][H] - reference.states[last][H],
+            fuel_kg: flight.states[0][M] - flight.states[last][M],
+            waypoint_time_errors_s,
+            update_status: status,
+            update_iterations: iterations,
+            update_ms,
+            envelope_events: flight.events.iter().map(|e| format!("{e}")).collect(),
+            stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
+            true_states: flight.states,
+            measured: flight.measured,
+            applied_inputs: flight.applied_inputs,
+            next_reference: next,
+        });
+    }
+
+    // The noise floor: the nominal aircraft under the same noise, flying the reference.
+    let nominal_truth = Simulator::new(
+        aircraft,
+        Scenario { truth: ModelParameters::nominal(), noise: config.noise.clone() },
+        disc,
+    )?;
+    let noise_floor_flights: Vec<f64> = (0..config.noise_floor_flights)
+        .filter_map(|i| {
+            let flight = nominal_truth.fly(
+                &reference.states[0],
+                &reference.inputs,
+                flight_seed(config.seed ^ 0x6e6f_6973_6566_6c72, i + 1),
+            );
+            (flight.stopped.is_none() && flight.measured.len() == n + 1).then(|| {
+                state_cost
+                    .weighted_error(lifted_deviation(&flight.measured, &reference.states).as_ref())
+            })
+        })
+        .collect();
+    let noise_floor = if noise_floor_flights.is_empty() {
+        f64::NAN
+    } else {
+        noise_floor_flights.iter().sum::<f64>() / noise_floor_flights.len() as f64
+    };
+    Ok(CampaignResult { flights, noise_floor, noise_floor_flights, reference, waypoints })
+}
