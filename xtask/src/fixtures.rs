@@ -1,7 +1,8 @@
 //! `cargo xtask fixtures`: the generated references, `fixtures/references/<name>.{json,csv}`,
-//! planned from each `fixtures/plans/<name>.toml` by `ilc plan`. With `--check`, compares
-//! them with freshly planned ones (numerically: the solvers' last digits differ between
-//! machines) and fails if they are not current.
+//! planned from each `fixtures/plans/<name>.toml` by `ilc plan`, then the expected campaign
+//! curves `fixtures/curves/<scenario>.json` (see `regress`). With `--check`, compares the
+//! references with freshly planned ones (numerically: the solvers' last digits differ between
+//! machines) and fails if they are not current; `cargo xtask regress` checks the curves.
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -109,6 +110,38 @@ pub fn run(root: &Path, check: bool) -> Result<()> {
     }
     if check {
         eprintln!("fixtures: fixtures/references is current");
+    } else {
+        // The expected campaign curves depend on the references: regenerate them after.
+        crate::regress::write_curves(root)?;
+        readme_plots(root)?;
+    }
+    Ok(())
+}
+
+/// The README's plots: the default campaign with eight Monte Carlo seeds, its path (Fig. 3)
+/// and its error bands (Fig. 5) copied to `docs/img/`.
+fn readme_plots(root: &Path) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = root.join("target/xtask-fixtures/campaign-default");
+    let status = Command::new(&cargo)
+        .args(["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign"])
+        .arg(root.join("fixtures/campaigns/default.toml"))
+        .arg("--out")
+        .arg(&out)
+        .args(["--force", "--seeds", "8"])
+        .current_dir(root)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .with_context(|| format!("could not start {cargo}"))?;
+    if !status.success() {
+        bail!("ilc campaign fixtures/campaigns/default.toml failed ({status})");
+    }
+    let img = root.join("docs/img");
+    std::fs::create_dir_all(&img)?;
+    for name in ["fig3_path.svg", "fig5_error_bands.svg"] {
+        std::fs::copy(out.join(name), img.join(name))
+            .with_context(|| format!("copying {name} to {}", img.display()))?;
+        eprintln!("fixtures: wrote {}", img.join(name).display());
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 mod bench;
 mod fit;
 mod fixtures;
+mod regress;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
@@ -35,6 +36,9 @@ enum Task {
         #[arg(long)]
         check: bool,
     },
+    /// Run every campaign scenario with an expected curve (fixtures/curves) and fail on any
+    /// e_w or final altitude error outside its band.
+    Regress,
     /// Run the criterion benchmarks (release build). `bench update [ARGS]` runs the learning
     /// update's benchmark and prints one JSON line per sample count.
     Bench {
@@ -50,6 +54,9 @@ enum Task {
         /// The output directory (default `target/campaigns/<name>`).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Independent campaigns to run in parallel (Monte Carlo bands when above 1).
+        #[arg(long, default_value_t = 1)]
+        seeds: usize,
     },
 }
 
@@ -89,11 +96,13 @@ fn main() -> Result<()> {
             cargo(&["bench", "--workspace", "--no-run"], &[])?;
             fit::run(&workspace_root(), true)?;
             fixtures::run(&workspace_root(), true)?;
+            regress::run(&workspace_root())?;
             eprintln!("ci: all checks passed");
             Ok(())
         }
         Task::FitAircraft { check } => fit::run(&workspace_root(), check),
         Task::Fixtures { check } => fixtures::run(&workspace_root(), check),
+        Task::Regress => regress::run(&workspace_root()),
         Task::Bench { args } if args.first().is_some_and(|a| a == "update") => {
             bench::update(&workspace_root(), &args[1..])
         }
@@ -102,12 +111,14 @@ fn main() -> Result<()> {
             all.extend(args.iter().map(String::as_str));
             cargo(&all, &[])
         }
-        Task::RunCampaign { config, out } => {
+        Task::RunCampaign { config, out, seeds } => {
             let root = workspace_root();
             let config = config.unwrap_or_else(|| root.join("fixtures/campaigns/default.toml"));
             let config = config.to_str().context("non-UTF-8 campaign path")?.to_string();
             let mut args =
                 vec!["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign", &config];
+            let seeds = seeds.to_string();
+            args.extend(["--seeds", &seeds]);
             let out = out.map(|o| o.to_string_lossy().into_owned());
             match &out {
                 Some(out) => args.extend(["--out", out]),

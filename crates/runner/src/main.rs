@@ -70,6 +70,13 @@ enum Command {
         /// Replace the outputs of an earlier run.
         #[arg(long)]
         force: bool,
+        /// Run this many independent campaigns (seeds seed, seed + 1, ...) in parallel and add
+        /// their per-flight mean and 10/90 % bands (monte_carlo.csv, summary.json).
+        #[arg(long, default_value_t = 1)]
+        seeds: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Plan the fuel-optimal continuous climb of a planner configuration (TOML) and write
     /// DIR/reference.csv, DIR/reference.json and DIR/plan.json.
@@ -98,8 +105,8 @@ fn run() -> Result<()> {
         Command::Procedure { file, json } => {
             output::write_stdout(procedure::report(&file, json)?.as_bytes())
         }
-        Command::Campaign { config, out, force } => {
-            output::write_stdout(campaign::campaign(&config, out, force)?.as_bytes())
+        Command::Campaign { config, out, force, seeds, quiet } => {
+            output::write_stdout(campaign::campaign(&config, out, force, seeds, quiet)?.as_bytes())
         }
         Command::Plan { config, out, force } => {
             output::write_stdout(plan::write(&config, &out, force)?.as_bytes())

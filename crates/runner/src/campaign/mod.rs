@@ -1,15 +1,21 @@
 //! `ilc campaign`: the learning experiment of paper Section V, from a campaign file.
 
 pub mod config;
+pub mod plots;
 pub mod run;
+pub mod stats;
 
 use crate::output;
 use anyhow::{Context, Result, bail};
 use config::CampaignConfig;
 use ilc_dynamics::vertical::NX;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 use run::CampaignResult;
 use serde_json::json;
+use stats::MonteCarlo;
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 const STATE_NAMES: [&str; NX] = ["tas_m_s", "gamma_rad", "x_m", "h_m", "mass_kg"];
@@ -109,9 +115,43 @@ fn summary_json(config: &CampaignConfig, result: &CampaignResult) -> serde_json:
     })
 }
 
-/// Runs the campaign of `config_path` and writes its outputs under `out` (default
-/// `target/campaigns/<name>`); returns the table for the terminal.
-pub fn campaign(config_path: &Path, out: Option<PathBuf>, force: bool) -> Result<String> {
+/// `monte_carlo.csv`: per flight, the mean and 10/90 % band of e_w and the final altitude
+/// error over the campaigns.
+fn monte_carlo_csv(mc: &MonteCarlo) -> String {
+    let mut out = String::from(
+        "j,weighted_error_mean,weighted_error_p10,weighted_error_p90,final_alt_error_m_mean,\
+         final_alt_error_m_p10,final_alt_error_m_p90,fuel_kg_mean,fuel_kg_p10,fuel_kg_p90\n",
+    );
+    for f in &mc.flights {
+        let (e, a, q) = (f.weighted_error, f.final_alt_error_m, f.fuel_kg);
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{}",
+            f.j, e.mean, e.p10, e.p90, a.mean, a.p10, a.p90, q.mean, q.p10, q.p90
+        );
+    }
+    out
+}
+
+/// The seed of campaign `i` of a Monte Carlo run: the configured seed plus `i` (campaign 0
+/// is the single campaign of the same file).
+pub fn campaign_seed(seed: u64, i: usize) -> u64 {
+    seed.wrapping_add(i as u64)
+}
+
+/// Runs the campaign of `config_path` (`seeds` independent campaigns in parallel when
+/// `seeds > 1`) and writes its outputs under `out` (default `target/campaigns/<name>`);
+/// returns the table for the terminal.
+pub fn campaign(
+    config_path: &Path,
+    out: Option<PathBuf>,
+    force: bool,
+    seeds: usize,
+    quiet: bool,
+) -> Result<String> {
+    if seeds == 0 {
+        bail!("--seeds 0: expected at least one campaign");
+    }
     let config = CampaignConfig::load(config_path)?;
     let out = out.unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
     let summary_path = out.join("summary.json");
@@ -127,7 +167,29 @@ pub fn campaign(config_path: &Path, out: Option<PathBuf>, force: bool) -> Result
             .collect(),
         None => Vec::new(),
     };
-    let result = run::run(&config, waypoints)?;
+    // Each campaign is independent and deterministic in its seed; rayon collects them in
+    // order, so the outputs do not depend on the thread count.
+    let total = (seeds * (config.flights + config.noise_floor_flights)) as u64;
+    let progress = if quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(total);
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix} {bar:40} {pos}/{len} flights {elapsed}")
+        {
+            bar.set_style(style);
+        }
+        bar.set_prefix(format!("campaign {}", config.name));
+        bar
+    };
+    let mut runs: Vec<CampaignResult> = (0..seeds)
+        .into_par_iter()
+        .map(|i| run::run(&config, waypoints.clone(), campaign_seed(config.seed, i), &progress))
+        .collect::<Result<_>>()?;
+    progress.finish_and_clear();
+    let monte_carlo = (seeds > 1).then(|| MonteCarlo::of(&runs));
+    runs.truncate(1);
+    let Some(result) = runs.pop() else { bail!("no campaign ran") };
     let trajectories = out.join("trajectories");
     std::fs::create_dir_all(&trajectories)
         .with_context(|| format!("creating {}", trajectories.display()))?;
@@ -136,8 +198,20 @@ pub fn campaign(config_path: &Path, out: Option<PathBuf>, force: bool) -> Result
         output::write_new_file(&path, trajectory_csv(&result, f.j).as_bytes(), force)?;
     }
     output::write_new_file(&out.join("flights.csv"), flights_csv(&result).as_bytes(), force)?;
+    if let Some(mc) = &monte_carlo {
+        output::write_new_file(
+            &out.join("monte_carlo.csv"),
+            monte_carlo_csv(mc).as_bytes(),
+            force,
+        )?;
+    }
+    plots::write(&out, &result, monte_carlo.as_ref(), force)?;
     // The summary last: its presence marks a complete campaign.
-    let summary = serde_json::to_string_pretty(&summary_json(&config, &result))?;
+    let mut summary = summary_json(&config, &result);
+    if let Some(mc) = &monte_carlo {
+        summary["monte_carlo"] = serde_json::to_value(mc)?;
+    }
+    let summary = serde_json::to_string_pretty(&summary)?;
     output::write_new_file(&summary_path, summary.as_bytes(), force)?;
     let mut table = format!(
         "campaign {}: {} flights, noise floor e_w = {:.3}\n flight   e_w      e_w/floor  final alt err m  fuel kg  update\n",
@@ -157,6 +231,17 @@ pub fn campaign(config_path: &Path, out: Option<PathBuf>, force: bool) -> Result
             f.update_status,
             f.update_ms
         );
+    }
+    if let Some(mc) = &monte_carlo {
+        let _ = writeln!(
+            table,
+            "Monte Carlo over {} campaigns (seeds {}..): noise floor mean {:.3}\n flight   e_w mean  10 %      90 %",
+            mc.seeds, config.seed, mc.noise_floor.mean
+        );
+        for f in &mc.flights {
+            let e = f.weighted_error;
+            let _ = writeln!(table, " {:>6}  {:>8.3}  {:>8.3}  {:>8.3}", f.j, e.mean, e.p10, e.p90);
+        }
     }
     let _ = writeln!(table, "outputs: {}", out.display());
     Ok(table)

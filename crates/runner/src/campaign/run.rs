@@ -139,9 +139,15 @@ fn passing_time(states: &[[f64; NX]], dt_s: f64, along_track_m: f64) -> Option<f
     })
 }
 
-/// Runs the campaign of `config` with its reference; `waypoints` are (name, along-track m)
-/// for the 4-D time errors.
-pub fn run(config: &CampaignConfig, waypoints: Vec<(String, f64)>) -> Result<CampaignResult> {
+/// Runs the campaign of `config` with its reference and the campaign seed `seed`;
+/// `waypoints` are (name, along-track m) for the 4-D time errors.
+/// `progress` advances by one per flight (the noise-floor flights included).
+pub fn run(
+    config: &CampaignConfig,
+    waypoints: Vec<(String, f64)>,
+    seed: u64,
+    progress: &indicatif::ProgressBar,
+) -> Result<CampaignResult> {
     let reference = PlannedReference::load(&config.reference_file)?;
     let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
     let n = reference.inputs.len();
@@ -186,7 +192,7 @@ pub fn run(config: &CampaignConfig, waypoints: Vec<(String, f64)>) -> Result<Cam
         let inputs: Vec<[f64; NU]> = (0..n)
             .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + u[k * NU + i]))
             .collect();
-        let flight = truth.fly(&reference.states[0], &inputs, flight_seed(config.seed, j));
+        let flight = truth.fly(&reference.states[0], &inputs, flight_seed(seed, j));
         let complete = flight.stopped.is_none() && flight.measured.len() == n + 1;
         let start = Instant::now();
         let (mut status, mut iterations, mut next) =
@@ -251,6 +257,7 @@ pub fn run(config: &CampaignConfig, waypoints: Vec<(String, f64)>) -> Result<Cam
             applied_inputs: flight.applied_inputs,
             next_reference: next,
         });
+        progress.inc(1);
     }
 
     // The noise floor: the nominal aircraft under the same noise, flying the reference.
@@ -264,8 +271,9 @@ pub fn run(config: &CampaignConfig, waypoints: Vec<(String, f64)>) -> Result<Cam
             let flight = nominal_truth.fly(
                 &reference.states[0],
                 &reference.inputs,
-                flight_seed(config.seed ^ 0x6e6f_6973_6566_6c72, i + 1),
+                flight_seed(seed ^ 0x6e6f_6973_6566_6c72, i + 1),
             );
+            progress.inc(1);
             (flight.stopped.is_none() && flight.measured.len() == n + 1).then(|| {
                 state_cost
                     .weighted_error(lifted_deviation(&flight.measured, &reference.states).as_ref())

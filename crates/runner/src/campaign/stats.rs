@@ -1,0 +1,102 @@
+//! Monte Carlo statistics over independent campaigns: the mean and the 10 % and 90 %
+//! quantiles of each per-flight metric.
+
+use super::run::CampaignResult;
+
+/// Mean and 10/90 % band of one metric at one flight.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Band {
+    /// Mean over the campaigns.
+    pub mean: f64,
+    /// 10 % quantile.
+    pub p10: f64,
+    /// 90 % quantile.
+    pub p90: f64,
+}
+
+/// The quantile `q` of sorted finite values by linear interpolation between order statistics.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let position = q * (sorted.len() - 1) as f64;
+    let (low, high) = (position.floor() as usize, position.ceil() as usize);
+    sorted[low] + (position - low as f64) * (sorted[high] - sorted[low])
+}
+
+impl Band {
+    /// The band of `values` (non-finite values are left out).
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let mut sorted: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
+        sorted.sort_by(f64::total_cmp);
+        let mean = if sorted.is_empty() {
+            f64::NAN
+        } else {
+            sorted.iter().sum::<f64>() / sorted.len() as f64
+        };
+        Self { mean, p10: quantile(&sorted, 0.1), p90: quantile(&sorted, 0.9) }
+    }
+}
+
+/// Per-flight bands over the campaigns of a Monte Carlo run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FlightBands {
+    /// Flight index, from 1.
+    pub j: usize,
+    /// e_w (Eq. (24)).
+    pub weighted_error: Band,
+    /// Final altitude error, m.
+    pub final_alt_error_m: Band,
+    /// Fuel, kg.
+    pub fuel_kg: Band,
+    /// Update time, ms.
+    pub update_ms: Band,
+}
+
+/// The Monte Carlo summary: per-flight bands and the band of the noise floor.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MonteCarlo {
+    /// Number of campaigns.
+    pub seeds: usize,
+    /// Per-flight bands.
+    pub flights: Vec<FlightBands>,
+    /// The noise floor's band over the campaigns.
+    pub noise_floor: Band,
+}
+
+impl MonteCarlo {
+    /// The bands of `runs` (each a campaign with the same number of flights).
+    pub fn of(runs: &[CampaignResult]) -> Self {
+        let flights = runs.first().map_or(0, |r| r.flights.len());
+        let band = |f: &dyn Fn(&CampaignResult) -> f64| Band::of(runs.iter().map(f));
+        Self {
+            seeds: runs.len(),
+            flights: (0..flights)
+                .map(|i| FlightBands {
+                    j: i + 1,
+                    weighted_error: band(&|r| r.flights[i].weighted_error),
+                    final_alt_error_m: band(&|r| r.flights[i].final_alt_error_m),
+                    fuel_kg: band(&|r| r.flights[i].fuel_kg),
+                    update_ms: band(&|r| r.flights[i].update_ms),
+                })
+                .collect(),
+            noise_floor: band(&|r| r.noise_floor),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bands_are_the_mean_and_the_interpolated_quantiles() {
+        // 0..=10: the 10 % quantile is 1, the 90 % one 9, the mean 5.
+        let band = Band::of((0..=10).map(f64::from));
+        assert_eq!((band.mean, band.p10, band.p90), (5.0, 1.0, 9.0));
+        // Between order statistics: 4 values, q = 0.1 -> position 0.3.
+        let band = Band::of([4.0, 1.0, 3.0, 2.0]);
+        assert!((band.p10 - 1.3).abs() < 1e-12 && (band.p90 - 3.7).abs() < 1e-12);
+        assert!(Band::of([f64::NAN]).mean.is_nan());
+    }
+}
