@@ -458,3 +458,83 @@ fn a_bad_campaign_names_the_file_and_key_and_writes_nothing() {
         assert!(!out_dir.join("summary.json").exists(), "{name}");
     }
 }
+
+fn summary_without_timings(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    let mut summary: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    for f in summary["flights"].as_array_mut().expect("flights") {
+        f.as_object_mut().expect("object").remove("update_ms");
+    }
+    if let Some(mc) = summary.get_mut("monte_carlo") {
+        for f in mc["flights"].as_array_mut().expect("flights") {
+            f.as_object_mut().expect("object").remove("update_ms");
+        }
+    }
+    summary
+}
+
+#[test]
+fn a_monte_carlo_campaign_gives_the_same_numbers_on_one_and_two_threads() {
+    let dir = scratch("campaign-threads");
+    let config = short_campaign(&dir, 2, "");
+    let mut summaries = Vec::new();
+    for threads in ["1", "2"] {
+        let out_dir = dir.join(format!("out-{threads}"));
+        let out = Command::new(env!("CARGO_BIN_EXE_ilc"))
+            .args(["campaign", config.to_str().expect("utf-8"), "--out"])
+            .arg(&out_dir)
+            .args(["--seeds", "3", "--quiet"])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .expect("runs");
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(
+            out_dir.join("monte_carlo.csv").exists()
+                && out_dir.join("fig5_error_bands.svg").exists()
+        );
+        summaries.push(summary_without_timings(&out_dir));
+    }
+    assert_eq!(summaries[0], summaries[1]);
+    assert_eq!(summaries[0]["monte_carlo"]["seeds"], 3);
+}
+
+#[test]
+fn a_campaign_plans_its_reference_from_a_planner_configuration() {
+    let dir = scratch("campaign-plan");
+    let config = short_campaign(&dir, 1, "");
+    let text = std::fs::read_to_string(&config).expect("config");
+    let planned = text
+        .replace("file = ", "plan = ")
+        .replace("references/a320-pinar1u-margin.json", "plans/a320-pinar1u-margin.toml");
+    let plan_config = dir.join("planned.toml");
+    write(&plan_config, &planned);
+    let (from_file, from_plan) = (dir.join("file"), dir.join("plan"));
+    for (config, out_dir) in [(&config, &from_file), (&plan_config, &from_plan)] {
+        let out = ilc(&[
+            "campaign",
+            config.to_str().expect("utf-8"),
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let e = |d: &Path| {
+        summary_without_timings(d)["flights"][0]["weighted_error"].as_f64().expect("e_w")
+    };
+    // The committed reference is this plan (checked to 1e-6 by `cargo xtask fixtures --check`).
+    assert!(
+        (e(&from_file) - e(&from_plan)).abs() <= 1e-6 * e(&from_file),
+        "{} vs {}",
+        e(&from_file),
+        e(&from_plan)
+    );
+    let both = planned.replace("plan = ", "file = \"x.json\"\nplan = ");
+    write(&plan_config, &both);
+    let out = ilc(&[
+        "campaign",
+        plan_config.to_str().expect("utf-8"),
+        "--out",
+        dir.join("both").to_str().expect("utf-8"),
+    ]);
+    assert!(!out.status.success() && stderr(&out).contains("exactly one of"), "{}", stderr(&out));
+}

@@ -31,7 +31,8 @@ struct Raw {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawReference {
-    file: String,
+    file: Option<String>,
+    plan: Option<String>,
 }
 
 #[derive(Deserialize, Default)]
@@ -139,8 +140,8 @@ pub struct CampaignConfig {
     pub seed: u64,
     /// Flights to fly and learn from.
     pub flights: usize,
-    /// The planned reference (JSON written by `ilc plan` or `cargo xtask fixtures`).
-    pub reference_file: PathBuf,
+    /// Where the reference comes from.
+    pub reference: ReferenceSource,
     /// The procedure whose waypoints give the 4-D time errors, if any.
     pub procedure_file: Option<PathBuf>,
     /// A BADA 3 directory, or the bundled open A320.
@@ -155,6 +156,24 @@ pub struct CampaignConfig {
     pub learning: Learning,
     /// Flights of the nominal aircraft under noise alone that give the noise floor.
     pub noise_floor_flights: usize,
+}
+
+/// The source of the planned reference.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReferenceSource {
+    /// A reference JSON written by `ilc plan` or `cargo xtask fixtures`.
+    File(PathBuf),
+    /// A planner configuration, planned when the campaign starts.
+    Plan(PathBuf),
+}
+
+impl std::fmt::Display for ReferenceSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::File(path) => write!(f, "file {}", path.display()),
+            Self::Plan(path) => write!(f, "plan {}", path.display()),
+        }
+    }
 }
 
 /// The learner's settings.
@@ -333,7 +352,14 @@ impl CampaignConfig {
             name: raw.name,
             seed: raw.seed,
             flights: raw.flights,
-            reference_file: base.join(raw.reference.file),
+            reference: match (raw.reference.file, raw.reference.plan) {
+                (Some(file), None) => ReferenceSource::File(base.join(file)),
+                (None, Some(plan)) => ReferenceSource::Plan(base.join(plan)),
+                _ => bail!(
+                    "{file}: [reference]: expected exactly one of `file` (a reference JSON) and \
+                     `plan` (a planner configuration)"
+                ),
+            },
             procedure_file: raw.procedure.map(|p| base.join(p)),
             bada_dir: raw.aircraft.bada_dir.map(|d| base.join(d)),
             aircraft_code: raw.aircraft.code.unwrap_or_else(|| "A320".into()),

@@ -110,7 +110,7 @@ fn summary_json(config: &CampaignConfig, result: &CampaignResult) -> serde_json:
         "seed": config.seed,
         "noise_floor": result.noise_floor,
         "noise_floor_flights": result.noise_floor_flights,
-        "reference": {"file": config.reference_file.display().to_string(), "samples": result.reference.inputs.len(), "dt_s": result.reference.dt_s},
+        "reference": {"source": config.reference.to_string(), "samples": result.reference.inputs.len(), "dt_s": result.reference.dt_s},
         "flights": flights,
     })
 }
@@ -169,6 +169,7 @@ pub fn campaign(
     };
     // Each campaign is independent and deterministic in its seed; rayon collects them in
     // order, so the outputs do not depend on the thread count.
+    let reference = run::PlannedReference::of(&config.reference)?;
     let total = (seeds * (config.flights + config.noise_floor_flights)) as u64;
     let progress = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -184,7 +185,15 @@ pub fn campaign(
     };
     let mut runs: Vec<CampaignResult> = (0..seeds)
         .into_par_iter()
-        .map(|i| run::run(&config, waypoints.clone(), campaign_seed(config.seed, i), &progress))
+        .map(|i| {
+            run::run(
+                &config,
+                waypoints.clone(),
+                campaign_seed(config.seed, i),
+                reference.clone(),
+                &progress,
+            )
+        })
         .collect::<Result<_>>()?;
     progress.finish_and_clear();
     let monte_carlo = (seeds > 1).then(|| MonteCarlo::of(&runs));

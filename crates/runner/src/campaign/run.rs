@@ -17,6 +17,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// The planned reference.
+#[derive(Clone, Debug)]
 pub struct PlannedReference {
     /// Sample period, s.
     pub dt_s: f64,
@@ -27,6 +28,18 @@ pub struct PlannedReference {
 }
 
 impl PlannedReference {
+    /// The reference of a campaign: read from its file, or planned from its configuration.
+    pub fn of(source: &super::config::ReferenceSource) -> Result<Self> {
+        match source {
+            super::config::ReferenceSource::File(path) => Self::load(path),
+            super::config::ReferenceSource::Plan(path) => {
+                let planned = crate::plan::run(path)?;
+                let r = planned.reference;
+                Ok(Self { dt_s: r.dt_s, states: r.states, inputs: r.inputs })
+            }
+        }
+    }
+
     /// Reads a reference JSON (`dt_s`, `states`, `inputs`), as `ilc plan` writes it.
     pub fn load(path: &Path) -> Result<Self> {
         let file = path.display().to_string();
@@ -112,6 +125,7 @@ pub struct FlightRecord {
 }
 
 /// A finished campaign.
+#[derive(Clone)]
 pub struct CampaignResult {
     /// One record per flight.
     pub flights: Vec<FlightRecord>,
@@ -146,9 +160,9 @@ pub fn run(
     config: &CampaignConfig,
     waypoints: Vec<(String, f64)>,
     seed: u64,
+    reference: PlannedReference,
     progress: &indicatif::ProgressBar,
 ) -> Result<CampaignResult> {
-    let reference = PlannedReference::load(&config.reference_file)?;
     let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
     let n = reference.inputs.len();
     let disc = Discretization::new(reference.dt_s);
