@@ -50,13 +50,15 @@ mod noise;
 mod seed;
 mod settings;
 mod simulator;
+mod tracking;
 
 pub use flight::{EnvelopeEvent, EventKind, Flight, FlightConditions, Stop, StopReason};
 pub use ilc_dynamics::ModelParameters;
 pub use model::FlightModel;
 pub use seed::{flight_seed, splitmix64};
 pub use settings::{NoiseSettings, Scenario};
-pub use simulator::{Simulator, THRUST_IDLE, THRUST_MAX_CLIMB};
+pub use simulator::{Controller, Simulator, THRUST_IDLE, THRUST_MAX_CLIMB};
+pub use tracking::{Tracking, lqr_gains};
 
 use thiserror::Error;
 

@@ -95,6 +95,20 @@ impl Simulator {
     /// Never panics: a non-finite input or state ends the flight with
     /// [`Flight::stopped`] set and keeps what was flown.
     pub fn fly(&self, planned_x0: &[f64; NX], inputs: &[[f64; NU]], seed: u64) -> Flight {
+        self.fly_with(planned_x0, inputs.len(), &mut Feedforward(inputs), seed)
+    }
+
+    /// One flight of `n` samples whose command at each sample comes from `controller`, given
+    /// the latest measurement (the measurement of `x(k)`): feedforward inputs, or a tracking
+    /// controller following a reference. The noise is drawn exactly as in
+    /// [`Simulator::fly`], so a flight's noise does not depend on the controller.
+    pub fn fly_with(
+        &self,
+        planned_x0: &[f64; NX],
+        n: usize,
+        controller: &mut dyn Controller,
+        seed: u64,
+    ) -> Flight {
         let noise = &self.scenario.noise;
         let dt = self.disc.dt_s;
 
@@ -122,7 +136,6 @@ impl Simulator {
             })
         };
 
-        let n = inputs.len();
         let mut flight = Flight {
             states: Vec::with_capacity(n + 1),
             measured: Vec::with_capacity(n + 1),
@@ -144,8 +157,10 @@ impl Simulator {
         flight.measured.push(measure(&x));
 
         let mut log = EventLog::default();
-        for (k, command) in inputs.iter().enumerate() {
+        for k in 0..n {
             let t_s = k as f64 * dt;
+            let latest = flight.measured.last().copied().unwrap_or(x);
+            let command = &controller.command(k, &latest);
             if let Some(i) = command.iter().position(|v| !v.is_finite()) {
                 let input = VerticalModel::INPUT_NAMES[i];
                 flight.stopped = Some(Stop { k, reason: StopReason::NonFiniteInput { input } });
@@ -245,6 +260,22 @@ fn unflyable(x: &[f64; NX]) -> Option<StopReason> {
         }
     }
     None
+}
+
+/// A flight's command law: the input of sample `k` from the latest measurement of the state
+/// (SI, the layouts of `ilc_dynamics::vertical`).
+pub trait Controller {
+    /// The commanded `(T, C_L)` at sample `k`, given the measurement of `x(k)`.
+    fn command(&mut self, k: usize, measured: &[f64; NX]) -> [f64; NU];
+}
+
+/// Open-loop inputs.
+struct Feedforward<'a>(&'a [[f64; NU]]);
+
+impl Controller for Feedforward<'_> {
+    fn command(&mut self, k: usize, _measured: &[f64; NX]) -> [f64; NU] {
+        self.0[k]
+    }
 }
 
 #[cfg(test)]

@@ -224,6 +224,41 @@ impl ConstraintSet {
         Ok(())
     }
 
+    /// The rows for a loop closed by the feedback `u~(k) = K(k) (r~(k) - x~(k))`, whose input
+    /// is the reference deviation `r~` (`n_x` per sample): every input term `c u~(k)_i`
+    /// becomes `sum_j c K(k)_ij (r~(k)_j - x~(k)_j)`. `gains[k][i][j]` is `K(k)_ij`
+    /// (`N` matrices of `n_u x n_x`). The result has `n_x` inputs per sample.
+    pub fn through_feedback(&self, gains: &[Vec<Vec<f64>>]) -> Result<ConstraintSet, UpdateError> {
+        let shape_ok = gains.len() == self.n
+            && gains.iter().all(|g| g.len() == self.nu && g.iter().all(|row| row.len() == self.nx));
+        if !shape_ok {
+            return Err(UpdateError::Dimension {
+                what: "feedback gains".into(),
+                expected: format!("{} matrices of {} x {}", self.n, self.nu, self.nx),
+                found: format!("{} matrices", gains.len()),
+            });
+        }
+        let mut out = ConstraintSet::new(self.n, self.nx, self.nx);
+        for row in &self.rows {
+            let mut terms: Vec<(Var, f64)> = Vec::new();
+            for &(var, c) in &row.terms {
+                match var {
+                    Var::State { .. } => terms.push((var, c)),
+                    Var::Input { k, i } => {
+                        for (j, &gain) in gains[k][i].iter().enumerate() {
+                            if gain != 0.0 {
+                                terms.push((Var::Input { k, i: j }, c * gain));
+                                terms.push((Var::State { k, i: j }, -c * gain));
+                            }
+                        }
+                    }
+                }
+            }
+            out.push(LinearConstraint { name: row.name, k: row.k, terms, rhs: row.rhs })?;
+        }
+        Ok(out)
+    }
+
     /// The largest violation `max(L u - q_max, 0)` over the rows, with the predicted state
     /// deviations `x` (`x~(1..=N)`, lifted) and the initial deviation `x0`; and the row.
     pub fn max_violation(&self, u: &[f64], x: &[f64], x0: &[f64]) -> (f64, Option<usize>) {
@@ -269,6 +304,22 @@ mod tests {
         assert_eq!(lower.terms[0].0, Var::State { k: 1, i: 1 });
         let (violation, row) = set.max_violation(&[0.0; 8], &[0.0, -3.0, 0.0].repeat(4), &[0.0; 3]);
         assert_eq!((violation, row.map(|r| set.rows()[r].name)), (2.0, Some("lower bound")));
+    }
+
+    #[test]
+    fn feedback_rewrites_input_terms_on_the_reference_and_the_state() {
+        // One sample, two states, one input: u~ <= 1 with u~ = 2 (r~0 - x~0) - (r~1 - x~1).
+        let mut set = ConstraintSet::new(2, 2, 1);
+        set.input_bounds(&[None], &[Some(1.0)]).expect("ok");
+        let gains = vec![vec![vec![2.0, -1.0]]; 2];
+        let closed = set.through_feedback(&gains).expect("shapes");
+        assert_eq!(closed.nu(), 2);
+        // At r~ = (1, 0.5), x~(0) = 0 (initial), the input is 1.5 > 1: violated by 0.5; with
+        // x~(1) = (0.25, 0) at sample 1 and r~ = (0.5, 0): u~ = 0.5, satisfied.
+        let (violation, row) =
+            closed.max_violation(&[1.0, 0.5, 0.5, 0.0], &[0.25, 0.0, 0.0, 0.0], &[0.0, 0.0]);
+        assert_eq!((violation, row), (0.5, Some(0)));
+        assert!(set.through_feedback(&gains[..1]).is_err());
     }
 
     #[test]

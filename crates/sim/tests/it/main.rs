@@ -5,6 +5,7 @@ mod determinism;
 mod envelope;
 mod noise;
 mod physics;
+mod tracking;
 
 use ilc_dynamics::reference::{EXAMPLE_TARGETS, ExampleClimb, example_climb};
 use ilc_dynamics::{Discretization, ModelParameters};
