@@ -538,3 +538,35 @@ fn a_campaign_plans_its_reference_from_a_planner_configuration() {
     ]);
     assert!(!out.status.success() && stderr(&out).contains("exactly one of"), "{}", stderr(&out));
 }
+
+#[test]
+fn a_reference_mode_campaign_learns_on_top_of_the_tracking_controller() {
+    let dir = scratch("campaign-reference");
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
+    let text = std::fs::read_to_string(fixtures.join("campaigns/reference.toml")).expect("fixture");
+    let text = text
+        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
+        .replace("flights = 10", "flights = 3")
+        .replace("flights = 20", "flights = 2");
+    let config = dir.join("campaign.toml");
+    write(&config, &text);
+    let out_dir = dir.join("out");
+    let out = ilc(&[
+        "campaign",
+        config.to_str().expect("utf-8"),
+        "--out",
+        out_dir.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = summary_without_timings(&out_dir);
+    assert_eq!(summary["flight_mode"], "reference");
+    let e: Vec<f64> = summary["flights"]
+        .as_array()
+        .expect("flights")
+        .iter()
+        .map(|f| f["weighted_error"].as_f64().expect("e_w"))
+        .collect();
+    // The controller alone keeps the first flight near the plan; the learned reference
+    // lowers the error further (the regression curve holds the exact values).
+    assert!(e[0] < 100.0 && e[2] < e[0], "{e:?}");
+}

@@ -26,6 +26,48 @@ struct Raw {
     learning: RawLearning,
     #[serde(default)]
     noise_floor: RawNoiseFloor,
+    #[serde(default)]
+    flight: RawFlight,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawFlight {
+    mode: String,
+    tracking_q: [f64; 5],
+    tracking_r: [f64; 2],
+}
+
+impl Default for RawFlight {
+    fn default() -> Self {
+        Self {
+            mode: "feedforward".into(),
+            tracking_q: DEFAULT_TRACKING_Q,
+            tracking_r: DEFAULT_TRACKING_R,
+        }
+    }
+}
+
+/// Default LQR state weights of the tracking controller, per `(V, gamma, x, h, m)` in 1/SI^2:
+/// speed to about 1 m/s, path angle to 0.01 rad, altitude to 10 m, the along-track position
+/// barely (1 km) and the mass not at all.
+pub const DEFAULT_TRACKING_Q: [f64; 5] = [1.0, 1e4, 1e-6, 1e-2, 0.0];
+/// Default LQR input weights, per `(T, C_L)`: thrust in units of 10 kN, `C_L` of 0.01.
+pub const DEFAULT_TRACKING_R: [f64; 2] = [1e-8, 1e4];
+
+/// How the aircraft flies the learner's output.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FlightMode {
+    /// The input `u* + u~_j` open loop (the paper's Figs. 3-5).
+    Feedforward,
+    /// The aircraft's own time-varying LQR (weights `q`, `r`, designed on the nominal
+    /// linearised model) tracks the reference `x* + r~_j`; the learner updates `r~`.
+    Reference {
+        /// State weights.
+        q: [f64; 5],
+        /// Input weights.
+        r: [f64; 2],
+    },
 }
 
 #[derive(Deserialize)]
@@ -156,6 +198,8 @@ pub struct CampaignConfig {
     pub learning: Learning,
     /// Flights of the nominal aircraft under noise alone that give the noise floor.
     pub noise_floor_flights: usize,
+    /// How the aircraft flies.
+    pub mode: FlightMode,
 }
 
 /// The source of the planned reference.
@@ -348,7 +392,32 @@ impl CampaignConfig {
             formulation,
             ..ilc_update::UpdateSettings::default()
         };
+        let fl = &raw.flight;
+        let mode = match fl.mode.as_str() {
+            "feedforward" => FlightMode::Feedforward,
+            "reference" => {
+                check(
+                    finite_nonnegative(&fl.tracking_q),
+                    f,
+                    "flight.tracking_q",
+                    format!("{:?}", fl.tracking_q),
+                    "numbers >= 0",
+                )?;
+                check(
+                    positive(&fl.tracking_r),
+                    f,
+                    "flight.tracking_r",
+                    format!("{:?}", fl.tracking_r),
+                    "positive numbers",
+                )?;
+                FlightMode::Reference { q: fl.tracking_q, r: fl.tracking_r }
+            }
+            other => {
+                bail!("{file}: flight.mode = {other:?}: expected \"feedforward\" or \"reference\"")
+            }
+        };
         Ok(Self {
+            mode,
             name: raw.name,
             seed: raw.seed,
             flights: raw.flights,

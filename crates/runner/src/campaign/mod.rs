@@ -108,6 +108,10 @@ fn summary_json(config: &CampaignConfig, result: &CampaignResult) -> serde_json:
     json!({
         "name": config.name,
         "seed": config.seed,
+        "flight_mode": match config.mode {
+            config::FlightMode::Feedforward => "feedforward",
+            config::FlightMode::Reference { .. } => "reference",
+        },
         "noise_floor": result.noise_floor,
         "noise_floor_flights": result.noise_floor_flights,
         "reference": {"source": config.reference.to_string(), "samples": result.reference.inputs.len(), "dt_s": result.reference.dt_s},

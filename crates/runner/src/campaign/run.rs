@@ -2,7 +2,7 @@
 //! disturbance estimate (Eqs. (13)-(14)), the input update (Eqs. (15)-(17)) and the next
 //! reference (Eq. (19)); and the noise floor.
 
-use super::config::CampaignConfig;
+use super::config::{CampaignConfig, FlightMode};
 use anyhow::{Context, Result, bail};
 use faer::Col;
 use ilc_dynamics::linearize::linearize_along;
@@ -10,9 +10,9 @@ use ilc_dynamics::vertical::{H, M, NU, NX, X};
 use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
 use ilc_estimation::{Covariance, KalmanFilter, KalmanSettings, input_free_measurement};
 use ilc_lifted::{LiftedSystem, Scaling};
-use ilc_sim::{Scenario, Simulator, flight_seed};
+use ilc_sim::{Scenario, Simulator, Tracking, flight_seed, lqr_gains};
 use ilc_update::envelope::{EnvelopeSettings, envelope_constraints};
-use ilc_update::{ConstraintSet, InputUpdate, next_reference};
+use ilc_update::{InputUpdate, next_reference};
 use std::path::Path;
 use std::time::Instant;
 
@@ -83,6 +83,23 @@ impl PlannedReference {
         }
         Ok(Self { dt_s, states, inputs })
     }
+}
+
+/// The closed loop of the linearised model under `u~ = K (r~ - x~)`: `A_cl = A - B K`,
+/// `B_cl = B K`, input `r~`, all states measured.
+fn closed_loop(
+    lin: &ilc_dynamics::linearize::Linearization<NX, NU>,
+    gains: &[ilc_dynamics::linearize::Matrix<NU, NX>],
+) -> Result<LiftedSystem> {
+    let bk = |k: usize, i: usize, j: usize| {
+        (0..NU).map(|l| lin.b[k][i][l] * gains[k][l][j]).sum::<f64>()
+    };
+    let a = (0..gains.len())
+        .map(|k| faer::Mat::from_fn(NX, NX, |i, j| lin.a[k][i][j] - bk(k, i, j)))
+        .collect();
+    let b = (0..gains.len()).map(|k| faer::Mat::from_fn(NX, NX, |i, j| bk(k, i, j))).collect();
+    let x0 = Col::<f64>::zeros(NX);
+    Ok(LiftedSystem::new(a, b, faer::Mat::identity(NX, NX), faer::Mat::zeros(NX, NX), x0.as_ref())?)
 }
 
 /// What one flight gave.
@@ -168,18 +185,39 @@ pub fn run(
     let disc = Discretization::new(reference.dt_s);
     let nominal = VerticalModel::new(aircraft.clone(), ModelParameters::nominal());
     let lin = linearize_along(&nominal, &disc, &reference.states, &reference.inputs)?;
-    let lifted = LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?;
     let learning = &config.learning;
+    // Feedforward: the learner's decision is the input deviation u~ (n_u per sample). With a
+    // tracking controller it is the reference deviation r~ (n_x per sample), and the lifted
+    // model, constraints and input scaling are those of the closed loop.
+    let gains = match &config.mode {
+        FlightMode::Feedforward => None,
+        FlightMode::Reference { q, r } => Some(lqr_gains(&lin.a, &lin.b, q, r)),
+    };
+    let nd = if gains.is_some() { NX } else { NU };
+    let lifted = match &gains {
+        None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
+        Some(gains) => closed_loop(&lin, gains)?,
+    };
     let state_cost = Scaling::new(n, &learning.state_scale, &learning.state_weight, None)?;
-    let input_cost = Scaling::new(n, &learning.input_scale, &[1.0; NU], None)?;
-    let mut constraints = ConstraintSet::new(n, NX, NU);
-    constraints.extend(envelope_constraints(
+    let input_cost = match &gains {
+        None => Scaling::new(n, &learning.input_scale, &[1.0; NU], None)?,
+        Some(_) => Scaling::new(n, &learning.state_scale, &[1.0; NX], None)?,
+    };
+    let envelope = envelope_constraints(
         &nominal,
         reference.dt_s,
         &reference.states,
         &reference.inputs,
         &EnvelopeSettings::default(),
-    )?)?;
+    )?;
+    let constraints = match &gains {
+        None => envelope,
+        Some(gains) => {
+            let gains: Vec<Vec<Vec<f64>>> =
+                gains.iter().map(|g| g.iter().map(|row| row.to_vec()).collect()).collect();
+            envelope.through_feedback(&gains)?
+        }
+    };
     let mut update =
         InputUpdate::new(&lifted, constraints, &state_cost, &input_cost, &learning.update)?;
     let kalman_settings = KalmanSettings::new(
@@ -194,19 +232,37 @@ pub fn run(
         disc,
     )?;
     let x_desired = Col::from_fn(n * NX, |r| reference.states[r / NX + 1][r % NX]);
-    let u_desired = Col::from_fn(n * NU, |r| reference.inputs[r / NU][r % NU]);
+    // The decision's planned value: u*(0..N), or the reference states x*(0..N).
+    let decision_desired = match &gains {
+        None => Col::from_fn(n * NU, |r| reference.inputs[r / NU][r % NU]),
+        Some(_) => Col::from_fn(n * NX, |r| reference.states[r / NX][r % NX]),
+    };
+    // One flight of a simulator with the decision deviation `d`.
+    let fly = |sim: &Simulator, d: &Col<f64>, seed: u64| match &gains {
+        None => {
+            let inputs: Vec<[f64; NU]> = (0..n)
+                .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + d[k * NU + i]))
+                .collect();
+            sim.fly(&reference.states[0], &inputs, seed)
+        }
+        Some(gains) => {
+            let tracked: Vec<[f64; NX]> = (0..n)
+                .map(|k| std::array::from_fn(|i| reference.states[k][i] + d[k * NX + i]))
+                .collect();
+            let mut controller =
+                Tracking { reference: &tracked, feedforward: &reference.inputs, gains };
+            sim.fly_with(&reference.states[0], n, &mut controller, seed)
+        }
+    };
     let planned_times: Vec<Option<f64>> = waypoints
         .iter()
         .map(|(_, s)| passing_time(&reference.states, reference.dt_s, *s))
         .collect();
 
-    let mut u = Col::<f64>::zeros(n * NU);
+    let mut u = Col::<f64>::zeros(n * nd);
     let mut flights = Vec::with_capacity(config.flights);
     for j in 1..=config.flights {
-        let inputs: Vec<[f64; NU]> = (0..n)
-            .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + u[k * NU + i]))
-            .collect();
-        let flight = truth.fly(&reference.states[0], &inputs, flight_seed(seed, j));
+        let flight = fly(&truth, &u, flight_seed(seed, j));
         let complete = flight.stopped.is_none() && flight.measured.len() == n + 1;
         let start = Instant::now();
         let (mut status, mut iterations, mut next) =
@@ -233,7 +289,7 @@ pub fn run(
                     &lifted,
                     u.as_ref(),
                     x_desired.as_ref(),
-                    u_desired.as_ref(),
+                    decision_desired.as_ref(),
                     x_desired.as_ref(),
                 )?;
                 next = Some(
@@ -282,11 +338,9 @@ pub fn run(
     )?;
     let noise_floor_flights: Vec<f64> = (0..config.noise_floor_flights)
         .filter_map(|i| {
-            let flight = nominal_truth.fly(
-                &reference.states[0],
-                &reference.inputs,
-                flight_seed(seed ^ 0x6e6f_6973_6566_6c72, i + 1),
-            );
+            let zero = Col::<f64>::zeros(n * nd);
+            let flight =
+                fly(&nominal_truth, &zero, flight_seed(seed ^ 0x6e6f_6973_6566_6c72, i + 1));
             progress.inc(1);
             (flight.stopped.is_none() && flight.measured.len() == n + 1).then(|| {
                 state_cost
