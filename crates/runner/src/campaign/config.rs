@@ -105,14 +105,16 @@ struct RawTruth {
 }
 
 impl Default for RawTruth {
+    /// The nominal aircraft in a calm ISA atmosphere.
     fn default() -> Self {
+        let nominal = ModelParameters::nominal();
         Self {
-            drag_factor: 1.0,
-            thrust_factor: 1.0,
-            mass_offset_kg: 0.0,
-            fuel_flow_factor: 1.0,
-            isa_dev_k: 0.0,
-            course_deg: 0.0,
+            drag_factor: nominal.drag_factor,
+            thrust_factor: nominal.thrust_factor,
+            mass_offset_kg: nominal.mass_offset_kg,
+            fuel_flow_factor: nominal.fuel_flow_factor,
+            isa_dev_k: nominal.isa_dev_k,
+            course_deg: nominal.course_rad / DEG_RAD,
             wind: Vec::new(),
         }
     }
