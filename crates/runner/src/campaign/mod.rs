@@ -174,6 +174,7 @@ pub fn campaign(
     // Each campaign is independent and deterministic in its seed; rayon collects them in
     // order, so the outputs do not depend on the thread count.
     let reference = run::PlannedReference::of(&config.reference)?;
+    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
     let total = (seeds * (config.flights + config.noise_floor_flights)) as u64;
     let progress = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -194,6 +195,7 @@ pub fn campaign(
                 &config,
                 waypoints.clone(),
                 campaign_seed(config.seed, i),
+                &aircraft,
                 reference.clone(),
                 &progress,
             )

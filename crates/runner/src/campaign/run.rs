@@ -172,15 +172,16 @@ fn passing_time(states: &[[f64; NX]], dt_s: f64, along_track_m: f64) -> Option<f
 
 /// Runs the campaign of `config` with its reference and the campaign seed `seed`;
 /// `waypoints` are (name, along-track m) for the 4-D time errors.
-/// `progress` advances by one per flight (the noise-floor flights included).
+/// `aircraft` is the aircraft of both the learner's model and the true one; `progress`
+/// advances by one per flight (the noise-floor flights included).
 pub fn run(
     config: &CampaignConfig,
     waypoints: Vec<(String, f64)>,
     seed: u64,
+    aircraft: &ilc_bada::Aircraft,
     reference: PlannedReference,
     progress: &indicatif::ProgressBar,
 ) -> Result<CampaignResult> {
-    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
     let n = reference.inputs.len();
     let disc = Discretization::new(reference.dt_s);
     let nominal = VerticalModel::new(aircraft.clone(), ModelParameters::nominal());
@@ -332,7 +333,7 @@ pub fn run(
 
     // The noise floor: the nominal aircraft under the same noise, flying the reference.
     let nominal_truth = Simulator::new(
-        aircraft,
+        aircraft.clone(),
         Scenario { truth: ModelParameters::nominal(), noise: config.noise.clone() },
         disc,
     )?;
