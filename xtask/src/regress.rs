@@ -12,7 +12,7 @@ use std::process::Command;
 /// `linf` is left out for now: its update ends `almost_solved` or `numerical_error` on most
 /// flights (the l-inf epigraph program is badly conditioned for clarabel at N = 406), so its
 /// curve depends on which solves succeed and is not a stable regression target.
-pub const SCENARIOS: [&str; 5] = ["default", "l1", "quick", "wind", "reference"];
+pub const SCENARIOS: [&str; 6] = ["default", "l1", "quick", "wind", "reference", "schedule"];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
 /// deterministic in their seeds, so on one machine they repeat bit for bit; the band absorbs

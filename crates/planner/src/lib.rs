@@ -61,6 +61,7 @@ mod nlp;
 mod plan;
 mod problem;
 pub mod procedure;
+mod schedule;
 mod sqp;
 
 pub use config::PlanConfig;
@@ -69,4 +70,5 @@ pub use plan::{
     ActiveLimit, Costate, Plan, PlanPoint, PlanSettings, PlannedWaypoint, Reference, plan,
 };
 pub use problem::{ClimbProblem, InitialState, Waypoint};
+pub use schedule::schedule_reference;
 pub use sqp::{KktResidual, SqpSettings};

@@ -23,9 +23,8 @@ pub struct Planned {
     pub solve_ms: f64,
 }
 
-/// Reads `config_path` (and its procedure and aircraft) and plans; a plan that does not
-/// converge is an error carrying its residuals.
-pub fn run(config_path: &Path) -> Result<Planned> {
+/// Reads a planner configuration with its procedure and aircraft: the problem it poses.
+pub fn load_problem(config_path: &Path) -> Result<(PlanConfig, ilc_planner::ClimbProblem)> {
     let file = config_path.display().to_string();
     let text = std::fs::read_to_string(config_path)
         .with_context(|| format!("{file}: cannot read the planner configuration"))?;
@@ -38,6 +37,14 @@ pub fn run(config_path: &Path) -> Result<Planned> {
     let bada_dir = config.bada_dir.as_ref().map(|d| base.join(d));
     let aircraft = perf::load_aircraft(bada_dir.as_deref(), &config.aircraft_code)?;
     let problem = config.problem(aircraft, procedure.as_ref());
+    Ok((config, problem))
+}
+
+/// Reads `config_path` (and its procedure and aircraft) and plans; a plan that does not
+/// converge is an error carrying its residuals.
+pub fn run(config_path: &Path) -> Result<Planned> {
+    let file = config_path.display().to_string();
+    let (config, problem) = load_problem(config_path)?;
     let settings = PlanSettings { intervals: config.intervals, sqp: config.sqp.clone() };
     let start = Instant::now();
     let plan = ilc_planner::plan(problem, &settings)?;

@@ -196,3 +196,39 @@ fn a_thrust_margin_keeps_every_planned_thrust_below_its_fraction() {
     // Less thrust climbs slower and burns more fuel to the same cruise point.
     assert!(margin.time_s > full.time_s && margin.fuel_kg > full.fuel_kg);
 }
+
+#[test]
+fn the_schedule_reference_flies_the_apf_schedule_to_cruise_with_the_step_map() {
+    let mut p = problem();
+    p.envelope.max_climb_thrust_fraction = 0.92;
+    let dt = 2.0;
+    let reference = ilc_planner::schedule_reference(&p, dt).expect("reaches cruise");
+    let model = &p.model;
+    let disc = Discretization::new(dt);
+    for k in 0..reference.inputs.len() {
+        let next = step(model, &disc, &reference.states[k], &reference.inputs[k], k);
+        assert_eq!(next, reference.states[k + 1], "sample {k}");
+    }
+    let last = reference.states[reference.states.len() - 1];
+    assert!((last[3] - 10_000.0).abs() < 1.0, "ends at {} m", last[3]);
+    // Above the acceleration phases the speed follows the schedule within a few m/s.
+    let ac = &model.aircraft;
+    let mut checked = 0;
+    for (k, x) in reference.states.iter().enumerate().skip(100).step_by(25) {
+        if x[3] > 9000.0 {
+            break;
+        }
+        let schedule = ac.climb_schedule(x[3], x[4], ilc_bada::MassClass::Average).tas(x[3], 0.0);
+        let minimum = ac.minimum_speed_cas(ilc_bada::Configuration::Cruise, x[4], x[3], 0.0);
+        let target = schedule.max(speed::cas_to_tas(1.02 * minimum, x[3], 0.0));
+        assert!((x[0] - target).abs() < 8.0, "sample {k}: {} m/s against {target}", x[0]);
+        checked += 1;
+    }
+    assert!(checked > 5);
+    // It takes longer and burns more than the fuel-optimal plan with the same margin.
+    let planned = solve(p.clone(), 60);
+    let time = reference.inputs.len() as f64 * dt;
+    let fuel = reference.states[0][4] - last[4];
+    assert!(time > planned.time_s && fuel > planned.fuel_kg, "{time} s, {fuel} kg");
+    assert!(reference.worst_limit.1 < 0.01, "{:?}", reference.worst_limit);
+}

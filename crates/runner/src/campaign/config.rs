@@ -75,6 +75,7 @@ pub enum FlightMode {
 struct RawReference {
     file: Option<String>,
     plan: Option<String>,
+    schedule: Option<String>,
 }
 
 #[derive(Deserialize, Default)]
@@ -211,6 +212,9 @@ pub enum ReferenceSource {
     File(PathBuf),
     /// A planner configuration, planned when the campaign starts.
     Plan(PathBuf),
+    /// A planner configuration whose aircraft flies its APF climb schedule (at the
+    /// configuration's thrust fraction) from its initial state to its cruise altitude.
+    Schedule(PathBuf),
 }
 
 impl std::fmt::Display for ReferenceSource {
@@ -218,6 +222,7 @@ impl std::fmt::Display for ReferenceSource {
         match self {
             Self::File(path) => write!(f, "file {}", path.display()),
             Self::Plan(path) => write!(f, "plan {}", path.display()),
+            Self::Schedule(path) => write!(f, "schedule {}", path.display()),
         }
     }
 }
@@ -423,12 +428,14 @@ impl CampaignConfig {
             name: raw.name,
             seed: raw.seed,
             flights: raw.flights,
-            reference: match (raw.reference.file, raw.reference.plan) {
-                (Some(file), None) => ReferenceSource::File(base.join(file)),
-                (None, Some(plan)) => ReferenceSource::Plan(base.join(plan)),
+            reference: match (raw.reference.file, raw.reference.plan, raw.reference.schedule) {
+                (Some(file), None, None) => ReferenceSource::File(base.join(file)),
+                (None, Some(plan), None) => ReferenceSource::Plan(base.join(plan)),
+                (None, None, Some(plan)) => ReferenceSource::Schedule(base.join(plan)),
                 _ => bail!(
-                    "{file}: [reference]: expected exactly one of `file` (a reference JSON) and \
-                     `plan` (a planner configuration)"
+                    "{file}: [reference]: expected exactly one of `file` (a reference JSON), \
+                     `plan` (a planner configuration, planned) and `schedule` (a planner \
+                     configuration, flown by the APF schedule)"
                 ),
             },
             procedure_file: raw.procedure.map(|p| base.join(p)),

@@ -37,6 +37,12 @@ impl PlannedReference {
                 let r = planned.reference;
                 Ok(Self { dt_s: r.dt_s, states: r.states, inputs: r.inputs })
             }
+            super::config::ReferenceSource::Schedule(path) => {
+                let (config, problem) = crate::plan::load_problem(path)?;
+                let r = ilc_planner::schedule_reference(&problem, config.dt_s)
+                    .with_context(|| format!("{}: the schedule reference", path.display()))?;
+                Ok(Self { dt_s: r.dt_s, states: r.states, inputs: r.inputs })
+            }
         }
     }
 
