@@ -8,11 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-///
-/// `linf` is left out for now: its update ends `almost_solved` or `numerical_error` on most
-/// flights (the l-inf epigraph program is badly conditioned for clarabel at N = 406), so its
-/// curve depends on which solves succeed and is not a stable regression target.
-pub const SCENARIOS: [&str; 6] = ["default", "l1", "quick", "wind", "reference", "schedule"];
+pub const SCENARIOS: [&str; 7] =
+    ["default", "l1", "linf", "quick", "wind", "reference", "schedule"];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
 /// deterministic in their seeds, so on one machine they repeat bit for bit; the band absorbs
@@ -21,15 +18,26 @@ pub const SCENARIOS: [&str; 6] = ["default", "l1", "quick", "wind", "reference",
 const TOLERANCE: f64 = 1e-6;
 
 fn run_campaign(root: &Path, scenario: &str) -> Result<Value> {
+    run_seeds(root, scenario, 1)
+}
+
+/// Runs `scenario` over `seeds` campaigns (seeds > 1: a Monte Carlo) and reads its summary.
+fn run_seeds(root: &Path, scenario: &str, seeds: usize) -> Result<Value> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let config = root.join("fixtures/campaigns").join(format!("{scenario}.toml"));
-    let out = root.join("target/regress").join(scenario);
+    let out = root.join("target/regress").join(if seeds > 1 {
+        format!("{scenario}-seeds-{seeds}")
+    } else {
+        scenario.to_string()
+    });
     let output = Command::new(&cargo)
         .args(["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign"])
         .arg(&config)
         .arg("--out")
         .arg(&out)
         .arg("--force")
+        .arg("--seeds")
+        .arg(seeds.to_string())
         .current_dir(root)
         .output()
         .with_context(|| format!("could not start {cargo}"))?;
@@ -132,9 +140,65 @@ pub fn run(root: &Path) -> Result<()> {
             }
         }
     }
+    failures.extend(paper_criteria(root)?);
     if !failures.is_empty() {
-        bail!("regress: {} values out of band:\n  {}", failures.len(), failures.join("\n  "));
+        bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
     }
-    eprintln!("regress: every curve within its band");
+    eprintln!("regress: every curve within its band, the default campaign meets its criteria");
     Ok(())
+}
+
+/// Seeds of the criteria's Monte Carlo (the README's band figure uses the same eight).
+const CRITERIA_SEEDS: usize = 8;
+/// The flight by which the learning must have reached the noise floor.
+const CRITERIA_FLIGHT: u64 = 4;
+/// The factor on the noise floor it must stay within.
+const CRITERIA_FACTOR: f64 = 1.2;
+/// How far below the planned final altitude the first aircraft must end, m.
+const CRITERIA_FIRST_SHORTFALL_M: f64 = 1000.0;
+
+/// The default campaign's situation and result (the campaign issue): the first aircraft ends
+/// its climb more than 1000 m low (checked on the 90 % percentile over the seeds), and from flight 4 on the mean e_w over eight
+/// campaigns stays within 1.2 times their mean noise floor. The mean, because a single
+/// flight's e_w is a draw of the noise: flights of the nominal aircraft under noise alone
+/// already spread from 0.5 to 1.7 times their mean, so no learning could keep every single
+/// flight within 1.2 of it.
+fn paper_criteria(root: &Path) -> Result<Vec<String>> {
+    let summary = run_seeds(root, "default", CRITERIA_SEEDS)?;
+    let mc = &summary["monte_carlo"];
+    let floor = mc["noise_floor"]["mean"].as_f64().context("no Monte Carlo noise floor")?;
+    let flights = mc["flights"].as_array().context("no Monte Carlo flights")?;
+    let mut failures = Vec::new();
+    println!(
+        "criteria: default over {CRITERIA_SEEDS} seeds, mean noise floor {floor:.3}; \
+         mean e_w / floor must be <= {CRITERIA_FACTOR} from flight {CRITERIA_FLIGHT}"
+    );
+    let first_high = flights
+        .first()
+        .and_then(|f| f["final_alt_error_m"]["p90"].as_f64())
+        .context("no first flight")?;
+    println!("criteria: flight 1 final altitude error, 90 % percentile {first_high:.1} m");
+    if first_high > -CRITERIA_FIRST_SHORTFALL_M {
+        failures.push(format!(
+            "criteria: the first aircraft must end more than {CRITERIA_FIRST_SHORTFALL_M} m \
+             low; the 90 % percentile of its final altitude error is {first_high:.1} m"
+        ));
+    }
+    for flight in flights {
+        let j = flight["j"].as_u64().context("flight without j")?;
+        let mean = flight["weighted_error"]["mean"].as_f64().context("no mean e_w")?;
+        let ratio = mean / floor;
+        let checked = j >= CRITERIA_FLIGHT;
+        let ok = !checked || ratio <= CRITERIA_FACTOR;
+        println!(
+            "criteria: flight {j:>3} mean e_w {mean:>10.3} = {ratio:>6.3} x floor{}",
+            if ok { "" } else { "  ABOVE" }
+        );
+        if !ok {
+            failures.push(format!(
+                "criteria: flight {j}: mean e_w {mean:.3} is {ratio:.3} times the noise floor"
+            ));
+        }
+    }
+    Ok(failures)
 }

@@ -203,11 +203,18 @@ pub(crate) fn assemble(inputs: &Inputs<'_>) -> Program {
     } else {
         vec![]
     };
+    // The lifted state entries the tracking term weighs. An entry of weight zero gets no
+    // epigraph rows: for l-inf they would be copies of `-t <= 0`, one per sample, and that
+    // degenerate LP stalls the interior-point method short of the tolerance.
+    let weighted: Vec<(usize, f64)> = (0..n * nx)
+        .map(|r| (r, state_weight(inputs.state_cost, nx, r)))
+        .filter(|&(_, w)| w != 0.0)
+        .collect();
     // Epigraph variables: t for the state error, s for the smoothing term.
     let (n_t, n_s) = match settings.norm {
         Norm::L2 => (0, 0),
-        Norm::L1 => (n * nx, d_rows.len()),
-        Norm::Linf => (1, usize::from(!d_rows.is_empty())),
+        Norm::L1 => (weighted.len(), d_rows.len()),
+        Norm::Linf => (usize::from(!weighted.is_empty()), usize::from(!d_rows.is_empty())),
     };
     let t_offset = var_scale.len();
     let s_offset = t_offset + n_t;
@@ -293,10 +300,9 @@ pub(crate) fn assemble(inputs: &Inputs<'_>) -> Program {
 
     // Epigraph rows: +-(S x)_r - t <= 0 and +-(D S_u u)_r - s <= 0.
     if settings.norm != Norm::L2 {
-        for r in 0..n * nx {
-            let w = state_weight(inputs.state_cost, nx, r);
+        for (e, &(r, w)) in weighted.iter().enumerate() {
             let var = Var::State { k: r / nx + 1, i: r % nx };
-            let t = if settings.norm == Norm::L1 { t_offset + r } else { t_offset };
+            let t = if settings.norm == Norm::L1 { t_offset + e } else { t_offset };
             for sign in [1.0, -1.0] {
                 let mut row = Row::default();
                 map_terms(&[(var, sign * w)], &mut row);

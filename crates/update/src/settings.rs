@@ -74,6 +74,14 @@ pub struct UpdateSettings {
     /// the scaled, row-normalised programs this crate builds. Switch it on if a badly scaled
     /// problem ends `AlmostSolved` or `InsufficientProgress`.
     pub iterative_refinement: bool,
+    /// The static regularisation `eps` the solver adds to the diagonal of its KKT matrix
+    /// (clarabel's `static_regularization_constant`, whose own default is 1e-8). The l-inf
+    /// program of the A320 campaign (N = 497, one epigraph variable over 1,988 rows) ends
+    /// `NumericalError` or `AlmostSolved` on 7 and 3 of 10 flights at 1e-8 and is `Solved` on
+    /// all 10 at 1e-7 and at 1e-6; the l1 and l2 campaigns solve at either (their e_w moves by
+    /// less than 2e-4 relative). The interior-point residuals are evaluated without it, so it
+    /// perturbs the search directions, not the solution the tolerances accept.
+    pub static_regularization: f64,
 }
 
 impl Default for UpdateSettings {
@@ -86,6 +94,7 @@ impl Default for UpdateSettings {
             max_iterations: 200,
             tolerance: 1e-8,
             iterative_refinement: false,
+            static_regularization: 1e-7,
         }
     }
 }

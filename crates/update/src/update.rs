@@ -223,6 +223,13 @@ impl InputUpdate {
                 expected: "a number in (0, 1)",
             });
         }
+        if !(settings.static_regularization >= 0.0 && settings.static_regularization < 1.0) {
+            return Err(UpdateError::Value {
+                what: "static_regularization".into(),
+                value: settings.static_regularization,
+                expected: "a number in [0, 1)",
+            });
+        }
         check_finite("d_hat", d_hat)?;
         let f = (settings.formulation == Formulation::Condensed).then(|| lifted.f_dense());
         let program = qp::assemble(&Inputs {
@@ -378,6 +385,7 @@ fn solver_settings(settings: &UpdateSettings) -> Result<DefaultSettings<f64>, Up
         // One thread: the same numbers on any machine and thread count.
         .max_threads(1)
         .iterative_refinement_enable(settings.iterative_refinement)
+        .static_regularization_constant(settings.static_regularization)
         .build()
         .map_err(|e| UpdateError::Solver(e.to_string()))
 }

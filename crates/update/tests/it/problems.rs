@@ -211,6 +211,54 @@ fn condensed_equals_sparse_for_every_norm_with_and_without_active_constraints() 
 }
 
 #[test]
+fn a_state_entry_of_weight_zero_is_left_out_of_the_epigraphs() {
+    // The campaigns weigh the mass by zero. Its epigraph rows would be copies of `-t <= 0`
+    // (l-inf) or leave free epigraph variables (l1, an unbounded program) if built at all.
+    let n = 20;
+    let mut rng = Rng::new(21);
+    let lifted = stable_ltv(&mut rng, n, NX, NU);
+    let d_hat = disturbance(&mut rng, n * NX, 1.0);
+    let s = Scaling::new(n, &[2.0, 0.5, 10.0], &[1.0, 0.0, 0.5], None).expect("valid");
+    let su = Scaling::new(n, &[3.0, 0.2], &[1.0, 0.7], None).expect("valid");
+    for norm in [Norm::L1, Norm::Linf] {
+        let [sparse, condensed] = [Formulation::Sparse, Formulation::Condensed].map(|f| {
+            let settings = settings(norm, 0.1, Difference::First, f);
+            let mut update =
+                InputUpdate::new(&lifted, ConstraintSet::new(n, NX, NU), &s, &su, &settings)
+                    .expect("valid problem");
+            let outcome = update.solve(d_hat.as_ref()).expect("valid estimate");
+            assert_eq!(outcome.status, UpdateStatus::Solved, "{norm:?} {f:?}");
+            outcome.solution.expect("solved")
+        });
+        let gap = (sparse.objective - condensed.objective).abs() / condensed.objective;
+        assert!(gap < 1e-6, "{norm:?}: {} vs {}", sparse.objective, condensed.objective);
+        // Optimality against an independent candidate: the minimiser of the problem that
+        // also weighs entry 1, evaluated under the weights of this one, is no better.
+        let (s_all, _) = costs(n);
+        let mut all = InputUpdate::new(
+            &lifted,
+            ConstraintSet::new(n, NX, NU),
+            &s_all,
+            &su,
+            &settings(norm, 0.1, Difference::First, Formulation::Sparse),
+        )
+        .expect("valid problem");
+        let other = all.solve(d_hat.as_ref()).expect("valid").solution.expect("solved");
+        let probe = InputUpdate::new(
+            &lifted,
+            ConstraintSet::new(n, NX, NU),
+            &s,
+            &su,
+            &settings(norm, 0.1, Difference::First, Formulation::Sparse),
+        )
+        .expect("valid problem");
+        let (tracking, smoothing) =
+            probe.objective_parts(other.input.as_ref(), other.predicted.as_ref());
+        assert!(sparse.objective <= tracking + 0.1 * smoothing + 1e-6, "{norm:?}");
+    }
+}
+
+#[test]
 fn constraints_hold_on_the_solution_and_some_are_active() {
     let n = 30;
     let mut rng = Rng::new(11);
@@ -371,6 +419,12 @@ fn bad_inputs_are_errors() {
     assert!(matches!(set.push(row), Err(UpdateError::Constraint { name: "bad", .. })));
     let negative = UpdateSettings { alpha: -1.0, ..UpdateSettings::default() };
     assert!(InputUpdate::new(&lifted, ConstraintSet::new(n, NX, NU), &s, &su, &negative).is_err());
+    let regularised =
+        UpdateSettings { static_regularization: f64::NAN, ..UpdateSettings::default() };
+    assert!(matches!(
+        InputUpdate::new(&lifted, ConstraintSet::new(n, NX, NU), &s, &su, &regularised),
+        Err(UpdateError::Value { .. })
+    ));
     let wrong = ConstraintSet::new(n + 1, NX, NU);
     assert!(InputUpdate::new(&lifted, wrong, &s, &su, &UpdateSettings::default()).is_err());
 }
