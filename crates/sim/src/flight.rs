@@ -104,6 +104,47 @@ pub enum StopReason {
         /// Its value.
         value: f64,
     },
+    /// The step from `x(k)` gave a finite `x(k+1)` beyond a hard limit
+    /// ([`crate::HardLimits`]): the aircraft has left its flight envelope (stalled,
+    /// overspeeded past the dive speed, left the altitude band, or upset).
+    LeftEnvelope {
+        /// The hard limit's name, one of the constants of [`crate::hard_limits`] (e.g.
+        /// [`crate::hard_limits::STALL`], `"CAS >= V_stall"`).
+        limit: &'static str,
+        /// The state's value there, SI: CAS m/s, Mach, pressure altitude m or path angle rad.
+        value: f64,
+        /// The bound it crossed, same unit (for the path angle, signed like the value).
+        bound: f64,
+    },
+    /// The (finite) true initial state `x(0)` is already beyond a hard limit; nothing was
+    /// flown.
+    InitialStateOutsideEnvelope {
+        /// The hard limit's name, as in [`StopReason::LeftEnvelope`].
+        limit: &'static str,
+        /// The state's value there, SI.
+        value: f64,
+        /// The bound it crossed, same unit.
+        bound: f64,
+    },
+}
+
+/// `"CAS 51.2 m/s below V_stall 62.0 m/s"`: a hard limit's crossing in words, SI (a path
+/// angle also in degrees).
+fn write_crossing(f: &mut fmt::Formatter<'_>, limit: &str, value: f64, bound: f64) -> fmt::Result {
+    let Some((quantity, unit, bound_name, below)) = crate::hard_limits::describe(limit) else {
+        return write!(f, "{limit} crossed: {value} beyond {bound}");
+    };
+    let side = if below { "below" } else { "above" };
+    match unit {
+        "" => write!(f, "{quantity} {value:.3} {side} {bound_name} {bound:.3}"),
+        "rad" => write!(
+            f,
+            "{quantity} {value:.4} rad ({:.1} deg) beyond {bound_name} {bound:.4} rad ({:.1} deg)",
+            value.to_degrees(),
+            bound.to_degrees()
+        ),
+        _ => write!(f, "{quantity} {value:.1} {unit} {side} {bound_name} {bound:.1} {unit}"),
+    }
 }
 
 impl fmt::Display for StopReason {
@@ -119,15 +160,28 @@ impl fmt::Display for StopReason {
             StopReason::NonPhysicalState { state, value } => {
                 write!(f, "the next state {state} = {value} is not positive")
             }
+            StopReason::LeftEnvelope { limit, value, bound } => {
+                write!(f, "the next state left the envelope: ")?;
+                write_crossing(f, limit, *value, *bound)
+            }
+            StopReason::InitialStateOutsideEnvelope { limit, value, bound } => {
+                write!(f, "the initial state is outside the envelope: ")?;
+                write_crossing(f, limit, *value, *bound)
+            }
         }
     }
 }
 
 /// Where and why a flight stopped.
 ///
-/// `k` is the sample whose step could not be flown: the flight holds the finite states
-/// `x(0..=k)` and the `k` inputs that produced them. (For a non-finite initial state, `k = 0`
-/// and no state is recorded.)
+/// `k` is the sample whose step could not be flown, or whose step led out of the envelope:
+/// the step from `x(k)` under `u(k)` gave a state `x(k+1)` that is not finite, not physical,
+/// or beyond a hard limit ([`StopReason::LeftEnvelope`]; that state was at time
+/// `(k + 1) dt`). The flight holds the good states `x(0..=k)` and the `k` inputs that
+/// produced them, not `u(k)` or `x(k+1)`; the events may still include sample `k`'s
+/// saturation and input limits, since those were evaluated before the step. A non-finite
+/// input `u(k)` stops at `k` likewise. For an initial state that is not finite or already
+/// outside the envelope, `k = 0` and no state is recorded.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stop {
     /// The sample whose step failed.
@@ -240,6 +294,37 @@ impl EventLog {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hard_limits::{ALTITUDE_CEILING, DIVE_MACH, PATH_ANGLE, STALL};
+
+    #[test]
+    fn envelope_stops_read_in_si_with_units() {
+        let stop = |limit, value, bound| {
+            let reason = StopReason::LeftEnvelope { limit, value, bound };
+            Stop { k: 12, reason }.to_string()
+        };
+        let prefix = "flight stopped at sample 12: the next state left the envelope: ";
+        let cases = [
+            (stop(STALL, 51.23, 62.0), "CAS 51.2 m/s below V_stall 62.0 m/s"),
+            (stop(DIVE_MACH, 0.8912, 0.89), "Mach 0.891 above M_D 0.890"),
+            (
+                stop(ALTITUDE_CEILING, 12_200.0, 12_131.04),
+                "h 12200.0 m above the ceiling 12131.0 m",
+            ),
+            (
+                stop(PATH_ANGLE, -0.55, -std::f64::consts::FRAC_PI_6),
+                "gamma -0.5500 rad (-31.5 deg) beyond the bound -0.5236 rad (-30.0 deg)",
+            ),
+        ];
+        for (got, want) in cases {
+            assert_eq!(got, format!("{prefix}{want}"));
+        }
+        let initial =
+            StopReason::InitialStateOutsideEnvelope { limit: STALL, value: 1.0, bound: 2.0 };
+        assert_eq!(
+            initial.to_string(),
+            "the initial state is outside the envelope: CAS 1.0 m/s below V_stall 2.0 m/s"
+        );
+    }
 
     #[test]
     fn consecutive_samples_merge_and_gaps_split() {

@@ -16,8 +16,12 @@
 //! [`Simulator::fly`] applies the commanded inputs from the planned initial state with the
 //! true initial mass, integrates with the RK4 step map of `ilc-dynamics` (Eq. (6)), clamps the
 //! thrust to the true engine's `[idle, max climb]` range and reports, without hiding them,
-//! every exceedance of the flight envelope of Eq. (22) ([`EnvelopeEvent`]). A non-finite
-//! input or state stops the flight ([`Stop`]); nothing panics.
+//! every exceedance of the flight envelope of Eq. (22) ([`EnvelopeEvent`]). Those are soft
+//! limits, with margins: exceeding them is reported, not stopped. A state beyond the
+//! [`HardLimits`] (below the stall speed, beyond the dive speed, outside the altitude band,
+//! beyond the path-angle bound), where the aircraft has truly left its envelope, or a
+//! non-finite input or state stops the flight ([`Stop`]) and records where and why; nothing
+//! panics.
 //!
 //! **Determinism.** A flight is a pure function of the simulator, the inputs and a `u64`
 //! seed; [`flight_seed`] derives one seed per flight of a campaign. Each noise source has
@@ -45,6 +49,7 @@
 //! ```
 
 mod flight;
+pub mod hard_limits;
 mod model;
 mod noise;
 mod seed;
@@ -53,6 +58,7 @@ mod simulator;
 mod tracking;
 
 pub use flight::{EnvelopeEvent, EventKind, Flight, FlightConditions, Stop, StopReason};
+pub use hard_limits::HardLimits;
 pub use ilc_dynamics::ModelParameters;
 pub use model::FlightModel;
 pub use seed::{flight_seed, splitmix64};

@@ -3,6 +3,7 @@
 
 use crate::SimError;
 use crate::flight::{EventKind, EventLog, Flight, FlightConditions, Stop, StopReason};
+use crate::hard_limits::{Crossing, HardLimits};
 use crate::model::FlightModel;
 use crate::noise::{GaussMarkov, standard_normal};
 use crate::seed::{Source, source_rng};
@@ -32,21 +33,29 @@ pub const THRUST_IDLE: &str = "thrust >= idle";
 /// 2. the limits of Eq. (22) that involve the input are evaluated at `(x(k), u(k))`;
 /// 3. the RK4 step map of `ilc-dynamics` ([`step`], Eq. (6)) integrates the true model with
 ///    the flight's wind and the gust `w(k)` held over the sample ([`FlightModel`]);
-/// 4. a non-finite `x(k+1)` (or a non-positive speed or mass) stops the flight; otherwise the
-///    state limits are evaluated at `x(k+1)` and `x(k+1)` is measured with noise.
+/// 4. a non-finite `x(k+1)` (or a non-positive speed or mass) stops the flight, and so does
+///    an `x(k+1)` beyond a [`HardLimits`] bound (stall, dive speed, altitude band, path
+///    angle; [`StopReason::LeftEnvelope`]); otherwise the state limits are evaluated at
+///    `x(k+1)` and `x(k+1)` is measured with noise.
+///
+/// The true initial state `x(0)` is checked against the hard limits too
+/// ([`StopReason::InitialStateOutsideEnvelope`]).
 ///
 /// The envelope is that of [`ilc_update::envelope::limits`] with the default
 /// [`EnvelopeSettings`] (every limit, path angle within -5 and +15 degrees), evaluated on the
 /// true aircraft at the flight's temperature deviation. The acceleration limits use the
 /// flight's dynamics without the gust: they bound the manoeuvre the inputs command, and the
 /// gust is turbulence on top of it. The simulator reports exceedances; it never alters the
-/// trajectory to avoid them (only the engine's thrust range is physical).
+/// trajectory to avoid them (only the engine's thrust range is physical). Only beyond the
+/// hard limits, where the aircraft has truly left its envelope, does it stop the flight:
+/// [`HardLimits::default`] unless [`Simulator::with_hard_limits`] says otherwise.
 #[derive(Clone, Debug)]
 pub struct Simulator {
     truth: VerticalModel,
     scenario: Scenario,
     disc: Discretization,
     limits: Vec<Limit>,
+    hard_limits: HardLimits,
 }
 
 impl Simulator {
@@ -54,7 +63,8 @@ impl Simulator {
     ///
     /// Rejects non-finite or out-of-range settings with [`SimError::InvalidSetting`] naming
     /// the field: negative or NaN standard deviations, a non-positive drag or thrust factor,
-    /// a non-positive sample time, zero RK4 sub-steps.
+    /// a non-positive sample time, zero RK4 sub-steps. Flights stop at the default
+    /// [`HardLimits`]; see [`Simulator::with_hard_limits`].
     pub fn new(
         aircraft: Aircraft,
         scenario: Scenario,
@@ -64,7 +74,21 @@ impl Simulator {
         validate_discretization(&disc)?;
         let truth = VerticalModel::new(aircraft, scenario.truth.clone());
         let limits = limits(&truth, &EnvelopeSettings::default());
-        Ok(Self { truth, scenario, disc, limits })
+        Ok(Self { truth, scenario, disc, limits, hard_limits: HardLimits::default() })
+    }
+
+    /// The same simulator with flights stopping at `hard_limits` instead
+    /// ([`HardLimits::none`]: only at non-finite or non-physical states). Rejects an invalid
+    /// setting with [`SimError::InvalidSetting`] naming the field.
+    pub fn with_hard_limits(mut self, hard_limits: HardLimits) -> Result<Self, SimError> {
+        hard_limits.validate()?;
+        self.hard_limits = hard_limits;
+        Ok(self)
+    }
+
+    /// The hard limits at which a flight stops.
+    pub fn hard_limits(&self) -> &HardLimits {
+        &self.hard_limits
     }
 
     /// The scenario.
@@ -92,8 +116,8 @@ impl Simulator {
     /// ([`ilc_dynamics::ModelParameters::initial_mass_kg`]). All the flight's noise comes
     /// from `seed` (see [`crate::flight_seed`]): the same seed gives a bit-identical flight.
     ///
-    /// Never panics: a non-finite input or state ends the flight with
-    /// [`Flight::stopped`] set and keeps what was flown.
+    /// Never panics: a non-finite input or state, or a state beyond the hard limits, ends
+    /// the flight with [`Flight::stopped`] set and keeps what was flown.
     pub fn fly(&self, planned_x0: &[f64; NX], inputs: &[[f64; NU]], seed: u64) -> Flight {
         self.fly_with(planned_x0, inputs.len(), &mut Feedforward(inputs), seed)
     }
@@ -153,6 +177,11 @@ impl Simulator {
                 Some(Stop { k: 0, reason: StopReason::NonFiniteInitialState { state } });
             return flight;
         }
+        if let Some(Crossing { limit, value, bound }) = self.left_envelope(&model, &x) {
+            let reason = StopReason::InitialStateOutsideEnvelope { limit, value, bound };
+            flight.stopped = Some(Stop { k: 0, reason });
+            return flight;
+        }
         flight.states.push(x);
         flight.measured.push(measure(&x));
 
@@ -176,6 +205,11 @@ impl Simulator {
                 flight.stopped = Some(Stop { k, reason });
                 break;
             }
+            if let Some(Crossing { limit, value, bound }) = self.left_envelope(&model, &next) {
+                flight.stopped =
+                    Some(Stop { k, reason: StopReason::LeftEnvelope { limit, value, bound } });
+                break;
+            }
             x = next;
             flight.states.push(x);
             flight.measured.push(measure(&x));
@@ -186,6 +220,13 @@ impl Simulator {
         }
         flight.events = log.into_events();
         flight
+    }
+
+    /// The first hard limit the finite state `x` has crossed, on the flight's true aircraft
+    /// at the flight's temperature deviation.
+    fn left_envelope(&self, model: &FlightModel, x: &[f64; NX]) -> Option<Crossing> {
+        let truth = model.truth();
+        self.hard_limits.crossed(&truth.aircraft, truth.params.isa_dev_k, x)
     }
 
     /// The command with its thrust clamped to the true engine's range at `x`, and the clamp

@@ -1,7 +1,9 @@
-//! Envelope reporting and stops: inputs that leave the envelope are flown and reported, a
-//! non-finite input or state stops the flight without a panic.
+//! Envelope reporting and stops: inputs that exceed the soft limits of Eq. (22) are flown and
+//! reported, a non-finite input or state stops the flight without a panic. (The hard limits,
+//! which stop a flight that has left the envelope, are tested in `hard_limits`; the tests
+//! here that fly far outside switch them off.)
 
-use crate::{N, reference, simulator};
+use crate::{N, reference, simulator, unlimited};
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
 use ilc_dynamics::ModelParameters;
 use ilc_dynamics::reference::ExampleClimb;
@@ -47,10 +49,11 @@ fn check_events_against_direct_evaluation(reference: &ExampleClimb, flight: &Fli
 #[test]
 fn a_lift_coefficient_too_small_to_hold_the_aircraft_is_reported_as_a_dive() {
     let reference = reference();
-    let sim = simulator(&reference, ModelParameters::nominal(), NoiseSettings::none());
+    let sim = unlimited(simulator(&reference, ModelParameters::nominal(), NoiseSettings::none()));
     let inputs: Vec<_> = reference.inputs.iter().map(|u| [u[THRUST], 0.05]).collect();
     let flight = sim.fly(&reference.states[0], &inputs, 1);
-    // Flown to the end, not stopped: the simulator reports, it does not intervene.
+    // Without hard limits, flown to the end, not stopped: on the soft limits the simulator
+    // reports, it does not intervene.
     assert!(flight.completed());
     assert_eq!(flight.states.len(), N + 1);
     let first = |name: &str| flight.events_named(name).next().map(|e| e.first_k);
@@ -66,7 +69,8 @@ fn a_lift_coefficient_too_small_to_hold_the_aircraft_is_reported_as_a_dive() {
 #[test]
 fn idle_thrust_and_nose_up_is_reported_as_a_stall() {
     let reference = reference();
-    let sim = simulator(&reference, ModelParameters::nominal(), NoiseSettings::none());
+    // The zoom climb passes 30 degrees within seconds, where the default hard limits stop it.
+    let sim = unlimited(simulator(&reference, ModelParameters::nominal(), NoiseSettings::none()));
     // No thrust at all (below idle: clipped to idle every sample) and C_L = 1.
     let inputs = vec![[0.0, 1.0]; N];
     let flight = sim.fly(&reference.states[0], &inputs, 1);
@@ -139,7 +143,8 @@ fn a_step_that_blows_up_stops_the_flight_even_in_a_tabulated_wind() {
     let wind = WindModel::Profile(WindProfile::new(&rows).expect("valid profile"));
     let truth = ModelParameters { wind, ..ModelParameters::nominal() };
     let noise = NoiseSettings { wind_scale_std: 0.1, ..NoiseSettings::none() };
-    let sim = simulator(&reference, truth, noise);
+    // Zero airspeed is below the stall speed: without hard limits, so the step is tried.
+    let sim = unlimited(simulator(&reference, truth, noise));
     let mut x0 = reference.states[0];
     x0[V] = 0.0;
     let flight = sim.fly(&x0, &reference.inputs, 1);

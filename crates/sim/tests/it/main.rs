@@ -1,15 +1,17 @@
 //! Integration tests of ilc-sim: the simulator against the nominal rollout of ilc-dynamics,
-//! its noise against the configured statistics, and its envelope reporting and stops.
+//! its noise against the configured statistics, its envelope reporting, and its stops at
+//! non-finite states and at the hard limits.
 
 mod determinism;
 mod envelope;
+mod hard_limits;
 mod noise;
 mod physics;
 mod tracking;
 
 use ilc_dynamics::reference::{EXAMPLE_TARGETS, ExampleClimb, example_climb};
 use ilc_dynamics::{Discretization, ModelParameters};
-use ilc_sim::{NoiseSettings, Scenario, Simulator};
+use ilc_sim::{HardLimits, NoiseSettings, Scenario, Simulator};
 
 /// Samples of the example climb every test flies (5 minutes at 1 s).
 pub const N: usize = 300;
@@ -31,4 +33,9 @@ pub fn simulator(
         Discretization::new(1.0),
     )
     .expect("valid settings")
+}
+
+/// The same simulator with every hard limit off: flights go on until a state is not finite.
+pub fn unlimited(sim: Simulator) -> Simulator {
+    sim.with_hard_limits(HardLimits::none()).expect("no limits are valid limits")
 }
