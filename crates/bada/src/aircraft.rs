@@ -86,18 +86,22 @@ impl BadaDir {
     pub fn aircraft(&self, code: &str) -> Result<Aircraft> {
         let code = code.trim();
         if let Some(entry) = self.synonyms.find(code) {
-            let opf_path = self.path.join(format!("{}.OPF", entry.file));
-            if !opf_path.exists() {
-                return Err(BadaError::Line {
-                    file: self.path.join("SYNONYM.NEW").display().to_string(),
-                    line: entry.line,
-                    message: format!(
-                        "{} maps to model file {}, but {} does not exist",
-                        entry.code,
-                        entry.file,
-                        opf_path.display()
-                    ),
-                });
+            // Both model files must be there; a missing one is the synonym line's fault.
+            for extension in ["OPF", "APF"] {
+                let path = self.path.join(format!("{}.{extension}", entry.file));
+                if !path.is_file() {
+                    let problem = if path.exists() { "is not a file" } else { "does not exist" };
+                    return Err(BadaError::Line {
+                        file: self.path.join("SYNONYM.NEW").display().to_string(),
+                        line: entry.line,
+                        message: format!(
+                            "{} maps to model file {}, but {} {problem}",
+                            entry.code,
+                            entry.file,
+                            path.display()
+                        ),
+                    });
+                }
             }
             let mut aircraft = self.load_files(&entry.file)?;
             aircraft.synonym = Some(entry.clone());

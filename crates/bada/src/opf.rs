@@ -415,12 +415,18 @@ impl Opf {
                     "the stall speed must be positive",
                 );
             }
-            if polar.cd0 < 0.0 || polar.cd2 < 0.0 {
-                let (field, value) =
-                    if polar.cd0 < 0.0 { ("C_D0", polar.cd0) } else { ("C_D2", polar.cd2) };
+            // Every configuration has a parasitic drag; a zero C_D0 is a blank or a sign typo.
+            if !(polar.cd0 > 0.0) {
                 return fail(
-                    &format!("{field} ({c})"),
-                    value,
+                    &format!("C_D0 ({c})"),
+                    polar.cd0,
+                    "the parasitic drag coefficient must be positive",
+                );
+            }
+            if !(polar.cd2 >= 0.0) {
+                return fail(
+                    &format!("C_D2 ({c})"),
+                    polar.cd2,
                     "drag coefficients must not be negative",
                 );
             }
@@ -435,6 +441,7 @@ impl Opf {
                 "the maximum climb thrust coefficient must be positive",
             );
         }
+        self.validate_thrust(file)?;
         if self.engine_type == EngineType::Jet && !(self.fuel.cf2 > 0.0) {
             return fail("C_f2", self.fuel.cf2, "divides the true airspeed and must be positive");
         }
@@ -444,6 +451,67 @@ impl Opf {
             return fail(field, value, "fuel coefficients must not be negative");
         }
         Ok(())
+    }
+
+    /// Maximum climb thrust in ISA (manual Eqs. 3.7-1 to 3.7-3) must be positive where the
+    /// aircraft climbs: a jet's (a quadratic in the pressure altitude) from sea level to
+    /// `h_MO`, checked at both ends and at its vertex between them; a turboprop's and a
+    /// piston's (laws in altitude and speed) at sea level at `V_MO`. Coefficient sign errors
+    /// show up here as a negative thrust.
+    fn validate_thrust(&self, file: &str) -> Result<()> {
+        let [c1, c2, c3, _, _] = self.thrust.ctc;
+        let fail = |field: &str, value: f64, message: String| {
+            Err(BadaError::Inconsistent { file: file.into(), field: field.into(), value, message })
+        };
+        if !(c2.is_finite() && c2 != 0.0) {
+            return fail("C_Tc2", c2, "divides the pressure altitude and must be non-zero".into());
+        }
+        let h_mo_ft = self.envelope.h_mo;
+        match self.engine_type {
+            EngineType::Jet => {
+                let factor = |h_ft: f64| 1.0 - h_ft / c2 + c3 * h_ft * h_ft;
+                let mut altitudes_ft = vec![0.0, h_mo_ft];
+                let vertex_ft = 1.0 / (2.0 * c2 * c3);
+                if c3 > 0.0 && vertex_ft > 0.0 && vertex_ft < h_mo_ft {
+                    altitudes_ft.push(vertex_ft);
+                }
+                let Some(&h_ft) = altitudes_ft.iter().find(|&&h| !(factor(h) > 0.0)) else {
+                    return Ok(());
+                };
+                // The linear term alone already gives no thrust: C_Tc2 is to blame.
+                let (field, value) =
+                    if !(1.0 - h_ft / c2 > 0.0) { ("C_Tc2", c2) } else { ("C_Tc3", c3) };
+                fail(
+                    field,
+                    value,
+                    format!(
+                        "the maximum climb thrust C_Tc1 (1 - h/C_Tc2 + C_Tc3 h^2) with C_Tc1 = \
+                         {c1}, C_Tc2 = {c2}, C_Tc3 = {c3} is {:.0} N at h = {h_ft:.0} ft; it must \
+                         be positive from sea level to h_MO = {h_mo_ft} ft",
+                        c1 * factor(h_ft)
+                    ),
+                )
+            }
+            EngineType::Turboprop | EngineType::Piston => {
+                let v_kt = self.envelope.v_mo;
+                let (law, thrust) = if self.engine_type == EngineType::Turboprop {
+                    ("C_Tc1 / V + C_Tc3", c1 / v_kt + c3)
+                } else {
+                    ("C_Tc1 + C_Tc3 / V", c1 + c3 / v_kt)
+                };
+                if thrust > 0.0 {
+                    return Ok(());
+                }
+                fail(
+                    "C_Tc3",
+                    c3,
+                    format!(
+                        "the maximum climb thrust {law} at sea level and V_MO = {v_kt} kt is \
+                         {thrust} N with C_Tc1 = {c1}; it must be positive"
+                    ),
+                )
+            }
+        }
     }
 
     /// The OPF text in the layout [`Opf::parse`] reads, with `comments` as `CC` lines on top.

@@ -708,16 +708,20 @@ fn parse_speed(text: &str) -> Result<f64, String> {
 // ---------------------------------------------------------------------------------------------
 // From the raw file to a procedure, with errors that point into the text.
 
-/// The text being parsed and its name, for error messages (shared with the planner's
-/// configuration file).
-pub(crate) struct Source<'a> {
+/// A TOML text being parsed and its name, for errors that point into it, as
+/// `file:line: key: message` ([`PlannerError::File`]). The procedure file and the planner's
+/// configuration report through it; it is public so that the tool's other TOML files report
+/// the same way.
+pub struct Source<'a> {
+    /// The file name as given, for messages.
     pub file: &'a str,
+    /// The file's text.
     pub text: &'a str,
 }
 
 impl Source<'_> {
-    /// The 1-based line holding the byte `offset`.
-    fn line_of(&self, offset: usize) -> usize {
+    /// The 1-based line holding the byte `offset` (the last line for an offset past the end).
+    pub fn line_of(&self, offset: usize) -> usize {
         let end = offset.min(self.text.len());
         self.text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
     }
@@ -731,12 +735,9 @@ impl Source<'_> {
         bytes[line_start..].iter().filter(|&&b| (b & 0xC0) != 0x80).count() + 1
     }
 
-    pub(crate) fn error(
-        &self,
-        span: Option<Range<usize>>,
-        key: &str,
-        message: String,
-    ) -> PlannerError {
+    /// An error at the line of `span` (no line when `None`) for `key`: what is wrong and what
+    /// was expected.
+    pub fn error(&self, span: Option<Range<usize>>, key: &str, message: String) -> PlannerError {
         PlannerError::File {
             file: self.file.to_owned(),
             line: span.map(|s| self.line_of(s.start)),
@@ -745,9 +746,10 @@ impl Source<'_> {
         }
     }
 
-    /// A TOML error: a syntax error, or a type or unknown-key error of the deserializer, whose
-    /// key is found from its position in the document.
-    pub(crate) fn toml_error(&self, error: &toml::de::Error) -> PlannerError {
+    /// A TOML error: a syntax error, or a type, unknown-key or missing-key error of the
+    /// deserializer, whose key is found from its position in the document. A missing key is
+    /// reported at the line of its table (line 1 at the top level) under its full name.
+    pub fn toml_error(&self, error: &toml::de::Error) -> PlannerError {
         let span = error.span();
         let message = error.message().trim().to_owned();
         match DeTable::parse(self.text) {
@@ -757,11 +759,22 @@ impl Source<'_> {
                 self.error(span, "TOML syntax", format!("{message}{}", column.unwrap_or_default()))
             }
             Ok(document) => {
-                let key = span
+                let table = span
                     .as_ref()
                     .filter(|s| !s.is_empty())
-                    .and_then(|s| key_in_table(document.get_ref(), s.start))
-                    .unwrap_or_else(|| "(document)".to_owned());
+                    .and_then(|s| key_in_table(document.get_ref(), s.start));
+                // serde's words for a required key that is absent: the error's span is then
+                // that of the table which lacks it (empty at the top level).
+                let missing =
+                    message.strip_prefix("missing field `").and_then(|rest| rest.strip_suffix('`'));
+                let key = match (missing, table) {
+                    (Some(field), Some(table)) => format!("{table}.{field}"),
+                    (Some(field), None) => field.to_owned(),
+                    (None, Some(key)) => key,
+                    (None, None) => "(document)".to_owned(),
+                };
+                // A missing top-level key has an empty span at the start: line 1.
+                let span = span.or(missing.map(|_| 0..0));
                 self.error(span, &key, message)
             }
         }

@@ -777,6 +777,111 @@ fn opf_physically_inconsistent_values() {
 }
 
 #[test]
+fn opf_envelope_limits_and_wing_area_must_be_positive() {
+    let text = fixture(OPF);
+    let envelope = cd_line(&text, 2);
+    let aero = cd_line(&text, 3);
+    // (line, first column, new field, field name, value, message)
+    let mach = "the maximum operating Mach number must lie in (0, 2)";
+    let altitude = "the maximum operating altitude must be positive";
+    let cases = [
+        (aero, 8, ".00000E+00", "S", 0.0, "the wing area must be positive"),
+        (envelope, 21, ".00000E+00", "M_MO", 0.0, mach),
+        (envelope, 21, "-.8200E+00", "M_MO", -0.82, mach),
+        (envelope, 21, ".20000E+01", "M_MO", 2.0, mach),
+        (envelope, 34, ".00000E+00", "h_MO", 0.0, altitude),
+        (envelope, 34, "-.3980E+05", "h_MO", -39_800.0, altitude),
+    ];
+    for (line, first, new, name, value, message) in cases {
+        let err = opf_error(&with_columns(&text, line, first, new));
+        assert_eq!(
+            inconsistent_parts(&err),
+            (OPF.into(), name.into(), value, message.into()),
+            "{name} = {new}"
+        );
+        assert!(err.to_string().starts_with(&format!("{OPF}: {name} = ")), "{err}");
+    }
+}
+
+#[test]
+fn opf_non_positive_parasitic_drag_is_rejected() {
+    let text = fixture(OPF);
+    for (label, value_text, value) in [
+        ("CD 1 CR", ".00000E+00", 0.0),
+        ("CD 1 CR", "-.1800E-01", -0.018),
+        ("CD 5 LD", ".00000E+00", 0.0),
+    ] {
+        let line = line_starting(&text, label);
+        let err = opf_error(&with_columns(&text, line, 34, value_text));
+        let config = &label[5..7];
+        assert_eq!(
+            inconsistent_parts(&err),
+            (
+                OPF.into(),
+                format!("C_D0 ({config})"),
+                value,
+                "the parasitic drag coefficient must be positive".into()
+            ),
+            "{label}: {value_text}"
+        );
+    }
+}
+
+#[test]
+fn opf_thrust_coefficients_that_make_thrust_negative_are_rejected() {
+    let text = fixture(OPF);
+    let thrust = cd_line(&text, 15);
+    let edit = |fields: &[(usize, &str)]| {
+        fields.iter().fold(text.clone(), |t, (first, new)| with_columns(&t, thrust, *first, new))
+    };
+    // C_Tc1 is the thrust at sea level.
+    for (new, value) in [(".00000E+00", 0.0), ("-.1523E+06", -152_300.0)] {
+        let (file, name, got, _) = inconsistent_parts(&opf_error(&edit(&[(8, new)])));
+        assert_eq!((file.as_str(), name.as_str(), got), (OPF, "C_Tc1", value));
+    }
+    // C_Tc2 divides the altitude.
+    let (_, name, got, message) = inconsistent_parts(&opf_error(&edit(&[(21, ".00000E+00")])));
+    assert_eq!((name.as_str(), got), ("C_Tc2", 0.0));
+    assert_eq!(message, "divides the pressure altitude and must be non-zero");
+    // C_Tc3 ten times too large (an exponent typo): by hand, at h_MO = 39 800 ft,
+    // 1 - 39800 / 61731 - 1.253e-9 * 39800^2 = -1.63, so the thrust is negative there.
+    let (_, name, got, message) = inconsistent_parts(&opf_error(&edit(&[(34, "-.1253E-08")])));
+    assert_eq!((name.as_str(), got), ("C_Tc3", -1.253e-9));
+    assert!(
+        message.contains("at h = 39800 ft") && message.contains("h_MO = 39800 ft"),
+        "{message}"
+    );
+    // C_Tc2 below h_MO (a dropped digit): the linear term alone is negative at h_MO.
+    let (_, name, got, _) = inconsistent_parts(&opf_error(&edit(&[(21, ".30000E+05")])));
+    assert_eq!((name.as_str(), got), ("C_Tc2", 30_000.0));
+    // Positive at sea level and at h_MO but negative in between: with C_Tc3 = 5e-9 and
+    // C_Tc2 = 1 / (C_Tc3 * 30000) the factor is C_Tc3 (h - 10000) (h - 20000), -0.125 at the
+    // vertex, 15 000 ft, and +2.95 at h_MO.
+    let (_, name, _, message) =
+        inconsistent_parts(&opf_error(&edit(&[(21, ".66667E+04"), (34, ".50000E-08")])));
+    assert_eq!(name, "C_Tc2");
+    assert!(message.contains("at h = 15000 ft"), "{message}");
+    // The same coefficients in the right range are accepted.
+    assert!(Opf::parse(OPF, &edit(&[(34, "-.1000E-09")])).is_ok());
+}
+
+#[test]
+fn opf_turboprop_thrust_must_be_positive_at_sea_level_and_v_mo() {
+    let text = fixture(OPF);
+    let type_line = cd_line(&text, 0);
+    let thrust = cd_line(&text, 15);
+    let turboprop = with_columns(&text, type_line, 34, "Turboprop");
+    // C_Tc1 / V + C_Tc3 = 152300 / 350 + C_Tc3: 435 N - 1000 N < 0.
+    let bad = with_columns(&turboprop, thrust, 34, "-.1000E+04");
+    let (file, name, value, message) = inconsistent_parts(&opf_error(&bad));
+    assert_eq!((file.as_str(), name.as_str(), value), (OPF, "C_Tc3", -1000.0));
+    assert!(message.contains("V_MO = 350 kt"), "{message}");
+    let opf = Opf::parse(OPF, &with_columns(&turboprop, thrust, 34, "-.1000E+03"))
+        .expect("435 N - 100 N > 0");
+    assert_eq!(opf.engine_type, EngineType::Turboprop);
+}
+
+#[test]
 fn apf_missing_mass_class_label() {
     let text = fixture(APF);
     let lo = line_starting(&text, "CD  A320__  LO");
@@ -1042,6 +1147,30 @@ fn bada_dir_synonym_to_a_missing_file() {
 }
 
 #[test]
+fn bada_dir_synonym_to_a_missing_apf_names_the_synonym_line_and_the_file() {
+    let tmp = TempDir::new("missing-apf");
+    tmp.copy(&[GPF, OPF, SYN]);
+    let synonym = fixture(SYN);
+    let number = line_starting(&synonym, "CD - A320");
+    let dir = BadaDir::open(tmp.path()).expect("the directory opens");
+    let err = dir.aircraft("A320").expect_err("A320__.APF does not exist");
+    let missing = tmp.path().join(APF);
+    assert_eq!(
+        line_parts(&err),
+        (
+            tmp.path().join(SYN).display().to_string(),
+            number,
+            format!("A320 maps to model file A320__, but {} does not exist", missing.display())
+        )
+    );
+    // A directory where the APF should be is not a file either.
+    std::fs::create_dir(&missing).expect("a directory named A320__.APF");
+    let (_, line, message) = line_parts(&dir.aircraft("A320").expect_err("not a file"));
+    assert_eq!(line, number);
+    assert!(message.ends_with(&format!("{} is not a file", missing.display())), "{message}");
+}
+
+#[test]
 fn bada_dir_errors_name_the_file() {
     // No BADA.GPF.
     let tmp = TempDir::new("no-gpf");
@@ -1087,7 +1216,9 @@ fn bada_dir_errors_name_the_file() {
     );
     std::fs::remove_file(tmp.path().join(APF)).expect("remove the APF");
     tmp.write(OPF, &fixture_bytes(OPF));
-    match dir.aircraft("A320").expect_err("no APF") {
+    // By its file code (no SYNONYM.NEW line to blame; through the synonym see
+    // `bada_dir_synonym_to_a_missing_apf_names_the_synonym_line_and_the_file`).
+    match dir.aircraft("A320__").expect_err("no APF") {
         BadaError::Io { path, .. } => assert_eq!(path, tmp.path().join(APF)),
         other => panic!("expected an Io error, got {other:?}"),
     }
