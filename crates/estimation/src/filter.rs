@@ -574,6 +574,67 @@ impl KalmanFilter {
             Form::Dense(dense) => Some(dense.p.as_ref()),
         }
     }
+
+    /// What the filter has learned after [`KalmanFilter::flights`] updates: `j`, `d^_j` and
+    /// `P_j`. A filter built with the same settings and given this state by
+    /// [`KalmanFilter::restore`] continues bit for bit as this one would (checkpoints of
+    /// interrupted campaigns).
+    pub fn state(&self) -> FilterState {
+        let p = match &self.form {
+            Form::Block(block) => &block.p,
+            Form::Dense(dense) => &dense.p,
+        };
+        FilterState {
+            flights: self.flights,
+            estimate: self.d_hat.iter().copied().collect(),
+            covariance: (0..p.ncols())
+                .flat_map(|j| (0..p.nrows()).map(move |i| p[(i, j)]))
+                .collect(),
+        }
+    }
+
+    /// Puts back a [`FilterState`] taken from a filter of the same form and size. The
+    /// lengths must match (`N n_x` estimates; `n_x x N n_x` or `N n_x x N n_x` covariance
+    /// entries, column by column) and every value be finite; on error the filter is unchanged.
+    pub fn restore(&mut self, state: &FilterState) -> Result<(), EstimationError> {
+        let p = match &mut self.form {
+            Form::Block(block) => &mut block.p,
+            Form::Dense(dense) => &mut dense.p,
+        };
+        let (rows, cols) = (p.nrows(), p.ncols());
+        if state.estimate.len() != self.d_hat.nrows() {
+            return Err(dimension_error(
+                "restored estimate",
+                format!("{} entries", self.d_hat.nrows()),
+                state.estimate.len().to_string(),
+            ));
+        }
+        if state.covariance.len() != rows * cols {
+            return Err(dimension_error(
+                "restored covariance",
+                format!("{rows} x {cols} = {} entries", rows * cols),
+                state.covariance.len().to_string(),
+            ));
+        }
+        check_finite("restored estimate", state.estimate.iter().copied())?;
+        check_finite("restored covariance", state.covariance.iter().copied())?;
+        *p = Mat::from_fn(rows, cols, |i, j| state.covariance[j * rows + i]);
+        self.d_hat = Col::from_fn(state.estimate.len(), |i| state.estimate[i]);
+        self.flights = state.flights;
+        Ok(())
+    }
+}
+
+/// The learned state of a [`KalmanFilter`]: see [`KalmanFilter::state`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilterState {
+    /// The number of updates `j`.
+    pub flights: usize,
+    /// `d^_j`, `N n_x` entries.
+    pub estimate: Vec<f64>,
+    /// `P_j` column by column: the blocks side by side (`n_x x N n_x`) on the block path,
+    /// the full matrix on the dense path.
+    pub covariance: Vec<f64>,
 }
 
 #[cfg(test)]

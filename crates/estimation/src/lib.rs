@@ -67,7 +67,7 @@ mod measurement;
 mod settings;
 
 pub use covariance::Covariance;
-pub use filter::KalmanFilter;
+pub use filter::{FilterState, KalmanFilter};
 pub use measurement::input_free_measurement;
 pub use settings::{KalmanSettings, OmegaSchedule};
 

@@ -6,7 +6,7 @@ use crate::{
 };
 use approx::assert_relative_eq;
 use faer::{Col, Mat};
-use ilc_estimation::{Covariance, KalmanFilter, KalmanSettings, OmegaSchedule};
+use ilc_estimation::{Covariance, EstimationError, KalmanFilter, KalmanSettings, OmegaSchedule};
 use proptest::prelude::*;
 
 fn scalar(p0: f64, omega: f64, m: f64, schedule: OmegaSchedule) -> KalmanSettings {
@@ -352,4 +352,55 @@ fn noiseless_disturbance_with_fewer_outputs_matches_the_measurement() {
         (0..nx).map(|l| c[(r, l)] * filter.estimate()[k * nx + l]).sum::<f64>()
     });
     assert!(relative_difference(predicted.as_ref(), z.as_ref()) < 1e-10);
+}
+
+#[test]
+fn a_restored_filter_continues_bit_for_bit() {
+    // Checkpoints of interrupted campaigns: a filter rebuilt from the settings and given the
+    // state after two flights gives, on the third, exactly what the uninterrupted one gives.
+    let settings = KalmanSettings::new(
+        Covariance::diagonal(&[2.0, 0.5]).expect("positive"),
+        Covariance::diagonal(&[0.1, 0.02]).expect("positive"),
+        Covariance::diagonal(&[0.3, 0.7]).expect("positive"),
+    );
+    let n = 4;
+    let c = Mat::from_fn(2, 2, |i, j| if i == j { 1.0 } else { 0.25 });
+    let d0 = Col::<f64>::zeros(2 * n);
+    let z = |flight: usize| Col::from_fn(2 * n, |r| ((r + 3 * flight) as f64 * 0.7).sin());
+    for dense in [false, true] {
+        let build = || {
+            if dense {
+                KalmanFilter::dense_from_block(n, c.as_ref(), &settings, d0.as_ref())
+            } else {
+                KalmanFilter::block(n, c.as_ref(), &settings, d0.as_ref())
+            }
+            .expect("valid")
+        };
+        let mut through = build();
+        for flight in 1..=2 {
+            through.update(z(flight).as_ref()).expect("update");
+        }
+        let saved = through.state();
+        let mut restored = build();
+        restored.restore(&saved).expect("same size");
+        assert_eq!(restored.flights(), 2);
+        through.update(z(3).as_ref()).expect("update");
+        restored.update(z(3).as_ref()).expect("update");
+        let bits =
+            |f: &KalmanFilter| f.state().estimate.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&through), bits(&restored), "dense {dense}");
+        assert_eq!(through.state(), restored.state());
+        // A fresh filter differs after one update: the restore did something.
+        let mut fresh = build();
+        fresh.update(z(3).as_ref()).expect("update");
+        assert_ne!(bits(&fresh), bits(&restored));
+        // A state of the wrong size or with a non-finite value is refused, the filter kept.
+        let mut short = saved.clone();
+        short.estimate.pop();
+        assert!(matches!(restored.restore(&short), Err(EstimationError::Dimension { .. })));
+        let mut bad = saved.clone();
+        bad.covariance[0] = f64::NAN;
+        assert!(matches!(restored.restore(&bad), Err(EstimationError::Value { .. })));
+        assert_eq!(restored.flights(), 3);
+    }
 }
