@@ -67,9 +67,17 @@ enum Command {
         /// The output directory.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Replace the outputs of an earlier run.
+        /// Replace the outputs of an earlier run (or start an interrupted one over).
         #[arg(long)]
         force: bool,
+        /// Continue the interrupted run whose checkpoints are in the output directory, to
+        /// the outputs an uninterrupted run gives.
+        #[arg(long)]
+        resume: bool,
+        /// Leave the update wall times (update_ms) out of the outputs, which are then the
+        /// same bytes on every run of the same file and seed.
+        #[arg(long)]
+        no_timings: bool,
         /// Run this many independent campaigns (seeds seed, seed + 1, ...) in parallel and add
         /// their per-flight mean and 10/90 % bands (monte_carlo.csv, summary.json).
         #[arg(long, default_value_t = 1)]
@@ -105,8 +113,10 @@ fn run() -> Result<()> {
         Command::Procedure { file, json } => {
             output::write_stdout(procedure::report(&file, json)?.as_bytes())
         }
-        Command::Campaign { config, out, force, seeds, quiet } => {
-            output::write_stdout(campaign::campaign(&config, out, force, seeds, quiet)?.as_bytes())
+        Command::Campaign { config, out, force, resume, no_timings, seeds, quiet } => {
+            let options =
+                campaign::Options { out, force, resume, seeds, quiet, timings: !no_timings };
+            output::write_stdout(campaign::campaign(&config, &options)?.as_bytes())
         }
         Command::Plan { config, out, force } => {
             output::write_stdout(plan::write(&config, &out, force)?.as_bytes())

@@ -36,3 +36,27 @@ pub fn write_stdout(bytes: &[u8]) -> Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_all(bytes).and_then(|()| out.flush()).context("writing to standard output")
 }
+
+/// Removes the temporary files [`write_new_file`] leaves when the process is killed while
+/// writing one of `names` in `dir` (`.<name>.tmp-<pid>`): they are this program's, and a
+/// resumed or replaced run writes those files anew. Nothing else is touched.
+pub fn remove_stale_temporaries(dir: &Path, names: &[String]) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    for entry in entries {
+        let entry = entry.with_context(|| format!("reading {}", dir.display()))?;
+        let file = entry.file_name();
+        let file = file.to_string_lossy();
+        let ours = file.strip_prefix('.').and_then(|rest| rest.rsplit_once(".tmp-")).is_some_and(
+            |(name, pid)| {
+                !pid.is_empty()
+                    && pid.bytes().all(|b| b.is_ascii_digit())
+                    && names.iter().any(|n| n == name)
+            },
+        );
+        if ours {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("removing {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
+}

@@ -1,5 +1,6 @@
 //! `ilc campaign`: the learning experiment of paper Section V, from a campaign file.
 
+pub mod checkpoint;
 pub mod config;
 pub mod plots;
 pub mod run;
@@ -11,7 +12,7 @@ use config::CampaignConfig;
 use ilc_dynamics::vertical::NX;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use run::CampaignResult;
+use run::{CampaignResult, FlightRecord};
 use serde_json::json;
 use stats::MonteCarlo;
 use std::fmt::Write as _;
@@ -20,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 const STATE_NAMES: [&str; NX] = ["tas_m_s", "gamma_rad", "x_m", "h_m", "mass_kg"];
 
-/// `flights.csv`: one row per flight.
-fn flights_csv(result: &CampaignResult) -> String {
+/// `flights.csv`: one row per flight (`update_ms` empty without timings).
+fn flights_csv(result: &CampaignResult, timings: bool) -> String {
     let mut out = String::from("j,weighted_error,final_alt_error_m,fuel_kg");
     for name in STATE_NAMES {
         let _ = write!(out, ",rms_{name},max_abs_{name}");
@@ -29,7 +30,7 @@ fn flights_csv(result: &CampaignResult) -> String {
     for (name, _) in &result.waypoints {
         let _ = write!(out, ",time_error_{name}_s");
     }
-    out.push_str(",update_status,update_iterations,update_ms,envelope_events,stopped\n");
+    out.push_str(",update_status,update_iterations,update_ms,envelope_events,stopped,failed\n");
     for f in &result.flights {
         let _ = write!(out, "{},{},{},{}", f.j, f.weighted_error, f.final_alt_error_m, f.fuel_kg);
         for i in 0..NX {
@@ -41,12 +42,17 @@ fn flights_csv(result: &CampaignResult) -> String {
         }
         let _ = writeln!(
             out,
-            ",{},{},{},{},{}",
+            ",{},{},{},{},{},{}",
             f.update_status,
             f.update_iterations,
-            f.update_ms,
+            if timings { f.update_ms.to_string() } else { String::new() },
             f.envelope_events.len(),
-            f.stopped.as_deref().unwrap_or("")
+            // A reason holds commas; quoted, as CSV quotes a cell.
+            f.stopped
+                .as_deref()
+                .map(|s| format!("\"{}\"", s.replace('"', "\"\"")))
+                .unwrap_or_default(),
+            f.failed
         );
     }
     out
@@ -54,9 +60,7 @@ fn flights_csv(result: &CampaignResult) -> String {
 
 /// `trajectories/flight_<j>.csv`: the flight's true and measured states, applied inputs, the
 /// reference it tracked and the reference handed to the next aircraft.
-fn trajectory_csv(result: &CampaignResult, j: usize) -> String {
-    let f = &result.flights[j - 1];
-    let r = &result.reference;
+fn trajectory_csv(r: &run::PlannedReference, f: &FlightRecord) -> String {
     let mut out = String::from("t_s");
     for prefix in ["true", "measured", "reference", "next_reference"] {
         for name in STATE_NAMES {
@@ -84,7 +88,52 @@ fn trajectory_csv(result: &CampaignResult, j: usize) -> String {
     out
 }
 
-fn summary_json(config: &CampaignConfig, result: &CampaignResult) -> serde_json::Value {
+/// The path of flight `j`'s trajectory file.
+fn trajectory_path(out: &Path, j: usize) -> PathBuf {
+    out.join("trajectories").join(format!("flight_{j}.csv"))
+}
+
+/// Reads back what the plots draw of a flight from its trajectory file (as
+/// [`trajectory_csv`] wrote it; Rust prints every `f64` so that it parses back exactly):
+/// the true states, the applied inputs and, if the flight's update gave one, the next
+/// reference.
+fn read_trajectory(out: &Path, record: &mut FlightRecord) -> Result<()> {
+    let path = trajectory_path(out, record.j);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let columns = 1 + 4 * NX + 4;
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .enumerate()
+        .map(|(i, line)| {
+            let row: Vec<f64> = line.split(',').filter_map(|c| c.parse().ok()).collect();
+            if row.len() != columns {
+                bail!("{}: row {}: expected {columns} numbers", path.display(), i + 2);
+            }
+            Ok(row)
+        })
+        .collect::<Result<_>>()?;
+    let block =
+        |row: &[f64], b: usize| -> [f64; NX] { std::array::from_fn(|i| row[1 + b * NX + i]) };
+    record.true_states = rows.iter().map(|r| block(r, 0)).collect();
+    record.measured = rows.iter().map(|r| block(r, 1)).collect();
+    let inputs = 1 + 4 * NX;
+    record.applied_inputs = rows
+        .iter()
+        .take(rows.len().saturating_sub(1))
+        .map(|r| [r[inputs], r[inputs + 1]])
+        .collect();
+    record.next_reference =
+        record.has_next_reference.then(|| rows.iter().skip(1).map(|r| block(r, 3)).collect());
+    Ok(())
+}
+
+fn summary_json(
+    config: &CampaignConfig,
+    result: &CampaignResult,
+    timings: bool,
+) -> serde_json::Value {
     let flights: Vec<_> = result
         .flights
         .iter()
@@ -96,12 +145,13 @@ fn summary_json(config: &CampaignConfig, result: &CampaignResult) -> serde_json:
                 "fuel_kg": f.fuel_kg,
                 "update_status": f.update_status,
                 "update_iterations": f.update_iterations,
-                "update_ms": f.update_ms,
+                "update_ms": if timings { json!(f.update_ms) } else { serde_json::Value::Null },
                 "rms": STATE_NAMES.iter().zip(f.rms).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
                 "max_abs": STATE_NAMES.iter().zip(f.max_abs).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
                 "waypoint_time_errors_s": f.waypoint_time_errors_s.iter().map(|(n, e)| (n.clone(), json!(e))).collect::<serde_json::Map<_, _>>(),
                 "envelope_events": f.envelope_events,
                 "stopped": f.stopped,
+                "failed": f.failed,
             })
         })
         .collect();
@@ -143,25 +193,60 @@ pub fn campaign_seed(seed: u64, i: usize) -> u64 {
     seed.wrapping_add(i as u64)
 }
 
+/// How `ilc campaign` runs and writes.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The output directory (default `target/campaigns/<name>`).
+    pub out: Option<PathBuf>,
+    /// Replace the outputs (and checkpoints) of an earlier run.
+    pub force: bool,
+    /// Continue the interrupted run whose checkpoints are in the output directory.
+    pub resume: bool,
+    /// Independent campaigns (seeds `seed`, `seed + 1`, ...), in parallel.
+    pub seeds: usize,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Report the wall time of each update (`update_ms`); without, the outputs of a seed are
+    /// the same bytes on every run and machine load.
+    pub timings: bool,
+}
+
+/// The files a run writes, relative to the output directory (the checkpoints aside).
+fn output_files(config: &CampaignConfig, seeds: usize) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = ["summary.json", "flights.csv"].map(PathBuf::from).to_vec();
+    if seeds > 1 {
+        files.push("monte_carlo.csv".into());
+    }
+    files.extend(plots::FIGURES.iter().map(PathBuf::from));
+    if seeds > 1 {
+        files.push(plots::BANDS_FIGURE.into());
+    }
+    files.extend((1..=config.flights).map(|j| trajectory_path(Path::new(""), j)));
+    files
+}
+
 /// Runs the campaign of `config_path` (`seeds` independent campaigns in parallel when
-/// `seeds > 1`) and writes its outputs under `out` (default `target/campaigns/<name>`);
-/// returns the table for the terminal.
-pub fn campaign(
-    config_path: &Path,
-    out: Option<PathBuf>,
-    force: bool,
-    seeds: usize,
-    quiet: bool,
-) -> Result<String> {
+/// `seeds > 1`) and writes its outputs under the output directory; returns the table for
+/// the terminal.
+///
+/// Everything is checked before the first flight: the campaign file, its reference and
+/// aircraft, and the output directory, which may not hold the outputs of another run
+/// unless `force` (nor an interrupted run's checkpoints unless `force` or `resume`). After
+/// every flight the campaigns write a checkpoint, and campaign 0 its trajectory file; the
+/// summary is written last and marks a complete run.
+pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
+    let Options { force, resume, seeds, quiet, timings, .. } = *options;
     if seeds == 0 {
         bail!("--seeds 0: expected at least one campaign");
     }
-    let config = CampaignConfig::load(config_path)?;
-    let out = out.unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
-    let summary_path = out.join("summary.json");
-    if summary_path.exists() && !force {
-        bail!("{} exists; pass --force to replace the campaign's outputs", summary_path.display());
+    if force && resume {
+        bail!("--force starts over and --resume continues: pass one of them");
     }
+    let config = CampaignConfig::load(config_path)?;
+    let config_text = std::fs::read(config_path)
+        .with_context(|| format!("{}: cannot read the campaign", config_path.display()))?;
+    let out =
+        options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
     let waypoints = match &config.procedure_file {
         Some(path) => crate::procedure::load(path)?
             .route()
@@ -171,10 +256,48 @@ pub fn campaign(
             .collect(),
         None => Vec::new(),
     };
-    // Each campaign is independent and deterministic in its seed; rayon collects them in
-    // order, so the outputs do not depend on the thread count.
     let reference = run::PlannedReference::of(&config.reference)?;
     let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
+    config.validate_mass(&aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
+    let fingerprint = checkpoint::fingerprint(&config_text, &reference, seeds, timings);
+
+    // The output directory: a new run, a replaced one, or a resumed one.
+    let files = output_files(&config, seeds);
+    if resume {
+        checkpoint::check(&out, &fingerprint)?;
+    } else {
+        if !force {
+            if checkpoint::dir(&out).exists() {
+                bail!(
+                    "{} holds an interrupted campaign: pass --resume to continue it or --force \
+                     to start over",
+                    out.display()
+                );
+            }
+            if let Some(existing) = files.iter().map(|f| out.join(f)).find(|p| p.exists()) {
+                bail!(
+                    "{} exists; pass --force to replace the campaign's outputs",
+                    existing.display()
+                );
+            }
+        }
+        checkpoint::clear(&out)?;
+        std::fs::create_dir_all(out.join("trajectories"))
+            .with_context(|| format!("creating {}", out.join("trajectories").display()))?;
+        checkpoint::start(&out, &fingerprint)?;
+    }
+
+    // A killed run may have left the temporary file of a write it did not finish.
+    let top: Vec<String> = files
+        .iter()
+        .filter(|f| f.parent() == Some(Path::new("")))
+        .map(|f| f.to_string_lossy().into_owned())
+        .collect();
+    output::remove_stale_temporaries(&out, &top)?;
+    let flights: Vec<String> = (1..=config.flights).map(|j| format!("flight_{j}.csv")).collect();
+    output::remove_stale_temporaries(&out.join("trajectories"), &flights)?;
+    checkpoint::remove_temporaries(&out, seeds)?;
+
     let total = (seeds * (config.flights + config.noise_floor_flights)) as u64;
     let progress = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -188,46 +311,67 @@ pub fn campaign(
         bar.set_prefix(format!("campaign {}", config.name));
         bar
     };
-    let mut runs: Vec<CampaignResult> = (0..seeds)
+    // Each campaign is independent and deterministic in its seed; rayon collects them in
+    // order, so the outputs do not depend on the thread count. Campaign 0 writes the
+    // trajectories; every campaign checkpoints after each flight.
+    let runs: Vec<CampaignResult> = (0..seeds)
         .into_par_iter()
         .map(|i| {
+            let seed = campaign_seed(config.seed, i);
+            let state = if resume { checkpoint::load(&out, i, seed)? } else { None };
+            let mut after_flight = |record: &FlightRecord, state: &run::CampaignState| {
+                if i == 0 {
+                    let csv = trajectory_csv(&reference, record);
+                    output::write_new_file(&trajectory_path(&out, record.j), csv.as_bytes(), true)?;
+                }
+                checkpoint::save(&out, i, seed, state)
+            };
             run::run(
                 &config,
                 waypoints.clone(),
-                campaign_seed(config.seed, i),
+                seed,
                 &aircraft,
                 reference.clone(),
                 &progress,
+                state,
+                &mut after_flight,
             )
         })
         .collect::<Result<_>>()?;
     progress.finish_and_clear();
     let monte_carlo = (seeds > 1).then(|| MonteCarlo::of(&runs));
-    runs.truncate(1);
-    let Some(result) = runs.pop() else { bail!("no campaign ran") };
-    let trajectories = out.join("trajectories");
-    std::fs::create_dir_all(&trajectories)
-        .with_context(|| format!("creating {}", trajectories.display()))?;
-    for f in &result.flights {
-        let path = trajectories.join(format!("flight_{}.csv", f.j));
-        output::write_new_file(&path, trajectory_csv(&result, f.j).as_bytes(), force)?;
+    let Some(mut result) = runs.into_iter().next() else { bail!("no campaign ran") };
+    // The flights the plots draw, read back from their trajectory files.
+    let last_next = result.flights.iter().rev().find(|f| f.has_next_reference).map(|f| f.j);
+    let plotted = plots::plotted_flights(result.flights.len());
+    for record in &mut result.flights {
+        if plotted.contains(&(record.j - 1)) || Some(record.j) == last_next {
+            read_trajectory(&out, record)?;
+        }
     }
-    output::write_new_file(&out.join("flights.csv"), flights_csv(&result).as_bytes(), force)?;
+    output::write_new_file(
+        &out.join("flights.csv"),
+        flights_csv(&result, timings).as_bytes(),
+        true,
+    )?;
     if let Some(mc) = &monte_carlo {
-        output::write_new_file(
-            &out.join("monte_carlo.csv"),
-            monte_carlo_csv(mc).as_bytes(),
-            force,
-        )?;
+        output::write_new_file(&out.join("monte_carlo.csv"), monte_carlo_csv(mc).as_bytes(), true)?;
     }
-    plots::write(&out, &result, monte_carlo.as_ref(), force)?;
+    plots::write(&out, &result, monte_carlo.as_ref(), true)?;
     // The summary last: its presence marks a complete campaign.
-    let mut summary = summary_json(&config, &result);
+    let mut summary = summary_json(&config, &result, timings);
     if let Some(mc) = &monte_carlo {
-        summary["monte_carlo"] = serde_json::to_value(mc)?;
+        let mut value = serde_json::to_value(mc)?;
+        if !timings && let Some(flights) = value["flights"].as_array_mut() {
+            for f in flights {
+                f["update_ms"] = serde_json::Value::Null;
+            }
+        }
+        summary["monte_carlo"] = value;
     }
     let summary = serde_json::to_string_pretty(&summary)?;
-    output::write_new_file(&summary_path, summary.as_bytes(), force)?;
+    output::write_new_file(&out.join("summary.json"), summary.as_bytes(), true)?;
+    checkpoint::finish(&out, seeds)?;
     let mut table = format!(
         "campaign {}: {} flights, noise floor e_w = {:.3}\n flight   e_w      e_w/floor  final alt err m  fuel kg  update\n",
         config.name,
@@ -237,14 +381,14 @@ pub fn campaign(
     for f in &result.flights {
         let _ = writeln!(
             table,
-            " {:>6}  {:>8.3}  {:>9.2}  {:>15.1}  {:>7.1}  {} ({:.0} ms)",
+            " {:>6}  {:>8.3}  {:>9.2}  {:>15.1}  {:>7.1}  {}{}",
             f.j,
             f.weighted_error,
             f.weighted_error / result.noise_floor,
             f.final_alt_error_m,
             f.fuel_kg,
             f.update_status,
-            f.update_ms
+            if timings { format!(" ({:.0} ms)", f.update_ms) } else { String::new() }
         );
     }
     if let Some(mc) = &monte_carlo {

@@ -47,6 +47,19 @@ const DASH_PX: (u32, u32) = (9, 6);
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
+/// The figures of every campaign.
+pub const FIGURES: [&str; 4] =
+    ["fig3_path.svg", "fig4_inputs.svg", "fig5_error.svg", "fig6_next_reference.svg"];
+/// The figure of a Monte Carlo run.
+pub const BANDS_FIGURE: &str = "fig5_error_bands.svg";
+
+/// The flights (0-based indices) whose paths and inputs Figs. 3 and 4 draw: all of up to
+/// [`MAX_LABELLED_FLIGHTS`], else the [`LABELLED_OF_MANY`] labelled ones, so that a campaign
+/// of many flights keeps a bounded number of trajectories for its plots.
+pub fn plotted_flights(flights: usize) -> Vec<usize> {
+    labelled_flights(flights)
+}
+
 /// Writes the campaign's SVG plots into `dir` (which exists): fig3_path.svg, fig4_inputs.svg,
 /// fig5_error.svg, fig6_next_reference.svg, and with `monte_carlo` also fig5_error_bands.svg.
 /// Each file is written through [`crate::output::write_new_file`], so nothing half-written is
@@ -59,13 +72,13 @@ pub fn write(
 ) -> Result<Vec<PathBuf>> {
     register_font()?;
     let mut figures = vec![
-        ("fig3_path.svg", fig3_path(result)?),
-        ("fig4_inputs.svg", fig4_inputs(result)?),
-        ("fig5_error.svg", fig5_error(result)?),
-        ("fig6_next_reference.svg", fig6_next_reference(result)?),
+        (FIGURES[0], fig3_path(result)?),
+        (FIGURES[1], fig4_inputs(result)?),
+        (FIGURES[2], fig5_error(result)?),
+        (FIGURES[3], fig6_next_reference(result)?),
     ];
     if let Some(monte_carlo) = monte_carlo {
-        figures.push(("fig5_error_bands.svg", fig5_error_bands(monte_carlo)?));
+        figures.push((BANDS_FIGURE, fig5_error_bands(monte_carlo)?));
     }
     // Refuse before writing anything, so that a refusal leaves the old set of plots whole.
     if !force && let Some((name, _)) = figures.iter().find(|(name, _)| dir.join(name).exists()) {
@@ -168,9 +181,11 @@ fn flight_curves(
     points: impl Fn(&FlightRecord) -> Vec<(f64, f64)>,
 ) -> Vec<Curve> {
     let labelled = labelled_flights(flights.len());
+    // A flight whose trajectory was not kept (see `plotted_flights`) is not drawn.
     flights
         .iter()
         .enumerate()
+        .filter(|(_, flight)| !flight.true_states.is_empty())
         .map(|(i, flight)| Curve {
             points: points(flight),
             colour: flight_colour(i, flights.len()),
@@ -695,6 +710,8 @@ mod tests {
             update_ms: 1.0,
             envelope_events: Vec::new(),
             stopped: None,
+            failed: false,
+            has_next_reference: true,
             measured: true_states.clone(),
             next_reference: Some(
                 reference.states[1..]
@@ -724,6 +741,8 @@ mod tests {
             third.true_states.push([f64::NAN; NX]);
             third.applied_inputs.truncate(12);
             third.next_reference = None;
+            third.failed = true;
+            third.has_next_reference = false;
         }
         CampaignResult {
             flights,

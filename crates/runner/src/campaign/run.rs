@@ -2,7 +2,7 @@
 //! disturbance estimate (Eqs. (13)-(14)), the input update (Eqs. (15)-(17)) and the next
 //! reference (Eq. (19)); and the noise floor.
 
-use super::config::{CampaignConfig, FlightMode};
+use super::config::{CampaignConfig, FailurePolicy, FlightMode};
 use anyhow::{Context, Result, bail};
 use faer::Col;
 use ilc_dynamics::linearize::linearize_along;
@@ -134,10 +134,18 @@ pub struct FlightRecord {
     pub update_ms: f64,
     /// Envelope excursions of the true flight (`limit` and sample range).
     pub envelope_events: Vec<String>,
-    /// Whether the flight stopped early (non-finite state), and why.
+    /// Whether the flight stopped early (it left the envelope or a state turned
+    /// non-finite), and why.
     pub stopped: Option<String>,
+    /// Whether the flight failed (stopped early): it gave no measurement, the filter and the
+    /// input update were skipped, and the next flight flies by `flight.on_failure`.
+    pub failed: bool,
+    /// Whether the update after this flight gave a next reference (Eq. (19)).
+    pub has_next_reference: bool,
     /// The flight: true states, measured states, applied inputs, and the reference handed to
-    /// the next aircraft (Eq. (19)).
+    /// the next aircraft (Eq. (19)). [`run`] hands them to its `after_flight` hook and then
+    /// empties them, so that a campaign's memory does not grow with its flights; the plots
+    /// read the flights they draw back from `trajectories/`.
     pub true_states: Vec<[f64; NX]>,
     /// Measured states, samples `0..=N`.
     pub measured: Vec<[f64; NX]>,
@@ -145,6 +153,48 @@ pub struct FlightRecord {
     pub applied_inputs: Vec<[f64; NU]>,
     /// The next reference's states `x_N(1..=N)` (Eq. (19)), if the update succeeded.
     pub next_reference: Option<Vec<[f64; NX]>>,
+}
+
+impl FlightRecord {
+    /// The record without its trajectory (the scalars a campaign keeps for every flight).
+    pub fn without_trajectory(&self) -> Self {
+        Self {
+            j: self.j,
+            weighted_error: self.weighted_error,
+            rms: self.rms,
+            max_abs: self.max_abs,
+            final_alt_error_m: self.final_alt_error_m,
+            fuel_kg: self.fuel_kg,
+            waypoint_time_errors_s: self.waypoint_time_errors_s.clone(),
+            update_status: self.update_status.clone(),
+            update_iterations: self.update_iterations,
+            update_ms: self.update_ms,
+            envelope_events: self.envelope_events.clone(),
+            stopped: self.stopped.clone(),
+            failed: self.failed,
+            has_next_reference: self.has_next_reference,
+            true_states: Vec::new(),
+            measured: Vec::new(),
+            applied_inputs: Vec::new(),
+            next_reference: None,
+        }
+    }
+}
+
+/// Where a campaign stands after a complete flight: everything the next flight and the
+/// final outputs need, so that a campaign resumed from it (see `checkpoint`) continues
+/// exactly. The flights' noise comes from `flight_seed(seed, j)`, so no generator state is
+/// needed.
+#[derive(Clone, Debug)]
+pub struct CampaignState {
+    /// The records of the flights flown, `1..=j` (their trajectories emptied).
+    pub records: Vec<FlightRecord>,
+    /// The decision deviation the next flight flies (`u~` or `r~`).
+    pub decision: Vec<f64>,
+    /// The decision of the last flight that completed, for `flight.on_failure = "keep_input"`.
+    pub last_good_decision: Vec<f64>,
+    /// The Kalman filter's learned state.
+    pub kalman: ilc_estimation::FilterState,
 }
 
 /// A finished campaign.
@@ -180,6 +230,12 @@ fn passing_time(states: &[[f64; NX]], dt_s: f64, along_track_m: f64) -> Option<f
 /// `waypoints` are (name, along-track m) for the 4-D time errors.
 /// `aircraft` is the aircraft of both the learner's model and the true one; `progress`
 /// advances by one per flight (the noise-floor flights included).
+///
+/// `resume` continues from the state after a complete flight (flights `1..=j` are not flown
+/// again). After every flight `after_flight` gets the flight's record, with its trajectory,
+/// and the campaign's state (to write the trajectory and a checkpoint); an error from it
+/// stops the campaign. The records returned have empty trajectories.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     config: &CampaignConfig,
     waypoints: Vec<(String, f64)>,
@@ -187,6 +243,8 @@ pub fn run(
     aircraft: &ilc_bada::Aircraft,
     reference: PlannedReference,
     progress: &indicatif::ProgressBar,
+    resume: Option<CampaignState>,
+    after_flight: &mut dyn FnMut(&FlightRecord, &CampaignState) -> Result<()>,
 ) -> Result<CampaignResult> {
     let n = reference.inputs.len();
     let disc = Discretization::new(reference.dt_s);
@@ -267,16 +325,33 @@ pub fn run(
         .collect();
 
     let mut u = Col::<f64>::zeros(n * nd);
+    let mut last_good = u.clone();
     let mut flights = Vec::with_capacity(config.flights);
-    for j in 1..=config.flights {
+    if let Some(state) = resume {
+        let len = n * nd;
+        if state.decision.len() != len || state.last_good_decision.len() != len {
+            bail!(
+                "the checkpoint's input has {} entries, the campaign's {len}",
+                state.decision.len()
+            );
+        }
+        kalman.restore(&state.kalman).context("the checkpoint's Kalman state")?;
+        u = Col::from_fn(len, |r| state.decision[r]);
+        last_good = Col::from_fn(len, |r| state.last_good_decision[r]);
+        progress.inc(state.records.len() as u64);
+        flights = state.records;
+    }
+    let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
+    for j in flights.len() + 1..=config.flights {
         let flight = fly(&truth, &u, flight_seed(seed, j));
         let complete = flight.stopped.is_none() && flight.measured.len() == n + 1;
         let start = Instant::now();
         let (mut status, mut iterations, mut next) =
-            ("skipped: incomplete flight".to_string(), 0, None);
+            ("skipped: the flight failed".to_string(), 0, None);
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
         if complete {
+            last_good = u.clone();
             let y = lifted_deviation(&flight.measured, &reference.states);
             weighted_error = state_cost.weighted_error(y.as_ref());
             for i in 0..NX {
@@ -306,6 +381,19 @@ pub fn run(
                 );
             }
         }
+        if !complete {
+            let why = flight.stopped.as_ref().map_or_else(
+                || "it ended before its last sample".to_string(),
+                |stop| stop.to_string(),
+            );
+            match config.on_failure {
+                FailurePolicy::Abort => bail!(
+                    "flight {j} failed ({why}); the campaign stops (flight.on_failure = \"abort\")"
+                ),
+                // The next aircraft flies what the last complete flight flew.
+                FailurePolicy::KeepLastGoodInput => u = last_good.clone(),
+            }
+        }
         let update_ms = start.elapsed().as_secs_f64() * 1e3;
         let last = flight.states.len() - 1;
         let waypoint_time_errors_s = waypoints
@@ -316,7 +404,7 @@ pub fn run(
                 Some((name.clone(), flown - (*planned)?))
             })
             .collect();
-        flights.push(FlightRecord {
+        let record = FlightRecord {
             j,
             weighted_error,
             rms,
@@ -329,11 +417,22 @@ pub fn run(
             update_ms,
             envelope_events: flight.events.iter().map(|e| format!("{e}")).collect(),
             stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
+            failed: !complete,
+            has_next_reference: next.is_some(),
             true_states: flight.states,
             measured: flight.measured,
             applied_inputs: flight.applied_inputs,
             next_reference: next,
-        });
+        };
+        flights.push(record.without_trajectory());
+        let state = CampaignState {
+            records: flights,
+            decision: to_vec(&u),
+            last_good_decision: to_vec(&last_good),
+            kalman: kalman.state(),
+        };
+        after_flight(&record, &state)?;
+        flights = state.records;
         progress.inc(1);
     }
 

@@ -1,0 +1,299 @@
+//! Checkpoints of a running campaign, so that `ilc campaign CONFIG --resume` continues an
+//! interrupted one (killed at any point) to the outputs an uninterrupted run gives.
+//!
+//! `<out>/checkpoint/run.json` names the run (a fingerprint of the campaign file, the
+//! reference and the options that change the outputs); `<out>/checkpoint/campaign_<i>.json`
+//! holds the state of campaign `i` of a Monte Carlo run after its latest flight
+//! ([`CampaignState`]). Both are written atomically, so a kill leaves the previous
+//! checkpoint or the new one, never a part. Every number is stored as the bits of its `f64`
+//! (`u64`), so that a resumed campaign continues bit for bit, NaN included.
+
+use super::run::{CampaignState, FlightRecord, PlannedReference};
+use crate::output;
+use anyhow::{Context, Result, bail};
+use ilc_dynamics::vertical::NX;
+use ilc_estimation::FilterState;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+/// The checkpoint directory's name inside the output directory.
+pub const DIR: &str = "checkpoint";
+/// The format tag of both files.
+const FORMAT: &str = "ilc-campaign-checkpoint-1";
+
+/// The checkpoint directory of the output directory `out`.
+pub fn dir(out: &Path) -> PathBuf {
+    out.join(DIR)
+}
+
+fn run_path(out: &Path) -> PathBuf {
+    dir(out).join("run.json")
+}
+
+/// The checkpoint file of campaign `i`.
+pub fn state_path(out: &Path, i: usize) -> PathBuf {
+    dir(out).join(format!("campaign_{i}.json"))
+}
+
+/// FNV-1a over bytes: a fingerprint that a changed campaign file or reference changes.
+fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+/// The fingerprint of a run: the campaign file's bytes, the reference's numbers, the number
+/// of campaigns and whether timings are reported.
+pub fn fingerprint(
+    config_text: &[u8],
+    reference: &PlannedReference,
+    seeds: usize,
+    timings: bool,
+) -> String {
+    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, config_text);
+    h = fnv1a(h, &reference.dt_s.to_bits().to_le_bytes());
+    for v in reference.states.iter().flatten().chain(reference.inputs.iter().flatten()) {
+        h = fnv1a(h, &v.to_bits().to_le_bytes());
+    }
+    h = fnv1a(h, &(seeds as u64).to_le_bytes());
+    h = fnv1a(h, &[u8::from(timings)]);
+    format!("{h:016x}")
+}
+
+/// Starts the checkpoints of a new run (the directory must not hold one).
+pub fn start(out: &Path, fingerprint: &str) -> Result<()> {
+    let dir = dir(out);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let text = serde_json::to_string_pretty(&json!({"format": FORMAT, "run": fingerprint}))?;
+    output::write_new_file(&run_path(out), text.as_bytes(), false)
+}
+
+/// Checks that the checkpoints in `out` belong to this run.
+pub fn check(out: &Path, fingerprint: &str) -> Result<()> {
+    let path = run_path(out);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!("{}: no checkpoint to resume (the campaign has not started there)", path.display())
+    })?;
+    let json: Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+    if json["format"] != FORMAT {
+        bail!("{}: not a checkpoint of this version of ilc ({FORMAT})", path.display());
+    }
+    if json["run"] != fingerprint {
+        bail!(
+            "{}: the checkpoint belongs to another run: the campaign file, its reference, \
+             --seeds or --no-timings changed since; start over with --force",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Removes the checkpoints of an earlier run that is being replaced (`--force`): the files
+/// of this module's names and their temporaries, nothing else.
+pub fn clear(out: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir(out)) else { return Ok(()) };
+    for entry in entries {
+        let entry = entry.with_context(|| format!("reading {}", dir(out).display()))?;
+        let file = entry.file_name();
+        let file = file.to_string_lossy();
+        // A file of ours, or the temporary of one a killed run was writing.
+        let name = file
+            .strip_prefix('.')
+            .and_then(|rest| rest.rsplit_once(".tmp-"))
+            .filter(|(_, pid)| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+            .map_or(&*file, |(name, _)| name);
+        let ours = name == "run.json"
+            || name
+                .strip_prefix("campaign_")
+                .and_then(|rest| rest.strip_suffix(".json"))
+                .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()));
+        if ours {
+            remove_if_present(&entry.path())?;
+        }
+    }
+    Ok(())
+}
+
+/// Removes what a killed run left of a checkpoint it was writing.
+pub fn remove_temporaries(out: &Path, campaigns: usize) -> Result<()> {
+    let mut names: Vec<String> = (0..campaigns).map(|i| format!("campaign_{i}.json")).collect();
+    names.push("run.json".into());
+    output::remove_stale_temporaries(&dir(out), &names)
+}
+
+/// Removes the checkpoints of a finished run (files this module wrote, and the directory if
+/// that leaves it empty).
+pub fn finish(out: &Path, campaigns: usize) -> Result<()> {
+    for i in 0..campaigns {
+        remove_if_present(&state_path(out, i))?;
+    }
+    remove_if_present(&run_path(out))?;
+    // Only an empty directory is removed: anything else in it is not ours.
+    let _ = std::fs::remove_dir(dir(out));
+    Ok(())
+}
+
+fn remove_if_present(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("removing {}", path.display())),
+    }
+}
+
+fn bits(values: &[f64]) -> Value {
+    Value::Array(values.iter().map(|v| json!(v.to_bits())).collect())
+}
+
+fn record_json(r: &FlightRecord) -> Value {
+    json!({
+        "j": r.j,
+        "weighted_error": r.weighted_error.to_bits(),
+        "rms": bits(&r.rms),
+        "max_abs": bits(&r.max_abs),
+        "final_alt_error_m": r.final_alt_error_m.to_bits(),
+        "fuel_kg": r.fuel_kg.to_bits(),
+        "waypoint_time_errors_s": r.waypoint_time_errors_s.iter()
+            .map(|(name, e)| json!([name, e.to_bits()])).collect::<Vec<_>>(),
+        "update_status": r.update_status,
+        "update_iterations": r.update_iterations,
+        "update_ms": r.update_ms.to_bits(),
+        "envelope_events": r.envelope_events,
+        "stopped": r.stopped,
+        "failed": r.failed,
+        "has_next_reference": r.has_next_reference,
+    })
+}
+
+/// Writes campaign `i`'s state after its latest flight.
+pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()> {
+    let json = json!({
+        "format": FORMAT,
+        "seed": seed,
+        "records": state.records.iter().map(record_json).collect::<Vec<_>>(),
+        "decision": bits(&state.decision),
+        "last_good_decision": bits(&state.last_good_decision),
+        "kalman": {
+            "flights": state.kalman.flights,
+            "estimate": bits(&state.kalman.estimate),
+            "covariance": bits(&state.kalman.covariance),
+        },
+    });
+    output::write_new_file(&state_path(out, i), serde_json::to_string(&json)?.as_bytes(), true)
+}
+
+/// Reads a checkpoint's JSON values back, naming the file and the key that is wrong.
+struct Reader<'a> {
+    file: &'a str,
+}
+
+impl Reader<'_> {
+    fn bad(&self, key: &str) -> anyhow::Error {
+        anyhow::anyhow!("{}: {key}: not what a checkpoint holds (a damaged file?)", self.file)
+    }
+
+    fn u64(&self, v: &Value, key: &str) -> Result<u64> {
+        v.as_u64().ok_or_else(|| self.bad(key))
+    }
+
+    fn f64(&self, v: &Value, key: &str) -> Result<f64> {
+        Ok(f64::from_bits(self.u64(v, key)?))
+    }
+
+    fn floats(&self, v: &Value, key: &str) -> Result<Vec<f64>> {
+        v.as_array().ok_or_else(|| self.bad(key))?.iter().map(|x| self.f64(x, key)).collect()
+    }
+
+    fn state(&self, v: &Value, key: &str) -> Result<[f64; NX]> {
+        let values = self.floats(v, key)?;
+        values.try_into().map_err(|_| self.bad(key))
+    }
+
+    fn string(&self, v: &Value, key: &str) -> Result<String> {
+        v.as_str().map(str::to_owned).ok_or_else(|| self.bad(key))
+    }
+
+    fn strings(&self, v: &Value, key: &str) -> Result<Vec<String>> {
+        v.as_array().ok_or_else(|| self.bad(key))?.iter().map(|x| self.string(x, key)).collect()
+    }
+
+    fn record(&self, v: &Value) -> Result<FlightRecord> {
+        let waypoint_time_errors_s = v["waypoint_time_errors_s"]
+            .as_array()
+            .ok_or_else(|| self.bad("waypoint_time_errors_s"))?
+            .iter()
+            .map(|pair| {
+                Ok((
+                    self.string(&pair[0], "waypoint_time_errors_s")?,
+                    self.f64(&pair[1], "waypoint_time_errors_s")?,
+                ))
+            })
+            .collect::<Result<_>>()?;
+        Ok(FlightRecord {
+            j: usize::try_from(self.u64(&v["j"], "j")?)?,
+            weighted_error: self.f64(&v["weighted_error"], "weighted_error")?,
+            rms: self.state(&v["rms"], "rms")?,
+            max_abs: self.state(&v["max_abs"], "max_abs")?,
+            final_alt_error_m: self.f64(&v["final_alt_error_m"], "final_alt_error_m")?,
+            fuel_kg: self.f64(&v["fuel_kg"], "fuel_kg")?,
+            waypoint_time_errors_s,
+            update_status: self.string(&v["update_status"], "update_status")?,
+            update_iterations: u32::try_from(
+                self.u64(&v["update_iterations"], "update_iterations")?,
+            )?,
+            update_ms: self.f64(&v["update_ms"], "update_ms")?,
+            envelope_events: self.strings(&v["envelope_events"], "envelope_events")?,
+            stopped: match &v["stopped"] {
+                Value::Null => None,
+                other => Some(self.string(other, "stopped")?),
+            },
+            failed: v["failed"].as_bool().ok_or_else(|| self.bad("failed"))?,
+            has_next_reference: v["has_next_reference"]
+                .as_bool()
+                .ok_or_else(|| self.bad("has_next_reference"))?,
+            true_states: Vec::new(),
+            measured: Vec::new(),
+            applied_inputs: Vec::new(),
+            next_reference: None,
+        })
+    }
+}
+
+/// Campaign `i`'s state, if it has flown a flight; an error if its file is damaged or
+/// belongs to another seed.
+pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
+    let path = state_path(out, i);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    let file = path.display().to_string();
+    let r = Reader { file: &file };
+    let json: Value = serde_json::from_str(&text).map_err(|_| r.bad("(document)"))?;
+    if json["format"] != FORMAT {
+        return Err(r.bad("format"));
+    }
+    if r.u64(&json["seed"], "seed")? != seed {
+        bail!("{file}: the checkpoint is of seed {}, campaign {i} has seed {seed}", json["seed"]);
+    }
+    let records = json["records"]
+        .as_array()
+        .ok_or_else(|| r.bad("records"))?
+        .iter()
+        .map(|v| r.record(v))
+        .collect::<Result<Vec<_>>>()?;
+    if records.iter().enumerate().any(|(k, rec)| rec.j != k + 1) {
+        return Err(r.bad("records"));
+    }
+    let k = &json["kalman"];
+    Ok(Some(CampaignState {
+        records,
+        decision: r.floats(&json["decision"], "decision")?,
+        last_good_decision: r.floats(&json["last_good_decision"], "last_good_decision")?,
+        kalman: FilterState {
+            flights: usize::try_from(r.u64(&k["flights"], "kalman.flights")?)?,
+            estimate: r.floats(&k["estimate"], "kalman.estimate")?,
+            covariance: r.floats(&k["covariance"], "kalman.covariance")?,
+        },
+    }))
+}

@@ -1,0 +1,197 @@
+//! Interrupted and repeated campaigns: a campaign killed with SIGKILL and resumed ends with
+//! the outputs of an uninterrupted run, byte for byte, and the same seed gives the same bytes
+//! on one and two threads.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn ilc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ilc"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ilc-resume-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// The default campaign with `flights` flights and three noise-floor flights, its paths made
+/// absolute.
+fn campaign_file(dir: &Path, flights: usize) -> PathBuf {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
+    let text = std::fs::read_to_string(fixtures.join("campaigns/default.toml")).expect("fixture");
+    let text = text
+        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
+        .replace("flights = 10", &format!("flights = {flights}"))
+        .replace("flights = 20", "flights = 3");
+    let path = dir.join("campaign.toml");
+    std::fs::write(&path, text).expect("write the campaign");
+    path
+}
+
+/// Every file under `dir`, by relative path, with its bytes.
+fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    fn walk(root: &Path, dir: &Path, into: &mut BTreeMap<PathBuf, Vec<u8>>) {
+        for entry in std::fs::read_dir(dir).expect("readable") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                walk(root, &path, into);
+            } else {
+                let bytes = std::fs::read(&path).expect("readable");
+                into.insert(path.strip_prefix(root).expect("inside").to_path_buf(), bytes);
+            }
+        }
+    }
+    let mut all = BTreeMap::new();
+    walk(dir, dir, &mut all);
+    all
+}
+
+fn assert_same_files(a: &Path, b: &Path) {
+    let (fa, fb) = (files(a), files(b));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>(), "file sets differ");
+    for (name, bytes) in &fa {
+        assert!(bytes == &fb[name], "{} differs", name.display());
+    }
+}
+
+/// Completed flights in campaign `i`'s checkpoint (0 while there is none).
+fn checkpointed_flights(out: &Path, i: usize) -> usize {
+    let path = out.join("checkpoint").join(format!("campaign_{i}.json"));
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
+        .and_then(|json| json["records"].as_array().map(Vec::len))
+        .unwrap_or(0)
+}
+
+/// Starts the campaign and kills it (SIGKILL) once campaign 0 has checkpointed `flights`
+/// flights; returns whether it was killed before it finished.
+fn run_and_kill(args: &[&str], out: &Path, flights: usize) -> bool {
+    let mut child = ilc()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the ilc binary starts");
+    let deadline = Instant::now() + Duration::from_secs(300);
+    loop {
+        if let Some(status) = child.try_wait().expect("waitable") {
+            let mut message = String::new();
+            if let Some(mut err) = child.stderr.take() {
+                let _ = std::io::Read::read_to_string(&mut err, &mut message);
+            }
+            assert!(status.success(), "the campaign failed before it was killed: {message}");
+            return false;
+        }
+        if checkpointed_flights(out, 0) >= flights {
+            child.kill().expect("SIGKILL");
+            let _ = child.wait();
+            return true;
+        }
+        assert!(Instant::now() < deadline, "no checkpoint within the deadline");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+#[test]
+fn a_killed_campaign_resumes_to_the_outputs_of_an_uninterrupted_one() {
+    let dir = scratch("kill");
+    let config = campaign_file(&dir, 6);
+    let config = config.to_str().expect("utf-8");
+    let (whole, killed) = (dir.join("whole"), dir.join("killed"));
+    let common = ["--seeds", "2", "--no-timings", "--quiet"];
+    let whole_args: Vec<&str> = ["campaign", config, "--out", whole.to_str().expect("utf-8")]
+        .into_iter()
+        .chain(common)
+        .collect();
+    let out = ilc().args(&whole_args).output().expect("runs");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!whole.join("checkpoint").exists(), "a finished run leaves no checkpoint");
+
+    let killed_args: Vec<&str> = ["campaign", config, "--out", killed.to_str().expect("utf-8")]
+        .into_iter()
+        .chain(common)
+        .collect();
+    // Killed after two flights, resumed and killed again after four, resumed to the end.
+    assert!(run_and_kill(&killed_args, &killed, 2), "finished before the first kill");
+    assert!(!killed.join("summary.json").exists(), "a killed run has no summary");
+    let again = ilc().args(&killed_args).output().expect("runs");
+    assert!(!again.status.success(), "an interrupted run is not silently restarted");
+    assert!(stderr(&again).contains("--resume"), "{}", stderr(&again));
+
+    let mut resume_args = killed_args.clone();
+    resume_args.push("--resume");
+    let second_kill = run_and_kill(&resume_args, &killed, 4);
+    if second_kill {
+        assert!(!killed.join("summary.json").exists());
+    }
+    let out = ilc().args(&resume_args).output().expect("runs");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_same_files(&whole, &killed);
+    // A finished run has nothing to resume.
+    let done = ilc().args(&resume_args).output().expect("runs");
+    assert!(!done.status.success() && stderr(&done).contains("no checkpoint"), "{}", stderr(&done));
+}
+
+#[test]
+fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
+    let dir = scratch("other");
+    let config = campaign_file(&dir, 6);
+    let out = dir.join("out");
+    let args = [
+        "campaign",
+        config.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--quiet",
+    ];
+    assert!(run_and_kill(&args, &out, 1), "finished before the kill");
+    let text =
+        std::fs::read_to_string(&config).expect("config").replace("flights = 6", "flights = 5");
+    std::fs::write(&config, text).expect("write");
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let refused = ilc().args(&resume).output().expect("runs");
+    assert!(!refused.status.success());
+    assert!(stderr(&refused).contains("another run"), "{}", stderr(&refused));
+    // --force starts over: the checkpoint is replaced, the run completes.
+    let mut force = args.to_vec();
+    force.push("--force");
+    let over = ilc().args(&force).output().expect("runs");
+    assert!(over.status.success(), "{}", stderr(&over));
+    assert!(out.join("summary.json").exists() && !out.join("checkpoint").exists());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes_on_one_and_two_threads() {
+    let dir = scratch("threads");
+    let config = campaign_file(&dir, 3);
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out_dir = dir.join(format!("out-{threads}"));
+        let out = ilc()
+            .args(["campaign", config.to_str().expect("utf-8"), "--out"])
+            .arg(&out_dir)
+            .args(["--seeds", "3", "--no-timings", "--quiet"])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .expect("runs");
+        assert!(out.status.success(), "{}", stderr(&out));
+        outs.push(out_dir);
+    }
+    assert_same_files(&outs[0], &outs[1]);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(outs[0].join("summary.json")).expect("summary"),
+    )
+    .expect("JSON");
+    assert!(summary["flights"][0]["update_ms"].is_null(), "--no-timings leaves update_ms out");
+    assert_eq!(summary["monte_carlo"]["seeds"], 3);
+}
