@@ -68,7 +68,7 @@ fn checkpointed_flights(out: &Path, i: usize) -> usize {
     std::fs::read_to_string(path)
         .ok()
         .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
-        .and_then(|json| json["records"].as_array().map(Vec::len))
+        .and_then(|json| json["body"]["records"].as_array().map(Vec::len))
         .unwrap_or(0)
 }
 
@@ -194,4 +194,42 @@ fn the_same_seed_gives_the_same_bytes_on_one_and_two_threads() {
     .expect("JSON");
     assert!(summary["flights"][0]["update_ms"].is_null(), "--no-timings leaves update_ms out");
     assert_eq!(summary["monte_carlo"]["seeds"], 3);
+}
+
+#[test]
+fn force_replaces_the_earlier_run_and_keeps_files_it_did_not_write() {
+    let dir = scratch("force");
+    let out = dir.join("out");
+    let first = campaign_file(&dir, 4);
+    let run = |config: &Path, extra: &[&str]| {
+        let output = ilc()
+            .args(["campaign", config.to_str().expect("utf-8"), "--out"])
+            .arg(&out)
+            .arg("--quiet")
+            .args(extra)
+            .output()
+            .expect("runs");
+        assert!(output.status.success(), "{}", stderr(&output));
+    };
+    run(&first, &["--seeds", "2"]);
+    std::fs::write(out.join("notes.txt"), "mine").expect("write");
+    std::fs::write(out.join("trajectories/flight_9.csv"), "mine too").expect("write");
+    let second = campaign_file(&dir, 2);
+    run(&second, &["--force"]);
+    let left: Vec<PathBuf> = files(&out).into_keys().collect();
+    let expected: Vec<PathBuf> = [
+        "fig3_path.svg",
+        "fig4_inputs.svg",
+        "fig5_error.svg",
+        "fig6_next_reference.svg",
+        "flights.csv",
+        "notes.txt",
+        "summary.json",
+        "trajectories/flight_1.csv",
+        "trajectories/flight_2.csv",
+        "trajectories/flight_9.csv",
+    ]
+    .map(PathBuf::from)
+    .to_vec();
+    assert_eq!(left, expected);
 }

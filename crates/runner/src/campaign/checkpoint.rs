@@ -164,10 +164,15 @@ fn record_json(r: &FlightRecord) -> Value {
     })
 }
 
+/// The checksum of a checkpoint's body: FNV-1a of its compact JSON (serde_json's maps are
+/// ordered by key, so the same value always prints the same).
+fn checksum(body: &Value) -> Result<String> {
+    Ok(format!("{:016x}", fnv1a(0xcbf2_9ce4_8422_2325, serde_json::to_string(body)?.as_bytes())))
+}
+
 /// Writes campaign `i`'s state after its latest flight.
 pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()> {
-    let json = json!({
-        "format": FORMAT,
+    let body = json!({
         "seed": seed,
         "records": state.records.iter().map(record_json).collect::<Vec<_>>(),
         "decision": bits(&state.decision),
@@ -178,6 +183,7 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "covariance": bits(&state.kalman.covariance),
         },
     });
+    let json = json!({"format": FORMAT, "checksum": checksum(&body)?, "body": body});
     output::write_new_file(&state_path(out, i), serde_json::to_string(&json)?.as_bytes(), true)
 }
 
@@ -269,9 +275,13 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
     };
     let file = path.display().to_string();
     let r = Reader { file: &file };
-    let json: Value = serde_json::from_str(&text).map_err(|_| r.bad("(document)"))?;
-    if json["format"] != FORMAT {
+    let file_json: Value = serde_json::from_str(&text).map_err(|_| r.bad("(document)"))?;
+    if file_json["format"] != FORMAT {
         return Err(r.bad("format"));
+    }
+    let json = &file_json["body"];
+    if file_json["checksum"] != checksum(json)? {
+        bail!("{file}: the checksum does not match the content: the file was changed or damaged");
     }
     if r.u64(&json["seed"], "seed")? != seed {
         bail!("{file}: the checkpoint is of seed {}, campaign {i} has seed {seed}", json["seed"]);
@@ -296,4 +306,126 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
             covariance: r.floats(&k["covariance"], "kalman.covariance")?,
         },
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::config::mutations::{mutate, mutation};
+    use proptest::prelude::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("ilc-checkpoint-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(DIR)).expect("scratch dir");
+        dir
+    }
+
+    fn record(j: usize) -> FlightRecord {
+        FlightRecord {
+            j,
+            weighted_error: if j == 2 { f64::NAN } else { 100.0 / j as f64 + 0.1 },
+            rms: [0.1, 0.2, 0.3, 0.4, 0.5],
+            max_abs: [1.5, -0.0, 2.5, f64::INFINITY, 1e-300],
+            final_alt_error_m: -1317.78153542,
+            fuel_kg: 1077.1,
+            waypoint_time_errors_s: vec![("MD051".into(), -3.25), ("RBO, \"x\"".into(), 0.5)],
+            update_status: "solved".into(),
+            update_iterations: 17,
+            update_ms: 25.125,
+            envelope_events: vec!["thrust <= max climb saturated at samples 3..=9".into()],
+            stopped: (j == 2).then(|| "flight stopped at sample 3".into()),
+            failed: j == 2,
+            has_next_reference: j != 2,
+            true_states: Vec::new(),
+            measured: Vec::new(),
+            applied_inputs: Vec::new(),
+            next_reference: None,
+        }
+    }
+
+    fn state() -> CampaignState {
+        CampaignState {
+            records: (1..=3).map(record).collect(),
+            decision: vec![0.1, -2.5e4, f64::MIN_POSITIVE, 3.0],
+            last_good_decision: vec![0.0, 1.0, -1.0, 0.3],
+            kalman: FilterState {
+                flights: 3,
+                estimate: vec![1.0 / 3.0, 2.0 / 3.0],
+                covariance: vec![0.1, 0.2, 0.2, 0.7],
+            },
+        }
+    }
+
+    #[test]
+    fn a_saved_state_loads_back_bit_for_bit() {
+        let out = scratch("round-trip");
+        let saved = state();
+        save(&out, 1, 2027, &saved).expect("written");
+        let loaded = load(&out, 1, 2027).expect("readable").expect("present");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&loaded.decision), bits(&saved.decision));
+        assert_eq!(bits(&loaded.last_good_decision), bits(&saved.last_good_decision));
+        assert_eq!(loaded.kalman, saved.kalman);
+        assert_eq!(loaded.records.len(), 3);
+        for (a, b) in loaded.records.iter().zip(&saved.records) {
+            assert_eq!(record_json(a), record_json(b));
+            assert_eq!(a.weighted_error.to_bits(), b.weighted_error.to_bits());
+            assert_eq!(a.stopped, b.stopped);
+            assert_eq!(a.waypoint_time_errors_s, b.waypoint_time_errors_s);
+        }
+        // One changed digit is refused, not resumed from.
+        let path = state_path(&out, 1);
+        let text = std::fs::read_to_string(&path).expect("written");
+        let changed = text.replacen("\"update_iterations\":17", "\"update_iterations\":18", 1);
+        assert_ne!(changed, text);
+        std::fs::write(&path, changed).expect("write");
+        let message = load(&out, 1, 2027).map(|_| ()).expect_err("damaged").to_string();
+        assert!(message.contains("checksum"), "{message}");
+        save(&out, 1, 2027, &saved).expect("written");
+        // Another campaign's index has no file; another seed is refused.
+        assert!(load(&out, 0, 2027).expect("readable").is_none());
+        let message = load(&out, 1, 2026).map(|_| ()).expect_err("another seed").to_string();
+        assert!(message.contains("seed"), "{message}");
+    }
+
+    #[test]
+    fn clearing_removes_only_checkpoint_files_and_their_temporaries() {
+        let out = scratch("clear");
+        let dir = dir(&out);
+        for name in ["run.json", "campaign_0.json", "campaign_12.json", ".campaign_3.json.tmp-991"]
+        {
+            std::fs::write(dir.join(name), "{}").expect("write");
+        }
+        for name in ["notes.txt", "campaign_x.json", "campaign_.json", ".campaign_3.json.tmp-x"] {
+            std::fs::write(dir.join(name), "mine").expect("write");
+        }
+        clear(&out).expect("cleared");
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .expect("dir")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [".campaign_3.json.tmp-x", "campaign_.json", "campaign_x.json", "notes.txt"]
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn loading_a_damaged_checkpoint_never_panics(
+            edits in prop::collection::vec(mutation(), 1..6),
+        ) {
+            let out = scratch("damaged");
+            save(&out, 0, 7, &state()).expect("written");
+            let path = state_path(&out, 0);
+            let text = std::fs::read_to_string(&path).expect("written");
+            std::fs::write(&path, mutate(&text, &edits)).expect("write");
+            let _ = load(&out, 0, 7);
+        }
+    }
 }

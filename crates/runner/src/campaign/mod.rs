@@ -225,6 +225,39 @@ fn output_files(config: &CampaignConfig, seeds: usize) -> Vec<PathBuf> {
     files
 }
 
+/// Before a run replaces an earlier one (`--force`): removes the earlier run's outputs that
+/// this run will not write again, so that the directory does not mix two runs. Only files
+/// the earlier run is known to have written go: the trajectories of the flights its
+/// `summary.json` (or, if it was interrupted, its checkpoint) lists, and its Monte Carlo
+/// files.
+fn remove_earlier_outputs(out: &Path, files: &[PathBuf]) -> Result<()> {
+    let read = |path: PathBuf| -> Option<serde_json::Value> {
+        serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+    };
+    let summary = read(out.join("summary.json"));
+    let summary_flights =
+        summary.as_ref().and_then(|s| s["flights"].as_array().map(Vec::len)).unwrap_or(0);
+    let checkpoint_flights = read(checkpoint::state_path(out, 0))
+        .and_then(|c| c["body"]["records"].as_array().map(Vec::len))
+        .unwrap_or(0);
+    let mut earlier: Vec<PathBuf> = (1..=summary_flights.max(checkpoint_flights))
+        .map(|j| trajectory_path(Path::new(""), j))
+        .collect();
+    if summary.as_ref().is_some_and(|s| s.get("monte_carlo").is_some()) {
+        earlier.push("monte_carlo.csv".into());
+        earlier.push(plots::BANDS_FIGURE.into());
+    }
+    for file in earlier.iter().filter(|f| !files.contains(f)) {
+        let path = out.join(file);
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e).with_context(|| format!("removing {}", path.display())),
+        }
+    }
+    Ok(())
+}
+
 /// Runs the campaign of `config_path` (`seeds` independent campaigns in parallel when
 /// `seeds > 1`) and writes its outputs under the output directory; returns the table for
 /// the terminal.
@@ -280,6 +313,9 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
                     existing.display()
                 );
             }
+        }
+        if force {
+            remove_earlier_outputs(&out, &files)?;
         }
         checkpoint::clear(&out)?;
         std::fs::create_dir_all(out.join("trajectories"))

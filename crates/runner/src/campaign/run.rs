@@ -461,3 +461,60 @@ pub fn run(
     };
     Ok(CampaignResult { flights, noise_floor, noise_floor_flights, reference, waypoints })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::config::mutations::{mutate, mutation};
+    use proptest::prelude::*;
+
+    const SMALL: &str = r#"{
+  "dt_s": 2.0,
+  "states": [[128.6, 0.061, 5500.0, 1000.0, 65000.0], [129.0, 0.06, 5757.0, 1015.0, 64998.0]],
+  "inputs": [[120000.0, 0.52]]
+}"#;
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("ilc-reference-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("scratch dir");
+        dir
+    }
+
+    #[test]
+    fn a_reference_file_loads_and_its_errors_name_the_file_and_key() {
+        let dir = scratch("errors");
+        let path = dir.join("reference.json");
+        std::fs::write(&path, SMALL).expect("write");
+        let reference = PlannedReference::load(&path).expect("valid");
+        assert_eq!((reference.dt_s, reference.states.len(), reference.inputs.len()), (2.0, 2, 1));
+        assert_eq!(reference.states[1][X], 5757.0);
+        for (edit, key) in [
+            (SMALL.replace("2.0,", "-2.0,"), "dt_s"),
+            (SMALL.replace("65000.0]", "\"heavy\"]"), "states[0]"),
+            (SMALL.replace(", 0.52]", "]"), "inputs[0]"),
+            (SMALL.replace(", [129.0, 0.06, 5757.0, 1015.0, 64998.0]", ""), "N + 1 states"),
+            (SMALL.replace("{", "["), "not JSON"),
+        ] {
+            std::fs::write(&path, edit).expect("write");
+            let message = format!("{:#}", PlannedReference::load(&path).expect_err(key));
+            assert!(message.contains("reference.json") && message.contains(key), "{message}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn loading_a_mutated_or_arbitrary_reference_never_panics(
+            edits in prop::collection::vec(mutation(), 1..6),
+            bytes in prop::collection::vec(any::<u8>(), 0..256),
+        ) {
+            let dir = scratch("mutated");
+            let path = dir.join("reference.json");
+            std::fs::write(&path, mutate(SMALL, &edits)).expect("write");
+            let _ = PlannedReference::load(&path);
+            std::fs::write(&path, bytes).expect("write");
+            let _ = PlannedReference::load(&path);
+        }
+    }
+}
