@@ -28,17 +28,21 @@ fn failing_campaign(dir: &Path, policy: &str) -> PathBuf {
     path
 }
 
+fn campaign(config: &Path, out_dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_ilc"))
+        .args(["campaign", config.to_str().expect("utf-8"), "--out"])
+        .arg(out_dir)
+        .arg("--quiet")
+        .output()
+        .expect("runs")
+}
+
 #[test]
 fn a_flight_that_leaves_the_envelope_is_failed_and_the_last_good_input_flies_next() {
     let dir = scratch("keep");
     let config = failing_campaign(&dir, "keep_input");
     let out_dir = dir.join("out");
-    let out = Command::new(env!("CARGO_BIN_EXE_ilc"))
-        .args(["campaign", config.to_str().expect("utf-8"), "--out"])
-        .arg(&out_dir)
-        .arg("--quiet")
-        .output()
-        .expect("runs");
+    let out = campaign(&config, &out_dir);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let summary: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary"),
@@ -80,12 +84,7 @@ fn with_on_failure_abort_a_failed_flight_stops_the_campaign_with_its_index() {
     let dir = scratch("abort");
     let config = failing_campaign(&dir, "abort");
     let out_dir = dir.join("out");
-    let out = Command::new(env!("CARGO_BIN_EXE_ilc"))
-        .args(["campaign", config.to_str().expect("utf-8"), "--out"])
-        .arg(&out_dir)
-        .arg("--quiet")
-        .output()
-        .expect("runs");
+    let out = campaign(&config, &out_dir);
     assert!(!out.status.success());
     let message = String::from_utf8_lossy(&out.stderr);
     assert!(
