@@ -5,8 +5,8 @@ use std::io::Write;
 use std::path::Path;
 
 /// Write `bytes` to `path` through a temporary file in the same directory and a rename, so
-/// the file is either absent, the old one, or complete. An existing file is replaced only
-/// with `force`.
+/// the file is either absent, the old one, or complete, also after a power cut (the file and
+/// then its directory are synced). An existing file is replaced only with `force`.
 pub fn write_new_file(path: &Path, bytes: &[u8], force: bool) -> Result<()> {
     if path.exists() && !force {
         bail!("{} exists; pass --force to replace it", path.display());
@@ -23,7 +23,14 @@ pub fn write_new_file(path: &Path, bytes: &[u8], force: bool) -> Result<()> {
         file.write_all(bytes).with_context(|| format!("writing {}", tmp.display()))?;
         file.sync_all().with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, path)
-            .with_context(|| format!("moving the result to {}", path.display()))
+            .with_context(|| format!("moving the result to {}", path.display()))?;
+        // The rename is durable once the directory is synced: after a power cut, a file
+        // written after this one (a checkpoint after a trajectory) is never there without it.
+        // Not every file system can sync a directory; the rename has happened regardless.
+        if let Ok(handle) = std::fs::File::open(&dir) {
+            let _ = handle.sync_all();
+        }
+        Ok(())
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

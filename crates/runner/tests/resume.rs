@@ -68,7 +68,7 @@ fn checkpointed_flights(out: &Path, i: usize) -> usize {
     std::fs::read_to_string(path)
         .ok()
         .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
-        .and_then(|json| json["body"]["records"].as_array().map(Vec::len))
+        .and_then(|json| json["body"]["flights"].as_u64().map(|j| j as usize))
         .unwrap_or(0)
 }
 
@@ -153,9 +153,9 @@ fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
         out.to_str().expect("utf-8"),
         "--quiet",
     ];
-    assert!(run_and_kill(&args, &out, 1), "finished before the kill");
+    assert!(run_and_kill(&args, &out, 2), "finished before the kill");
     let text =
-        std::fs::read_to_string(&config).expect("config").replace("flights = 6", "flights = 5");
+        std::fs::read_to_string(&config).expect("config").replace("flights = 6", "flights = 1");
     std::fs::write(&config, text).expect("write");
     let mut resume = args.to_vec();
     resume.push("--resume");
@@ -168,6 +168,9 @@ fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
     let over = ilc().args(&force).output().expect("runs");
     assert!(over.status.success(), "{}", stderr(&over));
     assert!(out.join("summary.json").exists() && !out.join("checkpoint").exists());
+    // The interrupted run's trajectories (two or three of them) are gone with it.
+    let left: Vec<PathBuf> = files(&out.join("trajectories")).into_keys().collect();
+    assert_eq!(left, [PathBuf::from("flight_1.csv")]);
 }
 
 #[test]

@@ -2,11 +2,15 @@
 //! interrupted one (killed at any point) to the outputs an uninterrupted run gives.
 //!
 //! `<out>/checkpoint/run.json` names the run (a fingerprint of the campaign file, the
-//! reference and the options that change the outputs); `<out>/checkpoint/campaign_<i>.json`
-//! holds the state of campaign `i` of a Monte Carlo run after its latest flight
-//! ([`CampaignState`]). Both are written atomically, so a kill leaves the previous
-//! checkpoint or the new one, never a part. Every number is stored as the bits of its `f64`
-//! (`u64`), so that a resumed campaign continues bit for bit, NaN included.
+//! procedure, the aircraft, the reference, the ilc build and the options that change the
+//! outputs). For campaign `i` of a Monte Carlo run, `records_<i>.jsonl` gets one line per
+//! flight record, appended and synced after each flight, and then `campaign_<i>.json` is
+//! replaced atomically by the state after that flight ([`CampaignState`] without the
+//! records, and their count). A kill leaves the previous state or the new one, never a
+//! part; record lines beyond the state's count are cut off when the campaign resumes.
+//! Appending keeps a checkpoint's cost independent of the flights flown. Every number is
+//! stored as the bits of its `f64` (`u64`), so that a resumed campaign continues bit for
+//! bit, NaN included, and every state and record carries a checksum of its content.
 
 use super::run::{CampaignState, FlightRecord, PlannedReference};
 use crate::output;
@@ -35,20 +39,62 @@ pub fn state_path(out: &Path, i: usize) -> PathBuf {
     dir(out).join(format!("campaign_{i}.json"))
 }
 
+/// The flight records of campaign `i`, one line each.
+fn records_path(out: &Path, i: usize) -> PathBuf {
+    dir(out).join(format!("records_{i}.jsonl"))
+}
+
+/// Whether `out` holds the checkpoints of a run that has not finished.
+pub fn started(out: &Path) -> bool {
+    run_path(out).exists()
+}
+
+/// The number of flights in campaign `i`'s checkpoint, if it has a readable one.
+pub fn flights(out: &Path, i: usize) -> Option<usize> {
+    let text = std::fs::read_to_string(state_path(out, i)).ok()?;
+    let json: Value = serde_json::from_str(&text).ok()?;
+    usize::try_from(json["body"]["flights"].as_u64()?).ok()
+}
+
+/// A fingerprint of the running ilc executable, read in pieces: a rebuilt ilc may compute
+/// other numbers, so its checkpoints are not resumed by another build.
+pub fn this_build() -> Result<[u8; 8]> {
+    use std::io::Read;
+    let exe = std::env::current_exe().context("locating the ilc executable")?;
+    let mut file = std::fs::File::open(&exe)
+        .with_context(|| format!("{}: cannot read the ilc executable", exe.display()))?;
+    let (mut hash, mut buffer) = (FNV_OFFSET, vec![0u8; 1 << 16]);
+    loop {
+        let read = file.read(&mut buffer).with_context(|| format!("reading {}", exe.display()))?;
+        if read == 0 {
+            return Ok(hash.to_le_bytes());
+        }
+        hash = fnv1a(hash, &buffer[..read]);
+    }
+}
+
+/// The FNV-1a offset basis.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
 /// FNV-1a over bytes: a fingerprint that a changed campaign file or reference changes.
 fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
     bytes.iter().fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
-/// The fingerprint of a run: the campaign file's bytes, the reference's numbers, the number
-/// of campaigns and whether timings are reported.
+/// The fingerprint of a run: `parts` (the campaign file's bytes, the procedure's waypoints
+/// and the aircraft as printed, the build), the reference's numbers, the number of campaigns
+/// and whether timings are reported.
 pub fn fingerprint(
-    config_text: &[u8],
+    parts: &[&[u8]],
     reference: &PlannedReference,
     seeds: usize,
     timings: bool,
 ) -> String {
-    let mut h = fnv1a(0xcbf2_9ce4_8422_2325, config_text);
+    let mut h = FNV_OFFSET;
+    for part in parts {
+        h = fnv1a(h, &(part.len() as u64).to_le_bytes());
+        h = fnv1a(h, part);
+    }
     h = fnv1a(h, &reference.dt_s.to_bits().to_le_bytes());
     for v in reference.states.iter().flatten().chain(reference.inputs.iter().flatten()) {
         h = fnv1a(h, &v.to_bits().to_le_bytes());
@@ -79,8 +125,9 @@ pub fn check(out: &Path, fingerprint: &str) -> Result<()> {
     }
     if json["run"] != fingerprint {
         bail!(
-            "{}: the checkpoint belongs to another run: the campaign file, its reference, \
-             --seeds or --no-timings changed since; start over with --force",
+            "{}: the checkpoint belongs to another run: the campaign file, its procedure, \
+             aircraft or reference, the ilc build, --seeds or --no-timings changed since; \
+             start over with --force",
             path.display()
         );
     }
@@ -101,11 +148,13 @@ pub fn clear(out: &Path) -> Result<()> {
             .and_then(|rest| rest.rsplit_once(".tmp-"))
             .filter(|(_, pid)| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
             .map_or(&*file, |(name, _)| name);
-        let ours = name == "run.json"
-            || name
-                .strip_prefix("campaign_")
-                .and_then(|rest| rest.strip_suffix(".json"))
-                .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()));
+        let numbered = |prefix: &str, suffix: &str| {
+            name.strip_prefix(prefix)
+                .and_then(|rest| rest.strip_suffix(suffix))
+                .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()))
+        };
+        let ours =
+            name == "run.json" || numbered("campaign_", ".json") || numbered("records_", ".jsonl");
         if ours {
             remove_if_present(&entry.path())?;
         }
@@ -115,7 +164,9 @@ pub fn clear(out: &Path) -> Result<()> {
 
 /// Removes what a killed run left of a checkpoint it was writing.
 pub fn remove_temporaries(out: &Path, campaigns: usize) -> Result<()> {
-    let mut names: Vec<String> = (0..campaigns).map(|i| format!("campaign_{i}.json")).collect();
+    let mut names: Vec<String> = (0..campaigns)
+        .flat_map(|i| [format!("campaign_{i}.json"), format!("records_{i}.jsonl")])
+        .collect();
     names.push("run.json".into());
     output::remove_stale_temporaries(&dir(out), &names)
 }
@@ -123,10 +174,12 @@ pub fn remove_temporaries(out: &Path, campaigns: usize) -> Result<()> {
 /// Removes the checkpoints of a finished run (files this module wrote, and the directory if
 /// that leaves it empty).
 pub fn finish(out: &Path, campaigns: usize) -> Result<()> {
+    // run.json first: without it nothing is left to resume, whatever a kill spares.
+    remove_if_present(&run_path(out))?;
     for i in 0..campaigns {
         remove_if_present(&state_path(out, i))?;
+        remove_if_present(&records_path(out, i))?;
     }
-    remove_if_present(&run_path(out))?;
     // Only an empty directory is removed: anything else in it is not ours.
     let _ = std::fs::remove_dir(dir(out));
     Ok(())
@@ -167,14 +220,34 @@ fn record_json(r: &FlightRecord) -> Value {
 /// The checksum of a checkpoint's body: FNV-1a of its compact JSON (serde_json's maps are
 /// ordered by key, so the same value always prints the same).
 fn checksum(body: &Value) -> Result<String> {
-    Ok(format!("{:016x}", fnv1a(0xcbf2_9ce4_8422_2325, serde_json::to_string(body)?.as_bytes())))
+    Ok(format!("{:016x}", fnv1a(FNV_OFFSET, serde_json::to_string(body)?.as_bytes())))
 }
 
-/// Writes campaign `i`'s state after its latest flight.
+/// A JSON value with the checksum of its compact form, as one line.
+fn sealed(body: Value) -> Result<String> {
+    Ok(serde_json::to_string(
+        &json!({"format": FORMAT, "checksum": checksum(&body)?, "body": body}),
+    )?)
+}
+
+/// Checkpoints campaign `i` after its latest flight: appends that flight's record to the
+/// records file (which holds the earlier ones) and then replaces the state.
 pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()> {
+    use std::io::Write;
+    let Some(latest) = state.records.last() else { bail!("no flight to checkpoint") };
+    let path = records_path(out, i);
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    let line = sealed(record_json(latest))? + "\n";
+    file.write_all(line.as_bytes())
+        .and_then(|()| file.sync_data())
+        .with_context(|| format!("writing {}", path.display()))?;
     let body = json!({
         "seed": seed,
-        "records": state.records.iter().map(record_json).collect::<Vec<_>>(),
+        "flights": state.records.len(),
         "decision": bits(&state.decision),
         "last_good_decision": bits(&state.last_good_decision),
         "kalman": {
@@ -183,8 +256,7 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "covariance": bits(&state.kalman.covariance),
         },
     });
-    let json = json!({"format": FORMAT, "checksum": checksum(&body)?, "body": body});
-    output::write_new_file(&state_path(out, i), serde_json::to_string(&json)?.as_bytes(), true)
+    output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
 }
 
 /// Reads a checkpoint's JSON values back, naming the file and the key that is wrong.
@@ -235,7 +307,7 @@ impl Reader<'_> {
             })
             .collect::<Result<_>>()?;
         Ok(FlightRecord {
-            j: usize::try_from(self.u64(&v["j"], "j")?)?,
+            j: usize::try_from(self.u64(&v["j"], "j")?).map_err(|_| self.bad("j"))?,
             weighted_error: self.f64(&v["weighted_error"], "weighted_error")?,
             rms: self.state(&v["rms"], "rms")?,
             max_abs: self.state(&v["max_abs"], "max_abs")?,
@@ -245,7 +317,8 @@ impl Reader<'_> {
             update_status: self.string(&v["update_status"], "update_status")?,
             update_iterations: u32::try_from(
                 self.u64(&v["update_iterations"], "update_iterations")?,
-            )?,
+            )
+            .map_err(|_| self.bad("update_iterations"))?,
             update_ms: self.f64(&v["update_ms"], "update_ms")?,
             envelope_events: self.strings(&v["envelope_events"], "envelope_events")?,
             stopped: match &v["stopped"] {
@@ -264,36 +337,66 @@ impl Reader<'_> {
     }
 }
 
-/// Campaign `i`'s state, if it has flown a flight; an error if its file is damaged or
-/// belongs to another seed.
+/// The body of a sealed JSON text, if its format and checksum are right.
+fn unseal(r: &Reader<'_>, text: &str, what: &str) -> Result<Value> {
+    let sealed: Value = serde_json::from_str(text).map_err(|_| r.bad(what))?;
+    if sealed["format"] != FORMAT {
+        return Err(r.bad(&format!("{what}: format")));
+    }
+    let body = sealed["body"].clone();
+    if sealed["checksum"] != checksum(&body)? {
+        bail!(
+            "{}: {what}: the checksum does not match the content: the file was changed or \
+             damaged",
+            r.file
+        );
+    }
+    Ok(body)
+}
+
+/// Campaign `i`'s state, if it has flown a flight; an error if its files are damaged or
+/// belong to another seed. Record lines beyond the state's count (a kill between the two
+/// writes of [`save`]) are cut from the records file, so that the campaign appends after
+/// the last flight the state knows.
 pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
     let path = state_path(out, i);
     let text = match std::fs::read_to_string(&path) {
         Ok(text) => text,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            // Killed before its first state: a record it appended is not part of it.
+            remove_if_present(&records_path(out, i))?;
+            return Ok(None);
+        }
         Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
     };
     let file = path.display().to_string();
     let r = Reader { file: &file };
-    let file_json: Value = serde_json::from_str(&text).map_err(|_| r.bad("(document)"))?;
-    if file_json["format"] != FORMAT {
-        return Err(r.bad("format"));
-    }
-    let json = &file_json["body"];
-    if file_json["checksum"] != checksum(json)? {
-        bail!("{file}: the checksum does not match the content: the file was changed or damaged");
-    }
+    let json = unseal(&r, &text, "(document)")?;
     if r.u64(&json["seed"], "seed")? != seed {
         bail!("{file}: the checkpoint is of seed {}, campaign {i} has seed {seed}", json["seed"]);
     }
-    let records = json["records"]
-        .as_array()
-        .ok_or_else(|| r.bad("records"))?
+    let flights =
+        usize::try_from(r.u64(&json["flights"], "flights")?).map_err(|_| r.bad("flights"))?;
+
+    let records_file = records_path(out, i);
+    let records_name = records_file.display().to_string();
+    let rr = Reader { file: &records_name };
+    let text = std::fs::read_to_string(&records_file)
+        .with_context(|| format!("reading {records_name}"))?;
+    let lines: Vec<&str> = text.split_inclusive('\n').take(flights).collect();
+    if lines.len() < flights || lines.iter().any(|l| !l.ends_with('\n')) {
+        bail!("{records_name}: holds fewer than the {flights} records of {file}");
+    }
+    let records = lines
         .iter()
-        .map(|v| r.record(v))
+        .enumerate()
+        .map(|(k, line)| rr.record(&unseal(&rr, line, &format!("line {}", k + 1))?))
         .collect::<Result<Vec<_>>>()?;
     if records.iter().enumerate().any(|(k, rec)| rec.j != k + 1) {
-        return Err(r.bad("records"));
+        return Err(rr.bad("j"));
+    }
+    if text.len() != lines.iter().map(|l| l.len()).sum::<usize>() {
+        output::write_new_file(&records_file, lines.concat().as_bytes(), true)?;
     }
     let k = &json["kalman"];
     Ok(Some(CampaignState {
@@ -301,7 +404,8 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
         decision: r.floats(&json["decision"], "decision")?,
         last_good_decision: r.floats(&json["last_good_decision"], "last_good_decision")?,
         kalman: FilterState {
-            flights: usize::try_from(r.u64(&k["flights"], "kalman.flights")?)?,
+            flights: usize::try_from(r.u64(&k["flights"], "kalman.flights")?)
+                .map_err(|_| r.bad("kalman.flights"))?,
             estimate: r.floats(&k["estimate"], "kalman.estimate")?,
             covariance: r.floats(&k["covariance"], "kalman.covariance")?,
         },
@@ -358,11 +462,19 @@ mod tests {
         }
     }
 
+    /// Checkpoints `state` flight by flight, as a campaign does.
+    fn save_all(out: &Path, i: usize, seed: u64, state: &CampaignState) {
+        for j in 1..=state.records.len() {
+            let partial = CampaignState { records: state.records[..j].to_vec(), ..state.clone() };
+            save(out, i, seed, &partial).expect("written");
+        }
+    }
+
     #[test]
     fn a_saved_state_loads_back_bit_for_bit() {
         let out = scratch("round-trip");
         let saved = state();
-        save(&out, 1, 2027, &saved).expect("written");
+        save_all(&out, 1, 2027, &saved);
         let loaded = load(&out, 1, 2027).expect("readable").expect("present");
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&loaded.decision), bits(&saved.decision));
@@ -375,17 +487,33 @@ mod tests {
             assert_eq!(a.stopped, b.stopped);
             assert_eq!(a.waypoint_time_errors_s, b.waypoint_time_errors_s);
         }
-        // One changed digit is refused, not resumed from.
-        let path = state_path(&out, 1);
-        let text = std::fs::read_to_string(&path).expect("written");
-        let changed = text.replacen("\"update_iterations\":17", "\"update_iterations\":18", 1);
-        assert_ne!(changed, text);
-        std::fs::write(&path, changed).expect("write");
-        let message = load(&out, 1, 2027).map(|_| ()).expect_err("damaged").to_string();
-        assert!(message.contains("checksum"), "{message}");
-        save(&out, 1, 2027, &saved).expect("written");
-        // Another campaign's index has no file; another seed is refused.
+        assert_eq!(flights(&out, 1), Some(3));
+        // A record appended after the last state (a kill between the two writes) is cut off.
+        let records = records_path(&out, 1);
+        let before = std::fs::read_to_string(&records).expect("written");
+        std::fs::write(&records, before.clone() + "{\"format\": \"ilc-camp").expect("write");
+        let again = load(&out, 1, 2027).expect("readable").expect("present");
+        assert_eq!(again.records.len(), 3);
+        assert_eq!(std::fs::read_to_string(&records).expect("cut"), before);
+        // One changed digit, in the state or in a record, is refused, not resumed from.
+        for path in [state_path(&out, 1), records.clone()] {
+            let text = std::fs::read_to_string(&path).expect("written");
+            let changed = if path == records {
+                text.replacen("\"update_iterations\":17", "\"update_iterations\":18", 1)
+            } else {
+                text.replacen("\"flights\":3", "\"flights\":4", 1)
+            };
+            assert_ne!(changed, text, "{}", path.display());
+            std::fs::write(&path, &changed).expect("write");
+            let message = format!("{:#}", load(&out, 1, 2027).map(|_| ()).expect_err("damaged"));
+            assert!(message.contains("checksum"), "{message}");
+            std::fs::write(&path, text).expect("restore");
+        }
+        // Another campaign's index has no state (and loses a stray record); another seed is
+        // refused.
+        std::fs::write(records_path(&out, 0), "stray").expect("write");
         assert!(load(&out, 0, 2027).expect("readable").is_none());
+        assert!(!records_path(&out, 0).exists());
         let message = load(&out, 1, 2026).map(|_| ()).expect_err("another seed").to_string();
         assert!(message.contains("seed"), "{message}");
     }
@@ -394,8 +522,13 @@ mod tests {
     fn clearing_removes_only_checkpoint_files_and_their_temporaries() {
         let out = scratch("clear");
         let dir = dir(&out);
-        for name in ["run.json", "campaign_0.json", "campaign_12.json", ".campaign_3.json.tmp-991"]
-        {
+        for name in [
+            "run.json",
+            "campaign_0.json",
+            "campaign_12.json",
+            "records_12.jsonl",
+            ".campaign_3.json.tmp-991",
+        ] {
             std::fs::write(dir.join(name), "{}").expect("write");
         }
         for name in ["notes.txt", "campaign_x.json", "campaign_.json", ".campaign_3.json.tmp-x"] {
@@ -421,11 +554,13 @@ mod tests {
             edits in prop::collection::vec(mutation(), 1..6),
         ) {
             let out = scratch("damaged");
-            save(&out, 0, 7, &state()).expect("written");
-            let path = state_path(&out, 0);
-            let text = std::fs::read_to_string(&path).expect("written");
-            std::fs::write(&path, mutate(&text, &edits)).expect("write");
-            let _ = load(&out, 0, 7);
+            for path in [state_path(&out, 0), records_path(&out, 0)] {
+                let _ = std::fs::remove_file(records_path(&out, 0));
+                save_all(&out, 0, 7, &state());
+                let text = std::fs::read_to_string(&path).expect("written");
+                std::fs::write(&path, mutate(&text, &edits)).expect("write");
+                let _ = load(&out, 0, 7);
+            }
         }
     }
 }

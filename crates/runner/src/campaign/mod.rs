@@ -237,25 +237,30 @@ fn remove_earlier_outputs(out: &Path, files: &[PathBuf]) -> Result<()> {
     let summary = read(out.join("summary.json"));
     let summary_flights =
         summary.as_ref().and_then(|s| s["flights"].as_array().map(Vec::len)).unwrap_or(0);
-    let checkpoint_flights = read(checkpoint::state_path(out, 0))
-        .and_then(|c| c["body"]["records"].as_array().map(Vec::len))
-        .unwrap_or(0);
+    // An interrupted run may have written the trajectory of the flight after its last
+    // checkpoint, and its Monte Carlo files before its summary.
+    let checkpoint_flights = checkpoint::flights(out, 0).map_or(0, |j| j + 1);
     let mut earlier: Vec<PathBuf> = (1..=summary_flights.max(checkpoint_flights))
         .map(|j| trajectory_path(Path::new(""), j))
         .collect();
-    if summary.as_ref().is_some_and(|s| s.get("monte_carlo").is_some()) {
+    if summary.as_ref().is_some_and(|s| s.get("monte_carlo").is_some())
+        || checkpoint::state_path(out, 1).exists()
+    {
         earlier.push("monte_carlo.csv".into());
         earlier.push(plots::BANDS_FIGURE.into());
     }
     for file in earlier.iter().filter(|f| !files.contains(f)) {
-        let path = out.join(file);
-        match std::fs::remove_file(&path) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(e).with_context(|| format!("removing {}", path.display())),
-        }
+        remove_if_present(&out.join(file))?;
     }
     Ok(())
+}
+
+fn remove_if_present(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("removing {}", path.display())),
+    }
 }
 
 /// Runs the campaign of `config_path` (`seeds` independent campaigns in parallel when
@@ -290,9 +295,23 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         None => Vec::new(),
     };
     let reference = run::PlannedReference::of(&config.reference)?;
-    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
+    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
+        .with_context(|| {
+            format!("{}: aircraft.code = {:?}", config_path.display(), config.aircraft_code)
+        })?;
     config.validate_mass(&aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
-    let fingerprint = checkpoint::fingerprint(&config_text, &reference, seeds, timings);
+    let fingerprint = checkpoint::fingerprint(
+        &[
+            &config_text,
+            format!("{waypoints:?}{aircraft:?}").as_bytes(),
+            &checkpoint::this_build()?,
+        ],
+        &reference,
+        seeds,
+        timings,
+    );
+    // Everything every campaign shares, checked before the output directory is touched.
+    let learner = run::Learner::new(&config, waypoints, &aircraft, reference.clone())?;
 
     // The output directory: a new run, a replaced one, or a resumed one.
     let files = output_files(&config, seeds);
@@ -300,7 +319,7 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         checkpoint::check(&out, &fingerprint)?;
     } else {
         if !force {
-            if checkpoint::dir(&out).exists() {
+            if checkpoint::started(&out) {
                 bail!(
                     "{} holds an interrupted campaign: pass --resume to continue it or --force \
                      to start over",
@@ -316,6 +335,8 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         }
         if force {
             remove_earlier_outputs(&out, &files)?;
+            // While this run is under way, nothing may mark the directory complete.
+            remove_if_present(&out.join("summary.json"))?;
         }
         checkpoint::clear(&out)?;
         std::fs::create_dir_all(out.join("trajectories"))
@@ -362,16 +383,9 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
                 }
                 checkpoint::save(&out, i, seed, state)
             };
-            run::run(
-                &config,
-                waypoints.clone(),
-                seed,
-                &aircraft,
-                reference.clone(),
-                &progress,
-                state,
-                &mut after_flight,
-            )
+            learner
+                .run(seed, &progress, state, &mut after_flight)
+                .with_context(|| format!("campaign {i} (seed {seed})"))
         })
         .collect::<Result<_>>()?;
     progress.finish_and_clear();

@@ -181,11 +181,12 @@ fn flight_curves(
     points: impl Fn(&FlightRecord) -> Vec<(f64, f64)>,
 ) -> Vec<Curve> {
     let labelled = labelled_flights(flights.len());
-    // A flight whose trajectory was not kept (see `plotted_flights`) is not drawn.
+    let plotted = plotted_flights(flights.len());
+    // The flights of `plotted_flights`, of those whose trajectory was read.
     flights
         .iter()
         .enumerate()
-        .filter(|(_, flight)| !flight.true_states.is_empty())
+        .filter(|(i, flight)| plotted.contains(i) && !flight.true_states.is_empty())
         .map(|(i, flight)| Curve {
             points: points(flight),
             colour: flight_colour(i, flights.len()),

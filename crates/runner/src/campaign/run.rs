@@ -226,240 +226,324 @@ fn passing_time(states: &[[f64; NX]], dt_s: f64, along_track_m: f64) -> Option<f
     })
 }
 
-/// Runs the campaign of `config` with its reference and the campaign seed `seed`;
-/// `waypoints` are (name, along-track m) for the 4-D time errors.
-/// `aircraft` is the aircraft of both the learner's model and the true one; `progress`
-/// advances by one per flight (the noise-floor flights included).
-///
-/// `resume` continues from the state after a complete flight (flights `1..=j` are not flown
-/// again). After every flight `after_flight` gets the flight's record, with its trajectory,
-/// and the campaign's state (to write the trajectory and a checkpoint); an error from it
-/// stops the campaign. The records returned have empty trajectories.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    config: &CampaignConfig,
+/// What every campaign of a run shares, built once and checked before any output is
+/// written: the learner's linearisation, lifted model, costs and constraints along the
+/// reference, and the simulators of the true and the nominal aircraft.
+pub struct Learner<'a> {
+    config: &'a CampaignConfig,
     waypoints: Vec<(String, f64)>,
-    seed: u64,
-    aircraft: &ilc_bada::Aircraft,
     reference: PlannedReference,
-    progress: &indicatif::ProgressBar,
-    resume: Option<CampaignState>,
-    after_flight: &mut dyn FnMut(&FlightRecord, &CampaignState) -> Result<()>,
-) -> Result<CampaignResult> {
-    let n = reference.inputs.len();
-    let disc = Discretization::new(reference.dt_s);
-    let nominal = VerticalModel::new(aircraft.clone(), ModelParameters::nominal());
-    let lin = linearize_along(&nominal, &disc, &reference.states, &reference.inputs)?;
-    let learning = &config.learning;
-    // Feedforward: the learner's decision is the input deviation u~ (n_u per sample). With a
-    // tracking controller it is the reference deviation r~ (n_x per sample), and the lifted
-    // model, constraints and input scaling are those of the closed loop.
-    let gains = match &config.mode {
-        FlightMode::Feedforward => None,
-        FlightMode::Reference { q, r } => Some(lqr_gains(&lin.a, &lin.b, q, r)),
-    };
-    let nd = if gains.is_some() { NX } else { NU };
-    let lifted = match &gains {
-        None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
-        Some(gains) => closed_loop(&lin, gains)?,
-    };
-    let state_cost = Scaling::new(n, &learning.state_scale, &learning.state_weight, None)?;
-    let input_cost = match &gains {
-        None => Scaling::new(n, &learning.input_scale, &[1.0; NU], None)?,
-        Some(_) => Scaling::new(n, &learning.state_scale, &[1.0; NX], None)?,
-    };
-    let envelope = envelope_constraints(
-        &nominal,
-        reference.dt_s,
-        &reference.states,
-        &reference.inputs,
-        &EnvelopeSettings::default(),
-    )?;
-    let constraints = match &gains {
-        None => envelope,
-        Some(gains) => {
-            let gains: Vec<Vec<Vec<f64>>> =
-                gains.iter().map(|g| g.iter().map(|row| row.to_vec()).collect()).collect();
-            envelope.through_feedback(&gains)?
-        }
-    };
-    let mut update =
-        InputUpdate::new(&lifted, constraints, &state_cost, &input_cost, &learning.update)?;
-    let kalman_settings = KalmanSettings::new(
-        Covariance::from_std(&learning.p0_std)?,
-        Covariance::from_std(&learning.omega_std)?,
-        Covariance::from_std(&learning.kalman_measurement_std)?,
-    );
-    let mut kalman = KalmanFilter::block(n, lifted.c(), &kalman_settings, lifted.d0())?;
-    let truth = Simulator::new(
-        aircraft.clone(),
-        Scenario { truth: config.truth.clone(), noise: config.noise.clone() },
-        disc,
-    )?;
-    let x_desired = Col::from_fn(n * NX, |r| reference.states[r / NX + 1][r % NX]);
-    // The decision's planned value: u*(0..N), or the reference states x*(0..N).
-    let decision_desired = match &gains {
-        None => Col::from_fn(n * NU, |r| reference.inputs[r / NU][r % NU]),
-        Some(_) => Col::from_fn(n * NX, |r| reference.states[r / NX][r % NX]),
-    };
-    // One flight of a simulator with the decision deviation `d`.
-    let fly = |sim: &Simulator, d: &Col<f64>, seed: u64| match &gains {
-        None => {
-            let inputs: Vec<[f64; NU]> = (0..n)
-                .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + d[k * NU + i]))
-                .collect();
-            sim.fly(&reference.states[0], &inputs, seed)
-        }
-        Some(gains) => {
-            let tracked: Vec<[f64; NX]> = (0..n)
-                .map(|k| std::array::from_fn(|i| reference.states[k][i] + d[k * NX + i]))
-                .collect();
-            let mut controller =
-                Tracking { reference: &tracked, feedforward: &reference.inputs, gains };
-            sim.fly_with(&reference.states[0], n, &mut controller, seed)
-        }
-    };
-    let planned_times: Vec<Option<f64>> = waypoints
-        .iter()
-        .map(|(_, s)| passing_time(&reference.states, reference.dt_s, *s))
-        .collect();
+    n: usize,
+    /// Decision entries per sample: `n_u` (feedforward) or `n_x` (reference mode).
+    nd: usize,
+    lifted: LiftedSystem,
+    gains: Option<Vec<ilc_dynamics::linearize::Matrix<NU, NX>>>,
+    state_cost: Scaling,
+    input_cost: Scaling,
+    constraints: ilc_update::ConstraintSet,
+    kalman_settings: KalmanSettings,
+    truth: Simulator,
+    nominal_truth: Simulator,
+    /// The update built by [`Learner::new`] to check the program, handed to the first
+    /// campaign that starts (every campaign's update is a fresh one of the same program).
+    first_update: std::sync::Mutex<Option<InputUpdate>>,
+}
 
-    let mut u = Col::<f64>::zeros(n * nd);
-    let mut last_good = u.clone();
-    let mut flights = Vec::with_capacity(config.flights);
-    if let Some(state) = resume {
-        let len = n * nd;
-        if state.decision.len() != len || state.last_good_decision.len() != len {
-            bail!(
-                "the checkpoint's input has {} entries, the campaign's {len}",
-                state.decision.len()
-            );
-        }
-        kalman.restore(&state.kalman).context("the checkpoint's Kalman state")?;
-        u = Col::from_fn(len, |r| state.decision[r]);
-        last_good = Col::from_fn(len, |r| state.last_good_decision[r]);
-        progress.inc(state.records.len() as u64);
-        flights = state.records;
-    }
-    let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
-    for j in flights.len() + 1..=config.flights {
-        let flight = fly(&truth, &u, flight_seed(seed, j));
-        let complete = flight.stopped.is_none() && flight.measured.len() == n + 1;
-        let start = Instant::now();
-        let (mut status, mut iterations, mut next) =
-            ("skipped: the flight failed".to_string(), 0, None);
-        let mut weighted_error = f64::NAN;
-        let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
-        if complete {
-            last_good = u.clone();
-            let y = lifted_deviation(&flight.measured, &reference.states);
-            weighted_error = state_cost.weighted_error(y.as_ref());
-            for i in 0..NX {
-                let values: Vec<f64> = (0..n).map(|k| y[k * NX + i]).collect();
-                rms[i] = (values.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-                max_abs[i] = values.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+impl<'a> Learner<'a> {
+    /// The learner of `config` along `reference`; `waypoints` are (name, along-track m) for
+    /// the 4-D time errors; `aircraft` is the aircraft of both the learner's model and the
+    /// true one.
+    pub fn new(
+        config: &'a CampaignConfig,
+        waypoints: Vec<(String, f64)>,
+        aircraft: &ilc_bada::Aircraft,
+        reference: PlannedReference,
+    ) -> Result<Self> {
+        let n = reference.inputs.len();
+        let disc = Discretization::new(reference.dt_s);
+        let nominal = VerticalModel::new(aircraft.clone(), ModelParameters::nominal());
+        let lin = linearize_along(&nominal, &disc, &reference.states, &reference.inputs)?;
+        let learning = &config.learning;
+        // Feedforward: the learner's decision is the input deviation u~ (n_u per sample).
+        // With a tracking controller it is the reference deviation r~ (n_x per sample), and
+        // the lifted model, constraints and input scaling are those of the closed loop.
+        let gains = match &config.mode {
+            FlightMode::Feedforward => None,
+            FlightMode::Reference { q, r } => Some(lqr_gains(&lin.a, &lin.b, q, r)),
+        };
+        let nd = if gains.is_some() { NX } else { NU };
+        let lifted = match &gains {
+            None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
+            Some(gains) => closed_loop(&lin, gains)?,
+        };
+        let state_cost = Scaling::new(n, &learning.state_scale, &learning.state_weight, None)?;
+        let input_cost = match &gains {
+            None => Scaling::new(n, &learning.input_scale, &[1.0; NU], None)?,
+            Some(_) => Scaling::new(n, &learning.state_scale, &[1.0; NX], None)?,
+        };
+        let envelope = envelope_constraints(
+            &nominal,
+            reference.dt_s,
+            &reference.states,
+            &reference.inputs,
+            &EnvelopeSettings::default(),
+        )?;
+        let constraints = match &gains {
+            None => envelope,
+            Some(gains) => {
+                let gains: Vec<Vec<Vec<f64>>> =
+                    gains.iter().map(|g| g.iter().map(|row| row.to_vec()).collect()).collect();
+                envelope.through_feedback(&gains)?
             }
-            let z = input_free_measurement(&lifted, u.as_ref(), y.as_ref())?;
-            kalman.update(z.as_ref()).with_context(|| format!("Kalman update after flight {j}"))?;
-            let outcome = update.solve(kalman.estimate())?;
-            status = outcome.status.name().to_string();
-            iterations = outcome.iterations;
-            // A failed update keeps the previous input (and says so in the status).
-            if let Some(solution) = outcome.solution {
-                u = solution.input;
-                let reference_next = next_reference(
-                    &lifted,
-                    u.as_ref(),
-                    x_desired.as_ref(),
-                    decision_desired.as_ref(),
-                    x_desired.as_ref(),
-                )?;
-                next = Some(
-                    (0..n)
-                        .map(|k| std::array::from_fn(|i| reference_next.states[k * NX + i]))
-                        .collect(),
+        };
+        let update = InputUpdate::new(
+            &lifted,
+            constraints.clone(),
+            &state_cost,
+            &input_cost,
+            &learning.update,
+        )?;
+        let kalman_settings = KalmanSettings::new(
+            Covariance::from_std(&learning.p0_std)?,
+            Covariance::from_std(&learning.omega_std)?,
+            Covariance::from_std(&learning.kalman_measurement_std)?,
+        );
+        KalmanFilter::block(n, lifted.c(), &kalman_settings, lifted.d0())?;
+        let truth = Simulator::new(
+            aircraft.clone(),
+            Scenario { truth: config.truth.clone(), noise: config.noise.clone() },
+            disc,
+        )?;
+        let nominal_truth = Simulator::new(
+            aircraft.clone(),
+            Scenario { truth: ModelParameters::nominal(), noise: config.noise.clone() },
+            disc,
+        )?;
+        Ok(Self {
+            config,
+            waypoints,
+            reference,
+            n,
+            nd,
+            lifted,
+            gains,
+            state_cost,
+            input_cost,
+            constraints,
+            kalman_settings,
+            truth,
+            nominal_truth,
+            first_update: std::sync::Mutex::new(Some(update)),
+        })
+    }
+
+    /// Runs one campaign with the campaign seed `seed`; `progress` advances by one per
+    /// flight (the noise-floor flights included).
+    ///
+    /// `resume` continues from the state after a flight (flights `1..=j` are not flown
+    /// again). After every flight `after_flight` gets the flight's record, with its
+    /// trajectory, and the campaign's state (to write the trajectory and a checkpoint); an
+    /// error from it stops the campaign. The records returned have empty trajectories.
+    pub fn run(
+        &self,
+        seed: u64,
+        progress: &indicatif::ProgressBar,
+        resume: Option<CampaignState>,
+        after_flight: &mut dyn FnMut(&FlightRecord, &CampaignState) -> Result<()>,
+    ) -> Result<CampaignResult> {
+        let Self { config, waypoints, reference, n, nd, lifted, state_cost, .. } = self;
+        let (n, nd) = (*n, *nd);
+        let taken = self.first_update.lock().ok().and_then(|mut first| first.take());
+        let mut update = match taken {
+            Some(update) => update,
+            None => InputUpdate::new(
+                lifted,
+                self.constraints.clone(),
+                state_cost,
+                &self.input_cost,
+                &config.learning.update,
+            )?,
+        };
+        let mut kalman = KalmanFilter::block(n, lifted.c(), &self.kalman_settings, lifted.d0())?;
+        let (truth, nominal_truth, gains) = (&self.truth, &self.nominal_truth, &self.gains);
+        let x_desired = Col::from_fn(n * NX, |r| reference.states[r / NX + 1][r % NX]);
+        // The decision's planned value: u*(0..N), or the reference states x*(0..N).
+        let decision_desired = match &gains {
+            None => Col::from_fn(n * NU, |r| reference.inputs[r / NU][r % NU]),
+            Some(_) => Col::from_fn(n * NX, |r| reference.states[r / NX][r % NX]),
+        };
+        // One flight of a simulator with the decision deviation `d`.
+        let fly = |sim: &Simulator, d: &Col<f64>, seed: u64| match &gains {
+            None => {
+                let inputs: Vec<[f64; NU]> = (0..n)
+                    .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + d[k * NU + i]))
+                    .collect();
+                sim.fly(&reference.states[0], &inputs, seed)
+            }
+            Some(gains) => {
+                let tracked: Vec<[f64; NX]> = (0..n)
+                    .map(|k| std::array::from_fn(|i| reference.states[k][i] + d[k * NX + i]))
+                    .collect();
+                let mut controller =
+                    Tracking { reference: &tracked, feedforward: &reference.inputs, gains };
+                sim.fly_with(&reference.states[0], n, &mut controller, seed)
+            }
+        };
+        let planned_times: Vec<Option<f64>> = waypoints
+            .iter()
+            .map(|(_, s)| passing_time(&reference.states, reference.dt_s, *s))
+            .collect();
+
+        let mut u = Col::<f64>::zeros(n * nd);
+        let mut last_good = u.clone();
+        let mut flights = Vec::with_capacity(config.flights);
+        if let Some(state) = resume {
+            let len = n * nd;
+            if state.decision.len() != len || state.last_good_decision.len() != len {
+                bail!(
+                    "the checkpoint's input has {} entries, the campaign's {len}",
+                    state.decision.len()
                 );
             }
+            kalman.restore(&state.kalman).context("the checkpoint's Kalman state")?;
+            u = Col::from_fn(len, |r| state.decision[r]);
+            last_good = Col::from_fn(len, |r| state.last_good_decision[r]);
+            progress.inc(state.records.len() as u64);
+            flights = state.records;
         }
-        if !complete {
-            let why = flight.stopped.as_ref().map_or_else(
-                || "it ended before its last sample".to_string(),
-                |stop| stop.to_string(),
-            );
-            match config.on_failure {
-                FailurePolicy::Abort => bail!(
-                    "flight {j} failed ({why}); the campaign stops (flight.on_failure = \"abort\")"
-                ),
-                // The next aircraft flies what the last complete flight flew.
-                FailurePolicy::KeepLastGoodInput => u = last_good.clone(),
+        let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
+        for j in flights.len() + 1..=config.flights {
+            let flight = fly(truth, &u, flight_seed(seed, j));
+            let complete = flight.stopped.is_none() && flight.measured.len() == n + 1;
+            let start = Instant::now();
+            let (mut status, mut iterations, mut next) =
+                ("skipped: the flight failed".to_string(), 0, None);
+            let mut weighted_error = f64::NAN;
+            let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
+            if complete {
+                last_good = u.clone();
+                let y = lifted_deviation(&flight.measured, &reference.states);
+                weighted_error = state_cost.weighted_error(y.as_ref());
+                for i in 0..NX {
+                    let values: Vec<f64> = (0..n).map(|k| y[k * NX + i]).collect();
+                    rms[i] = (values.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+                    max_abs[i] = values.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+                }
+                let z = input_free_measurement(lifted, u.as_ref(), y.as_ref())?;
+                kalman
+                    .update(z.as_ref())
+                    .with_context(|| format!("Kalman update after flight {j}"))?;
+                let outcome = update.solve(kalman.estimate())?;
+                status = outcome.status.name().to_string();
+                iterations = outcome.iterations;
+                // A failed update keeps the previous input (and says so in the status).
+                if let Some(solution) = outcome.solution {
+                    u = solution.input;
+                    let reference_next = next_reference(
+                        lifted,
+                        u.as_ref(),
+                        x_desired.as_ref(),
+                        decision_desired.as_ref(),
+                        x_desired.as_ref(),
+                    )?;
+                    next = Some(
+                        (0..n)
+                            .map(|k| std::array::from_fn(|i| reference_next.states[k * NX + i]))
+                            .collect(),
+                    );
+                }
             }
+            if !complete {
+                let why = flight.stopped.as_ref().map_or_else(
+                    || "it ended before its last sample".to_string(),
+                    |stop| stop.to_string(),
+                );
+                match config.on_failure {
+                    FailurePolicy::Abort => bail!(
+                        "flight {j} failed ({why}); the campaign stops (flight.on_failure = \"abort\")"
+                    ),
+                    // The next aircraft flies what the last complete flight flew.
+                    FailurePolicy::KeepLastGoodInput => u = last_good.clone(),
+                }
+            }
+            let update_ms = start.elapsed().as_secs_f64() * 1e3;
+            let waypoint_time_errors_s = waypoints
+                .iter()
+                .zip(&planned_times)
+                .filter_map(|((name, s), planned)| {
+                    let flown = passing_time(&flight.states, reference.dt_s, *s)?;
+                    Some((name.clone(), flown - (*planned)?))
+                })
+                .collect();
+            let record = FlightRecord {
+                j,
+                weighted_error,
+                rms,
+                max_abs,
+                // A failed flight did not reach the end of the climb (it may not even have
+                // started): no final altitude error or fuel.
+                final_alt_error_m: if complete {
+                    flight.states[n][H] - reference.states[n][H]
+                } else {
+                    f64::NAN
+                },
+                fuel_kg: if complete {
+                    flight.states[0][M] - flight.states[n][M]
+                } else {
+                    f64::NAN
+                },
+                waypoint_time_errors_s,
+                update_status: status,
+                update_iterations: iterations,
+                update_ms,
+                envelope_events: flight.events.iter().map(|e| format!("{e}")).collect(),
+                stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
+                failed: !complete,
+                has_next_reference: next.is_some(),
+                true_states: flight.states,
+                measured: flight.measured,
+                applied_inputs: flight.applied_inputs,
+                next_reference: next,
+            };
+            flights.push(record.without_trajectory());
+            let state = CampaignState {
+                records: flights,
+                decision: to_vec(&u),
+                last_good_decision: to_vec(&last_good),
+                kalman: kalman.state(),
+            };
+            after_flight(&record, &state)?;
+            flights = state.records;
+            progress.inc(1);
         }
-        let update_ms = start.elapsed().as_secs_f64() * 1e3;
-        let last = flight.states.len() - 1;
-        let waypoint_time_errors_s = waypoints
-            .iter()
-            .zip(&planned_times)
-            .filter_map(|((name, s), planned)| {
-                let flown = passing_time(&flight.states, reference.dt_s, *s)?;
-                Some((name.clone(), flown - (*planned)?))
+
+        // The noise floor: the nominal aircraft under the same noise, flying the reference.
+        let noise_floor_flights: Vec<f64> = (0..config.noise_floor_flights)
+            .filter_map(|i| {
+                let zero = Col::<f64>::zeros(n * nd);
+                let flight =
+                    fly(nominal_truth, &zero, flight_seed(seed ^ 0x6e6f_6973_6566_6c72, i + 1));
+                progress.inc(1);
+                (flight.stopped.is_none() && flight.measured.len() == n + 1).then(|| {
+                    state_cost.weighted_error(
+                        lifted_deviation(&flight.measured, &reference.states).as_ref(),
+                    )
+                })
             })
             .collect();
-        let record = FlightRecord {
-            j,
-            weighted_error,
-            rms,
-            max_abs,
-            final_alt_error_m: flight.states[last][H] - reference.states[last][H],
-            fuel_kg: flight.states[0][M] - flight.states[last][M],
-            waypoint_time_errors_s,
-            update_status: status,
-            update_iterations: iterations,
-            update_ms,
-            envelope_events: flight.events.iter().map(|e| format!("{e}")).collect(),
-            stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
-            failed: !complete,
-            has_next_reference: next.is_some(),
-            true_states: flight.states,
-            measured: flight.measured,
-            applied_inputs: flight.applied_inputs,
-            next_reference: next,
+        let noise_floor = if noise_floor_flights.is_empty() {
+            f64::NAN
+        } else {
+            noise_floor_flights.iter().sum::<f64>() / noise_floor_flights.len() as f64
         };
-        flights.push(record.without_trajectory());
-        let state = CampaignState {
-            records: flights,
-            decision: to_vec(&u),
-            last_good_decision: to_vec(&last_good),
-            kalman: kalman.state(),
-        };
-        after_flight(&record, &state)?;
-        flights = state.records;
-        progress.inc(1);
-    }
-
-    // The noise floor: the nominal aircraft under the same noise, flying the reference.
-    let nominal_truth = Simulator::new(
-        aircraft.clone(),
-        Scenario { truth: ModelParameters::nominal(), noise: config.noise.clone() },
-        disc,
-    )?;
-    let noise_floor_flights: Vec<f64> = (0..config.noise_floor_flights)
-        .filter_map(|i| {
-            let zero = Col::<f64>::zeros(n * nd);
-            let flight =
-                fly(&nominal_truth, &zero, flight_seed(seed ^ 0x6e6f_6973_6566_6c72, i + 1));
-            progress.inc(1);
-            (flight.stopped.is_none() && flight.measured.len() == n + 1).then(|| {
-                state_cost
-                    .weighted_error(lifted_deviation(&flight.measured, &reference.states).as_ref())
-            })
+        Ok(CampaignResult {
+            flights,
+            noise_floor,
+            noise_floor_flights,
+            reference: reference.clone(),
+            waypoints: waypoints.clone(),
         })
-        .collect();
-    let noise_floor = if noise_floor_flights.is_empty() {
-        f64::NAN
-    } else {
-        noise_floor_flights.iter().sum::<f64>() / noise_floor_flights.len() as f64
-    };
-    Ok(CampaignResult { flights, noise_floor, noise_floor_flights, reference, waypoints })
+    }
 }
 
 #[cfg(test)]
