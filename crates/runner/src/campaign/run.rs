@@ -143,7 +143,7 @@ pub struct FlightRecord {
     /// Whether the update after this flight gave a next reference (Eq. (19)).
     pub has_next_reference: bool,
     /// The flight: true states, measured states, applied inputs, and the reference handed to
-    /// the next aircraft (Eq. (19)). [`run`] hands them to its `after_flight` hook and then
+    /// the next aircraft (Eq. (19)). [`Learner::run`] hands them to its `after_flight` hook and then
     /// empties them, so that a campaign's memory does not grow with its flights; the plots
     /// read the flights they draw back from `trajectories/`.
     pub true_states: Vec<[f64; NX]>,
