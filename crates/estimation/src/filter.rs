@@ -502,6 +502,29 @@ impl KalmanFilter {
         Ok(())
     }
 
+    /// A flight that gave no measurement (it stopped early): the time update of Eq. (14)
+    /// alone, `P_j = P_{j-1} + Omega_{j-1}` and `d^_j = d^_{j-1}`, so that the disturbance's
+    /// drift over the flight is not forgotten and [`KalmanFilter::flights`] keeps counting
+    /// flights. Cannot fail: a sum of positive definite matrices is positive definite.
+    pub fn skip(&mut self) {
+        let flight = self.flights + 1;
+        let factor = self.omega_schedule.factor(flight);
+        let nx = self.nx;
+        match &mut self.form {
+            Form::Block(block) => {
+                for k in 0..self.n {
+                    for j in 0..nx {
+                        for i in 0..nx {
+                            block.p[(i, k * nx + j)] += factor * block.omega[(i, j)];
+                        }
+                    }
+                }
+            }
+            Form::Dense(dense) => dense.p += &dense.omega * faer::Scale(factor),
+        }
+        self.flights = flight;
+    }
+
     /// The estimate `d^_j` (`N n_x`, state units): `d^_0` before the first update.
     pub fn estimate(&self) -> ColRef<'_, f64> {
         self.d_hat.as_ref()

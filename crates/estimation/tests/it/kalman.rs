@@ -404,3 +404,26 @@ fn a_restored_filter_continues_bit_for_bit() {
         assert_eq!(restored.flights(), 3);
     }
 }
+
+#[test]
+fn a_skipped_flight_is_the_time_update_alone() {
+    // A flight without a measurement: P grows by the flight's Omega and the estimate stays;
+    // the next update then starts from P_1 = P_0 + Omega (the hand formula of two flights).
+    let (p0, om, m, d0) = (2.0, 0.5, 1.5, 0.3);
+    let geometric = OmegaSchedule::Geometric { ratio: 0.5, floor: 0.1 };
+    for schedule in [OmegaSchedule::Constant, geometric] {
+        for mut filter in both_paths(1.0, &scalar(p0, om, m, schedule), d0) {
+            filter.skip();
+            assert_eq!(filter.flights(), 1);
+            assert_eq!(filter.estimate()[0], d0);
+            let p1 = p0 + schedule.factor(1) * om;
+            assert_relative_eq!(filter.variance()[0], p1, max_relative = 1e-15);
+            filter.update(one(1.7).as_ref()).expect("PD");
+            let prior = p1 + schedule.factor(2) * om;
+            let k2 = prior / (prior + m);
+            assert_relative_eq!(filter.estimate()[0], d0 + k2 * (1.7 - d0), max_relative = 1e-14);
+            assert_relative_eq!(filter.variance()[0], (1.0 - k2) * prior, max_relative = 1e-14);
+            assert_eq!(filter.flights(), 2);
+        }
+    }
+}

@@ -137,8 +137,9 @@ pub struct FlightRecord {
     /// Whether the flight stopped early (it left the envelope or a state turned
     /// non-finite), and why.
     pub stopped: Option<String>,
-    /// Whether the flight failed (stopped early): it gave no measurement, the filter and the
-    /// input update were skipped, and the next flight flies by `flight.on_failure`.
+    /// Whether the flight failed (stopped early): it gave no measurement, the filter made its
+    /// time update alone, the input update was skipped, and the next flight flies by
+    /// `flight.on_failure`.
     pub failed: bool,
     /// Whether the update after this flight gave a next reference (Eq. (19)).
     pub has_next_reference: bool,
@@ -454,6 +455,8 @@ impl<'a> Learner<'a> {
                 }
             }
             if !complete {
+                // No measurement: the filter's time update alone (its drift is not forgotten).
+                kalman.skip();
                 let why = flight.stopped.as_ref().map_or_else(
                     || "it ended before its last sample".to_string(),
                     |stop| stop.to_string(),
