@@ -40,7 +40,27 @@ struct Raw {
     learning: Field<RawLearning>,
     noise_floor: Field<RawNoiseFloor>,
     flight: Field<RawFlight>,
+    hard_limits: Field<RawHardLimits>,
 }
+
+/// `[hard_limits]`: where the simulated aircraft has left its flight envelope and the flight
+/// stops (ilc-sim's `HardLimits`): SI, except the dive speed margin in kt and the path
+/// angle in degrees, the units they are quoted in.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawHardLimits {
+    stall_speed_factor: Field<f64>,
+    dive_cas_margin_kt: Field<f64>,
+    dive_mach_margin: Field<f64>,
+    altitude_floor_m: Field<f64>,
+    altitude_ceiling_margin_m: Field<f64>,
+    path_angle_max_deg: Field<f64>,
+    off: Field<Vec<Spanned<String>>>,
+}
+
+/// The names of the hard limits in `hard_limits.off`.
+const HARD_LIMIT_NAMES: [&str; 6] =
+    ["stall", "dive_cas", "dive_mach", "altitude_floor", "altitude_ceiling", "path_angle"];
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -194,6 +214,8 @@ pub struct CampaignConfig {
     pub mode: FlightMode,
     /// What the campaign does after a failed flight (`flight.on_failure`).
     pub on_failure: FailurePolicy,
+    /// Where a simulated flight stops: it has left the flight envelope (`[hard_limits]`).
+    pub hard_limits: ilc_sim::HardLimits,
     /// The campaign file as named, for errors found after loading ([`Self::validate_mass`]).
     file: String,
     /// The line of `truth.mass_offset_kg` (of its table, or 1, when it is absent).
@@ -532,6 +554,94 @@ impl Checker<'_> {
         })
     }
 
+    fn hard_limits(&self, raw: Field<RawHardLimits>) -> Result<ilc_sim::HardLimits> {
+        use ilc_sim::hard_limits as d;
+        let (h, _) = section(raw);
+        let margin = "a finite number >= 0";
+        // A value given in `unit` (SI times `unit`), or the SI default untouched.
+        let value = |field: &Field<f64>,
+                     key: &str,
+                     default_si: f64,
+                     unit: f64,
+                     ok: fn(f64) -> bool,
+                     expected: &str|
+         -> Result<Option<f64>> {
+            Ok(Some(match field {
+                None => default_si,
+                Some(_) => self.number(field, key, f64::NAN, ok, expected)? * unit,
+            }))
+        };
+        let mut limits = ilc_sim::HardLimits {
+            stall_speed_factor: value(
+                &h.stall_speed_factor,
+                "hard_limits.stall_speed_factor",
+                d::DEFAULT_STALL_SPEED_FACTOR,
+                1.0,
+                positive,
+                "a finite number > 0",
+            )?,
+            dive_cas_margin_m_s: value(
+                &h.dive_cas_margin_kt,
+                "hard_limits.dive_cas_margin_kt",
+                d::DEFAULT_DIVE_CAS_MARGIN_M_S,
+                KT_M_S,
+                finite_nonnegative,
+                margin,
+            )?,
+            dive_mach_margin: value(
+                &h.dive_mach_margin,
+                "hard_limits.dive_mach_margin",
+                d::DEFAULT_DIVE_MACH_MARGIN,
+                1.0,
+                finite_nonnegative,
+                margin,
+            )?,
+            altitude_floor_m: value(
+                &h.altitude_floor_m,
+                "hard_limits.altitude_floor_m",
+                d::DEFAULT_ALTITUDE_FLOOR_M,
+                1.0,
+                f64::is_finite,
+                "a finite altitude in m",
+            )?,
+            altitude_ceiling_margin_m: value(
+                &h.altitude_ceiling_margin_m,
+                "hard_limits.altitude_ceiling_margin_m",
+                d::DEFAULT_ALTITUDE_CEILING_MARGIN_M,
+                1.0,
+                finite_nonnegative,
+                margin,
+            )?,
+            path_angle_max_rad: value(
+                &h.path_angle_max_deg,
+                "hard_limits.path_angle_max_deg",
+                d::DEFAULT_PATH_ANGLE_MAX_RAD,
+                DEG_RAD,
+                |v| v > 0.0 && v <= 90.0,
+                "an angle in (0, 90] degrees",
+            )?,
+        };
+        for name in h.off.iter().flat_map(|off| off.get_ref()) {
+            let slot = match name.get_ref().as_str() {
+                "stall" => &mut limits.stall_speed_factor,
+                "dive_cas" => &mut limits.dive_cas_margin_m_s,
+                "dive_mach" => &mut limits.dive_mach_margin,
+                "altitude_floor" => &mut limits.altitude_floor_m,
+                "altitude_ceiling" => &mut limits.altitude_ceiling_margin_m,
+                "path_angle" => &mut limits.path_angle_max_rad,
+                other => {
+                    return Err(self.fail(
+                        Some(name.span()),
+                        "hard_limits.off",
+                        format!("{other:?}: expected names of {}", one_of(&HARD_LIMIT_NAMES)),
+                    ));
+                }
+            };
+            *slot = None;
+        }
+        Ok(limits)
+    }
+
     fn learning(&self, raw: Field<RawLearning>) -> Result<Learning> {
         let (l, _) = section(raw);
         use ilc_update::{Difference, Formulation, Norm};
@@ -779,6 +889,7 @@ impl CampaignConfig {
             None => DEFAULT_NOISE_FLOOR_FLIGHTS,
         };
         let (mode, on_failure) = checker.flight(raw.flight)?;
+        let hard_limits = checker.hard_limits(raw.hard_limits)?;
         Ok(Self {
             name,
             seed: raw.seed,
@@ -793,6 +904,7 @@ impl CampaignConfig {
             noise_floor_flights,
             mode,
             on_failure,
+            hard_limits,
             file: file.to_owned(),
             mass_offset_line,
         })
@@ -1322,6 +1434,42 @@ mod tests {
             message.starts_with(&format!("{}:{line}: TOML syntax: byte 0xff", path.display())),
             "{message}"
         );
+    }
+
+    #[test]
+    fn hard_limits_are_read_in_their_units_and_switched_off_by_name() {
+        let dir = scratch("hard-limits");
+        let (_, result) = load_bytes(&dir, default_text().as_bytes());
+        assert_eq!(result.expect("default").hard_limits, ilc_sim::HardLimits::default());
+        let text = default_text()
+            + "\n[hard_limits]\nstall_speed_factor = 1.1\ndive_cas_margin_kt = 31.0\n\
+               dive_mach_margin = 0.05\naltitude_floor_m = 610.0\n\
+               altitude_ceiling_margin_m = 300.0\npath_angle_max_deg = 20.0\n\
+               off = [\"dive_mach\"]\n";
+        let (_, result) = load_bytes(&dir, text.as_bytes());
+        let limits = result.expect("valid hard limits").hard_limits;
+        // 1 kt = 1852 m / 3600 s; 1 degree = pi / 180 rad, written out independently here.
+        assert_eq!(limits.stall_speed_factor, Some(1.1));
+        assert!((limits.dive_cas_margin_m_s.expect("on") - 31.0 * 1852.0 / 3600.0).abs() < 1e-12);
+        assert_eq!(limits.dive_mach_margin, None);
+        assert_eq!(limits.altitude_floor_m, Some(610.0));
+        assert_eq!(limits.altitude_ceiling_margin_m, Some(300.0));
+        let gamma = limits.path_angle_max_rad.expect("on");
+        assert!((gamma - 20.0 * std::f64::consts::PI / 180.0).abs() < 1e-15);
+        for edit in [
+            ("path_angle_max_deg = 20.0", "path_angle_max_deg = 95.0"),
+            ("stall_speed_factor = 1.1", "stall_speed_factor = 0.0"),
+            ("dive_cas_margin_kt = 31.0", "dive_cas_margin_kt = -1.0"),
+            ("off = [\"dive_mach\"]", "off = [\"dive_mach\", \"flutter\"]"),
+        ] {
+            let bad = text.replacen(edit.0, edit.1, 1);
+            let (path, result) = load_bytes(&dir, bad.as_bytes());
+            let message = format!("{:#}", result.map(|_| ()).expect_err(edit.1));
+            let line = line_starting(&bad, edit.1.split(' ').next().expect("key"));
+            let key = format!("hard_limits.{}", edit.1.split(' ').next().expect("key"));
+            let head = format!("{}:{line}: {key}: ", path.display());
+            assert!(message.starts_with(&head), "{message} does not start with {head}");
+        }
     }
 
     #[test]

@@ -314,12 +314,14 @@ impl<'a> Learner<'a> {
             aircraft.clone(),
             Scenario { truth: config.truth.clone(), noise: config.noise.clone() },
             disc,
-        )?;
+        )?
+        .with_hard_limits(config.hard_limits.clone())?;
         let nominal_truth = Simulator::new(
             aircraft.clone(),
             Scenario { truth: ModelParameters::nominal(), noise: config.noise.clone() },
             disc,
-        )?;
+        )?
+        .with_hard_limits(config.hard_limits.clone())?;
         Ok(Self {
             config,
             waypoints,
