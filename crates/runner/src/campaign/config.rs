@@ -469,7 +469,23 @@ impl Checker<'_> {
                 for (i, row) in rows.get_ref().iter().enumerate() {
                     let r = row.get_ref();
                     let key = |name: &str| format!("truth.wind[{i}].{name}");
-                    let alt_m = *r.alt_m.get_ref();
+                    let check = |value: &Spanned<f64>, name: &str, ok: bool, expected: &str| {
+                        if ok {
+                            Ok(*value.get_ref())
+                        } else {
+                            Err(self.fail(
+                                Some(value.span()),
+                                &key(name),
+                                format!("{}: expected {expected}", value.get_ref()),
+                            ))
+                        }
+                    };
+                    let alt_m = check(
+                        &r.alt_m,
+                        "alt_m",
+                        r.alt_m.get_ref().is_finite(),
+                        "a finite altitude in m",
+                    )?;
                     if let Some(previous) = profile.last().map(|p: &ProfileRow| p.alt_m)
                         && !(alt_m > previous)
                     {
@@ -482,19 +498,6 @@ impl Checker<'_> {
                             ),
                         ));
                     }
-                    let check = |value: &Spanned<f64>, name: &str, ok: bool, expected: &str| {
-                        if ok {
-                            Ok(*value.get_ref())
-                        } else {
-                            Err(self.fail(
-                                Some(value.span()),
-                                &key(name),
-                                format!("{}: expected {expected}", value.get_ref()),
-                            ))
-                        }
-                    };
-                    let alt_m =
-                        check(&r.alt_m, "alt_m", alt_m.is_finite(), "a finite altitude in m")?;
                     let speed_kt = check(
                         &r.speed_kt,
                         "speed_kt",
