@@ -67,3 +67,12 @@ pub fn remove_stale_temporaries(dir: &Path, names: &[String]) -> Result<()> {
     }
     Ok(())
 }
+
+/// Removes `path` if it is there (a file this program wrote).
+pub fn remove_if_present(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("removing {}", path.display())),
+    }
+}

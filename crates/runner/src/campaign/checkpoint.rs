@@ -156,7 +156,7 @@ pub fn clear(out: &Path) -> Result<()> {
         let ours =
             name == "run.json" || numbered("campaign_", ".json") || numbered("records_", ".jsonl");
         if ours {
-            remove_if_present(&entry.path())?;
+            output::remove_if_present(&entry.path())?;
         }
     }
     Ok(())
@@ -175,22 +175,14 @@ pub fn remove_temporaries(out: &Path, campaigns: usize) -> Result<()> {
 /// that leaves it empty).
 pub fn finish(out: &Path, campaigns: usize) -> Result<()> {
     // run.json first: without it nothing is left to resume, whatever a kill spares.
-    remove_if_present(&run_path(out))?;
+    output::remove_if_present(&run_path(out))?;
     for i in 0..campaigns {
-        remove_if_present(&state_path(out, i))?;
-        remove_if_present(&records_path(out, i))?;
+        output::remove_if_present(&state_path(out, i))?;
+        output::remove_if_present(&records_path(out, i))?;
     }
     // Only an empty directory is removed: anything else in it is not ours.
     let _ = std::fs::remove_dir(dir(out));
     Ok(())
-}
-
-fn remove_if_present(path: &Path) -> Result<()> {
-    match std::fs::remove_file(path) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(e).with_context(|| format!("removing {}", path.display())),
-    }
 }
 
 fn bits(values: &[f64]) -> Value {
@@ -364,7 +356,7 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             // Killed before its first state: a record it appended is not part of it.
-            remove_if_present(&records_path(out, i))?;
+            output::remove_if_present(&records_path(out, i))?;
             return Ok(None);
         }
         Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),

@@ -250,17 +250,9 @@ fn remove_earlier_outputs(out: &Path, files: &[PathBuf]) -> Result<()> {
         earlier.push(plots::BANDS_FIGURE.into());
     }
     for file in earlier.iter().filter(|f| !files.contains(f)) {
-        remove_if_present(&out.join(file))?;
+        output::remove_if_present(&out.join(file))?;
     }
     Ok(())
-}
-
-fn remove_if_present(path: &Path) -> Result<()> {
-    match std::fs::remove_file(path) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(e).with_context(|| format!("removing {}", path.display())),
-    }
 }
 
 /// Runs the campaign of `config_path` (`seeds` independent campaigns in parallel when
@@ -336,7 +328,7 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         if force {
             remove_earlier_outputs(&out, &files)?;
             // While this run is under way, nothing may mark the directory complete.
-            remove_if_present(&out.join("summary.json"))?;
+            output::remove_if_present(&out.join("summary.json"))?;
         }
         checkpoint::clear(&out)?;
         std::fs::create_dir_all(out.join("trajectories"))
