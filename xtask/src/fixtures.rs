@@ -121,21 +121,10 @@ pub fn run(root: &Path, check: bool) -> Result<()> {
 /// The README's plots: the default campaign with eight Monte Carlo seeds, its path (Fig. 3)
 /// and its error bands (Fig. 5) copied to `docs/img/`.
 fn readme_plots(root: &Path) -> Result<()> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = root.join("target/xtask-fixtures/campaign-default");
-    let status = Command::new(&cargo)
-        .args(["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign"])
-        .arg(root.join("fixtures/campaigns/default.toml"))
-        .arg("--out")
-        .arg(&out)
-        .args(["--force", "--seeds", "8"])
-        .current_dir(root)
-        .stdout(std::process::Stdio::null())
-        .status()
-        .with_context(|| format!("could not start {cargo}"))?;
-    if !status.success() {
-        bail!("ilc campaign fixtures/campaigns/default.toml failed ({status})");
-    }
+    // The Monte Carlo whose criteria `cargo xtask regress` checks.
+    let seeds = crate::regress::CRITERIA_SEEDS;
+    crate::regress::run_seeds(root, "default", seeds)?;
+    let out = crate::regress::output_dir(root, "default", seeds);
     let img = root.join("docs/img");
     std::fs::create_dir_all(&img)?;
     for name in ["fig3_path.svg", "fig5_error_bands.svg"] {

@@ -21,15 +21,21 @@ fn run_campaign(root: &Path, scenario: &str) -> Result<Value> {
     run_seeds(root, scenario, 1)
 }
 
-/// Runs `scenario` over `seeds` campaigns (seeds > 1: a Monte Carlo) and reads its summary.
-fn run_seeds(root: &Path, scenario: &str, seeds: usize) -> Result<Value> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let config = root.join("fixtures/campaigns").join(format!("{scenario}.toml"));
-    let out = root.join("target/regress").join(if seeds > 1 {
+/// Where [`run_seeds`] writes the outputs of `scenario` over `seeds` campaigns.
+pub fn output_dir(root: &Path, scenario: &str, seeds: usize) -> PathBuf {
+    root.join("target/regress").join(if seeds > 1 {
         format!("{scenario}-seeds-{seeds}")
     } else {
         scenario.to_string()
-    });
+    })
+}
+
+/// Runs `scenario` over `seeds` campaigns (seeds > 1: a Monte Carlo) into
+/// [`output_dir`] and reads its summary.
+pub fn run_seeds(root: &Path, scenario: &str, seeds: usize) -> Result<Value> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let config = root.join("fixtures/campaigns").join(format!("{scenario}.toml"));
+    let out = output_dir(root, scenario, seeds);
     let output = Command::new(&cargo)
         .args(["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign"])
         .arg(&config)
@@ -148,8 +154,8 @@ pub fn run(root: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Seeds of the criteria's Monte Carlo (the README's band figure uses the same eight).
-const CRITERIA_SEEDS: usize = 8;
+/// Seeds of the criteria's Monte Carlo (the README's figures come from the same run).
+pub const CRITERIA_SEEDS: usize = 8;
 /// The flight by which the learning must have reached the noise floor.
 const CRITERIA_FLIGHT: u64 = 4;
 /// The factor on the noise floor it must stay within.
