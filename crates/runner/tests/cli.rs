@@ -1,27 +1,10 @@
 //! The `ilc` binary end to end: `ilc perf` output, its errors, and its file handling.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn ilc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ilc")).args(args).output().expect("the ilc binary runs")
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ilc-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn write(path: &Path, text: &str) {
-    std::fs::write(path, text).expect("write test input");
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::{default_campaign, ilc, scratch, stderr, write};
 
 const HEADER: &str = "alt_m,tas_m_s,mass_kg,isa_dev_k\n";
 
@@ -375,12 +358,11 @@ fn a_bad_plan_config_names_the_file_line_and_key_and_writes_nothing() {
 
 /// The default campaign with fewer flights, its paths made absolute.
 fn short_campaign(dir: &Path, flights: usize, extra: &str) -> PathBuf {
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
-    let text = std::fs::read_to_string(fixtures.join("campaigns/default.toml")).expect("fixture");
-    let text = text
-        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
-        .replace("flights = 10", &format!("flights = {flights}{extra}"))
-        .replace("flights = 20", "flights = 3");
+    let text = default_campaign(flights, 3).replacen(
+        &format!("flights = {flights}"),
+        &format!("flights = {flights}{extra}"),
+        1,
+    );
     let path = dir.join("campaign.toml");
     write(&path, &text);
     path

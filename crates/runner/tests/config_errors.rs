@@ -1,30 +1,10 @@
 //! Bad campaign and planner files through the `ilc` binary: every error names the file, the
 //! line and the key, the exit status is non-zero and nothing is written.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn ilc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ilc")).args(args).output().expect("the ilc binary runs")
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ilc-config-errors-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-}
-
-/// A fixture with its `"../` paths made absolute.
-fn fixture_text(name: &str) -> String {
-    let text = std::fs::read_to_string(fixtures().join(name)).expect("fixture");
-    text.replace("\"../", &format!("\"{}/", fixtures().display()))
-}
+mod common;
+use common::{fixture_text, fixtures, ilc, scratch};
 
 /// The 1-based number of the first line of `text` starting with `prefix`.
 fn line_starting(text: &str, prefix: &str) -> usize {

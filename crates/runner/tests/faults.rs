@@ -4,22 +4,13 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ilc-faults-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
+mod common;
+use common::{default_campaign, scratch};
 
 /// The default campaign with an aircraft far too weak for its plan: 60 % of the thrust and
 /// 150 % of the drag. Flown open loop, it sinks into the ground before the end.
 fn failing_campaign(dir: &Path, policy: &str) -> PathBuf {
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
-    let text = std::fs::read_to_string(fixtures.join("campaigns/default.toml")).expect("fixture");
-    let text = text
-        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
-        .replace("flights = 10", "flights = 3")
-        .replace("flights = 20", "flights = 2")
+    let text = default_campaign(3, 2)
         .replace("thrust_factor = 0.97", "thrust_factor = 0.6")
         .replace("drag_factor = 1.03", "drag_factor = 1.5")
         + &format!("\n[flight]\non_failure = \"{policy}\"\n");

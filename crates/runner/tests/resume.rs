@@ -4,35 +4,20 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+mod common;
+use common::{default_campaign, scratch, stderr};
 
 fn ilc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_ilc"))
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ilc-resume-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// The default campaign with `flights` flights and three noise-floor flights, its paths made
-/// absolute.
+/// The default campaign with `flights` flights and three noise-floor flights.
 fn campaign_file(dir: &Path, flights: usize) -> PathBuf {
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
-    let text = std::fs::read_to_string(fixtures.join("campaigns/default.toml")).expect("fixture");
-    let text = text
-        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
-        .replace("flights = 10", &format!("flights = {flights}"))
-        .replace("flights = 20", "flights = 3");
     let path = dir.join("campaign.toml");
-    std::fs::write(&path, text).expect("write the campaign");
+    std::fs::write(&path, default_campaign(flights, 3)).expect("write the campaign");
     path
 }
 

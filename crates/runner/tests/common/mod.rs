@@ -1,0 +1,48 @@
+//! Helpers shared by the tests of the `ilc` binary (each test file uses some of them).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// `ilc ARGS`, run to the end.
+pub fn ilc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ilc")).args(args).output().expect("the ilc binary runs")
+}
+
+/// A fresh scratch directory for one test, named after the test file and `name`.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "ilc-{}-{name}-{}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+pub fn write(path: &Path, text: &str) {
+    std::fs::write(path, text).expect("write test input");
+}
+
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+pub fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+}
+
+/// A fixture with its `"../` paths made absolute.
+pub fn fixture_text(name: &str) -> String {
+    let text = std::fs::read_to_string(fixtures().join(name)).expect("fixture");
+    text.replace("\"../", &format!("\"{}/", fixtures().display()))
+}
+
+/// The default campaign with `flights` flights and `floor` noise-floor flights, its paths
+/// absolute.
+pub fn default_campaign(flights: usize, floor: usize) -> String {
+    fixture_text("campaigns/default.toml")
+        .replace("flights = 10", &format!("flights = {flights}"))
+        .replace("flights = 20", &format!("flights = {floor}"))
+}
