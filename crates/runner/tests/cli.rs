@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::{default_campaign, ilc, scratch, stderr, write};
+use common::{default_campaign, fixture_text, fixtures, ilc, scratch, stderr, write};
 
 const HEADER: &str = "alt_m,tas_m_s,mass_kg,isa_dev_k\n";
 
@@ -162,7 +162,7 @@ fn a_bada_directory_is_used_when_given_and_its_errors_name_the_file() {
 }
 
 fn pinar1u() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/procedures/LEMD-PINAR1U.toml")
+    fixtures().join("procedures/LEMD-PINAR1U.toml")
 }
 
 #[test]
@@ -271,7 +271,7 @@ fn a_bad_procedure_file_names_the_file_and_line() {
 }
 
 fn default_plan() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/plans/a320-pinar1u.toml")
+    fixtures().join("plans/a320-pinar1u.toml")
 }
 
 #[test]
@@ -320,8 +320,7 @@ fn plan_writes_the_reference_and_the_report_and_keeps_them_unless_forced() {
 fn a_bad_plan_config_names_the_file_line_and_key_and_writes_nothing() {
     let dir = scratch("plan-bad");
     let text = std::fs::read_to_string(default_plan()).expect("fixture");
-    let procedure =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/procedures/LEMD-PINAR1U.toml");
+    let procedure = fixtures().join("procedures/LEMD-PINAR1U.toml");
     let text = text.replace(
         "procedure = \"../procedures/LEMD-PINAR1U.toml\"",
         &format!("procedure = {:?}", procedure.to_str().expect("utf-8")),
@@ -524,10 +523,7 @@ fn a_campaign_plans_its_reference_from_a_planner_configuration() {
 #[test]
 fn a_reference_mode_campaign_learns_on_top_of_the_tracking_controller() {
     let dir = scratch("campaign-reference");
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/");
-    let text = std::fs::read_to_string(fixtures.join("campaigns/reference.toml")).expect("fixture");
-    let text = text
-        .replace("\"../", &format!("\"{}", fixtures.to_str().expect("utf-8")))
+    let text = fixture_text("campaigns/reference.toml")
         .replace("flights = 10", "flights = 3")
         .replace("flights = 20", "flights = 2");
     let config = dir.join("campaign.toml");
