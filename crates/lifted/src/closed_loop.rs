@@ -84,6 +84,44 @@ mod tests {
     }
 
     #[test]
+    fn the_closed_loop_free_response_is_the_feedback_loop_from_a_measured_initial_deviation() {
+        let (lin, gains) = case();
+        let lifted = closed_loop(&lin, &gains).expect("shapes match");
+        // The loop flown from x~(0) with the planned reference (r~ = 0): the feedback acts
+        // on the state it measures, here exactly the deviation.
+        let x0 = [0.8, 0.4];
+        let mut x = x0;
+        let mut simulated = Vec::new();
+        for (k, gain) in gains.iter().enumerate() {
+            let u = -(gain[0][0] * x[0] + gain[0][1] * x[1]);
+            x = std::array::from_fn(|i| {
+                lin.a[k][i][0] * x[0] + lin.a[k][i][1] * x[1] + lin.b[k][i][0] * u
+            });
+            simulated.extend(x);
+        }
+        let response = lifted.free_response(Col::from_fn(2, |i| x0[i]).as_ref());
+        // As in the test above: a few ulps.
+        for (q, expected) in simulated.iter().enumerate() {
+            approx::assert_relative_eq!(
+                response[q],
+                *expected,
+                epsilon = 1e-14,
+                max_relative = 1e-13
+            );
+        }
+        // Not the open loop's: the feedback changes the response.
+        let open = LiftedSystem::new(
+            lin.a.iter().map(|m| Mat::from_fn(2, 2, |i, j| m[i][j])).collect(),
+            lin.b.iter().map(|m| Mat::from_fn(2, 1, |i, j| m[i][j])).collect(),
+            Mat::identity(2, 2),
+            Mat::zeros(2, 1),
+            Col::from_fn(2, |i| x0[i]).as_ref(),
+        )
+        .expect("valid");
+        assert!((open.d0() - &response).norm_max() > 0.1);
+    }
+
+    #[test]
     #[should_panic(expected = "feedback gains (one per sample): expected 6 entries, found 5")]
     fn gains_of_the_wrong_count_panic() {
         let (lin, gains) = case();

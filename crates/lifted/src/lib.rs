@@ -7,9 +7,10 @@
 //! deviation.
 //!
 //! * [`LiftedSystem`] holds `A_D(k)`, `B_D(k)`, `C_D`, `D_D` and `d0`. It applies `F` and
-//!   `F^T` matrix-free by forward and backward sweeps (O(N)), and builds the dense `F` only
-//!   when asked, by the recursion `F(l,m) = A_D(l-1) F(l-1,m)` with the column blocks in
-//!   parallel (O(N^2 n_x^2 n_u)).
+//!   `F^T` matrix-free by forward and backward sweeps (O(N)), gives the free response `d0`
+//!   of any initial deviation ([`LiftedSystem::free_response`], e.g. a flight's measured
+//!   one), and builds the dense `F` only when asked, by the recursion
+//!   `F(l,m) = A_D(l-1) F(l-1,m)` with the column blocks in parallel (O(N^2 n_x^2 n_u)).
 //! * [`closed_loop`]: the lifted system of the model closed by a tracking feedback
 //!   `u~ = K (r~ - x~)` (`A_D - B_D K`, `B_D K`), whose input is the reference deviation: the
 //!   learner's model in reference mode.

@@ -107,14 +107,7 @@ impl LiftedSystem {
         check_finite(|| "C_D".into(), c.as_ref())?;
         check_finite(|| "D_D".into(), d.as_ref())?;
         check_finite(|| "x~(0)".into(), x0_deviation.as_mat())?;
-        // d0 = [A_D(0) x~0; A_D(1) A_D(0) x~0; ...] by the forward recursion.
-        let mut d0 = Col::<f64>::zeros(n * nx);
-        let mut previous = x0_deviation.to_owned();
-        for (k, ak) in a.iter().enumerate() {
-            let mut block = d0.as_mut().subrows_mut(k * nx, nx);
-            block_times(ak.as_ref(), previous.as_ref(), block.rb_mut(), false);
-            previous = block.to_owned();
-        }
+        let d0 = free_response_of(&a, x0_deviation);
         Ok(Self { a, b, c, d, x0: x0_deviation.to_owned(), d0 })
     }
 
@@ -193,6 +186,23 @@ impl LiftedSystem {
     /// The free response `d0` to the initial deviation (length `N n_x`).
     pub fn d0(&self) -> ColRef<'_, f64> {
         self.d0.as_ref()
+    }
+
+    /// The free response of Eq. (10) to an initial deviation `x~(0) = x0` (`n_x`, state
+    /// units): `d0 = [A_D(0) x0; A_D(1) A_D(0) x0; ...; A_D(N-1) ... A_D(0) x0]` (length
+    /// `N n_x`, the layout `x~(1..=N)` of Eq. (9)), by the forward recursion
+    /// `z(k+1) = A_D(k) z(k)`, `z(0) = x0`: O(N n_x^2). Of a closed loop
+    /// ([`crate::closed_loop`]) it is the response under the feedback, `A_D - B_D K`.
+    /// The system's own [`LiftedSystem::d0`] is `free_response(x0_deviation())`, bit for
+    /// bit; this gives the free response of any other initial deviation on the same model,
+    /// such as a flight's measured one.
+    ///
+    /// # Panics
+    /// If `x0` is not `n_x` long.
+    #[track_caller]
+    pub fn free_response(&self, x0: ColRef<'_, f64>) -> Col<f64> {
+        check_len("x~(0)", self.nx(), x0.nrows());
+        free_response_of(&self.a, x0)
     }
 
     /// `x = F u` by the forward sweep `z(k+1) = A_D(k) z(k) + B_D(k) u~(k)`, `z(0) = 0`:
@@ -326,6 +336,20 @@ impl LiftedSystem {
     pub fn h_dense(&self) -> Mat<f64> {
         block_diagonal(self.d.as_ref(), self.n())
     }
+}
+
+/// `[A_D(0) x0; A_D(1) A_D(0) x0; ...]` of Eq. (10) by the forward recursion (sizes checked
+/// by the caller).
+fn free_response_of(a: &[Mat<f64>], x0: ColRef<'_, f64>) -> Col<f64> {
+    let nx = x0.nrows();
+    let mut d0 = Col::<f64>::zeros(a.len() * nx);
+    let mut previous = x0.to_owned();
+    for (k, ak) in a.iter().enumerate() {
+        let mut block = d0.as_mut().subrows_mut(k * nx, nx);
+        block_times(ak.as_ref(), previous.as_ref(), block.rb_mut(), false);
+        previous = block.to_owned();
+    }
+    d0
 }
 
 fn block_diagonal(block: MatRef<'_, f64>, n: usize) -> Mat<f64> {

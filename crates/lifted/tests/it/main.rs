@@ -126,6 +126,63 @@ fn free_response_is_the_product_of_the_state_transitions() {
 }
 
 #[test]
+fn free_response_of_any_initial_deviation_is_the_d0_of_a_system_built_with_it() {
+    let c = case(N);
+    let x0 = [2.0, -0.01, 10.0, 5.0, -50.0];
+    // A system built without an initial deviation, as a campaign builds it, gives the free
+    // response of a flight's deviation on request: the one a system built with it holds.
+    let plain = lifted(&c, &[0.0; 5]);
+    let response = plain.free_response(Col::from_fn(5, |i| x0[i]).as_ref());
+    let built = lifted(&c, &x0);
+    assert_eq!(response, built.d0().to_owned());
+    assert_eq!(plain.free_response(Col::zeros(5).as_ref()), Col::<f64>::zeros(N * 5));
+    // And it is linear in the deviation: twice the deviation, twice the response (exact in
+    // binary floating point).
+    let doubled = plain.free_response(Col::from_fn(5, |i| 2.0 * x0[i]).as_ref());
+    assert_eq!(doubled, Col::from_fn(N * 5, |r| 2.0 * response[r]));
+}
+
+#[test]
+fn free_response_matches_the_nonlinear_flight_from_a_perturbed_gate_to_second_order() {
+    // The planned inputs flown from a gate state off the plan: the nonlinear step map against
+    // the free response of the lifted model linearised along the plan.
+    let c = case(N);
+    let sys = lifted(&c, &[0.0; 5]);
+    let base_dx0 = [2.5, 0.005, 300.0, 30.0, 300.0];
+    let residual = |eps: f64| {
+        let dx0: [f64; 5] = std::array::from_fn(|i| eps * base_dx0[i]);
+        let x0: [f64; 5] = std::array::from_fn(|i| c.states[0][i] + dx0[i]);
+        let flown = rollout(&c.model, &c.disc, &x0, &c.inputs);
+        let predicted = sys.free_response(Col::from_fn(5, |i| dx0[i]).as_ref());
+        // Scaled units, as in the test below.
+        let scale = [1.0, 0.01, 10.0, 1.0, 1.0];
+        let (mut worst, mut deviation) = (0.0f64, 0.0f64);
+        for k in 0..N {
+            for i in 0..5 {
+                let actual = flown[k + 1][i] - c.states[k + 1][i];
+                worst = worst.max((actual - predicted[k * 5 + i]).abs() / scale[i]);
+                deviation = deviation.max(actual.abs() / scale[i]);
+            }
+        }
+        (worst, deviation)
+    };
+    let (r1, d1) = residual(1.0);
+    let (r2, _) = residual(0.5);
+    let (r4, _) = residual(0.25);
+    assert!(r1 < 0.05 * d1, "residual {r1} vs deviation {d1}");
+    for ratio in [r1 / r2, r2 / r4] {
+        assert!((3.5..=4.5).contains(&ratio), "residual ratio {ratio} ({r1}, {r2}, {r4})");
+    }
+}
+
+#[test]
+#[should_panic(expected = "x~(0): expected 5 entries, found 4")]
+fn free_response_of_a_deviation_of_another_length_panics() {
+    let c = case(4);
+    let _ = lifted(&c, &[0.0; 5]).free_response(Col::zeros(4).as_ref());
+}
+
+#[test]
 fn lifted_prediction_matches_the_nonlinear_model_to_second_order() {
     let c = case(N);
     let base_du = noise(N * 2, 7);
