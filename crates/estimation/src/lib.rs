@@ -11,6 +11,9 @@
 //!
 //! where `z_j` is the *input-free measurement* of flight `j`: its lifted measured output
 //! minus the nominal model's response to the flight's own input ([`input_free_measurement`]).
+//! A flight that starts from its own initial deviation `x~0_j` (measured at the gate) also has
+//! its free response `G d0(x~0_j)` (Eq. (10)) removed ([`disturbance_measurement`]), so that
+//! the estimate holds only what repeats from flight to flight.
 //! [`KalmanFilter::update`] applies Eq. (14):
 //!
 //! ```text
@@ -69,7 +72,7 @@ mod settings;
 
 pub use covariance::Covariance;
 pub use filter::{FilterState, KalmanFilter};
-pub use measurement::input_free_measurement;
+pub use measurement::{disturbance_measurement, input_free_measurement};
 pub use settings::{DenseKalmanSettings, KalmanSettings, OmegaSchedule};
 
 use thiserror::Error;

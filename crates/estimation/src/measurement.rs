@@ -1,4 +1,5 @@
-//! The input-free measurement `z_j = y_j - (G F + H) u_j` of Eq. (13).
+//! The input-free measurement `z_j = y_j - (G F + H) u_j` of Eq. (13), and with a flight's
+//! own initial deviation removed as well, `z_j = y_j - (G F + H) u_j - G d0(x~0_j)`.
 
 use crate::{EstimationError, check_finite};
 use faer::{Col, ColRef};
@@ -12,7 +13,8 @@ use ilc_lifted::shape::mismatch;
 /// Matrix-free, `O(N n_x (n_x + n_u))`: `F u` by the forward sweep of
 /// [`LiftedSystem::apply_f`], then `G (F u) + H u` sample by sample with `C_D`, `D_D`
 /// ([`LiftedSystem::output`]). The free response `d0` is not subtracted: it is part of the
-/// disturbance the filter estimates (Eq. (12) writes `x_j = F u_j + d_j`).
+/// disturbance the filter estimates (Eq. (12) writes `x_j = F u_j + d_j`). Where each flight
+/// starts from its own, measured initial deviation, [`disturbance_measurement`] removes it.
 ///
 /// # Errors
 /// [`EstimationError::Value`] naming the first entry of `u` or `y` that is not finite.
@@ -47,6 +49,39 @@ pub fn input_free_measurement(
     Ok(Col::from_fn(n * ny, |i| y[i] - response[i]))
 }
 
+/// The measurement of the repetitive disturbance alone by a flight that started from its own
+/// initial deviation `x~0` (`n_x`, state units; the flight's measured deviation at the
+/// gate): `z = y - (G F + H) u - G d0(x~0)`, with `d0(x~0)` the free response of Eq. (10)
+/// ([`LiftedSystem::free_response`]). Eq. (12) then reads `x_j = F u_j + d0(x~0_j) + d_j`:
+/// the flight's free response does not enter the estimate of `d_j`, which holds what repeats
+/// from flight to flight. With `x~0 = 0` it is [`input_free_measurement`], bit for bit.
+///
+/// `O(N n_x (n_x + n_u))`, matrix-free as [`input_free_measurement`].
+///
+/// # Errors
+/// [`EstimationError::Value`] naming the first entry of `x~0`, `u` or `y` that is not finite.
+///
+/// # Panics
+/// If `x0` is not `n_x` long, `u` not `N n_u` or `y` not `N n_y`.
+#[track_caller]
+pub fn disturbance_measurement(
+    lifted: &LiftedSystem,
+    x0: ColRef<'_, f64>,
+    u: ColRef<'_, f64>,
+    y: ColRef<'_, f64>,
+) -> Result<Col<f64>, EstimationError> {
+    let nx = lifted.nx();
+    if x0.nrows() != nx {
+        mismatch("x~0", format_args!("{nx} entries (one per state)"), x0.nrows());
+    }
+    check_finite("x~0", x0.iter().copied())?;
+    let mut z = input_free_measurement(lifted, u, y)?;
+    // x0 has n_x entries (checked above), so neither lifted call can panic.
+    let free = lifted.output(lifted.free_response(x0).as_ref(), Col::zeros(u.nrows()).as_ref());
+    z -= &free;
+    Ok(z)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,6 +104,32 @@ mod tests {
         match input_free_measurement(&lifted, u.as_ref(), nan.as_ref()) {
             Err(EstimationError::Value { what, .. }) => assert_eq!(what, "y[1]"),
             other => panic!("expected a value error naming y[1], got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_initial_deviation_by_hand() {
+        // The scalar case above flown from x~0 = 4: d0 = [0.5 * 4, 0.25 * 4] = [2, 1], and G
+        // d0 = [4, 2] comes off the measurement.
+        let a = vec![Mat::from_fn(1, 1, |_, _| 0.5); 2];
+        let b = vec![Mat::from_fn(1, 1, |_, _| 1.0); 2];
+        let c = Mat::from_fn(1, 1, |_, _| 2.0);
+        let d = Mat::from_fn(1, 1, |_, _| 3.0);
+        let lifted = LiftedSystem::new(a, b, c, d, Col::zeros(1).as_ref()).expect("valid");
+        let u = Col::from_fn(2, |k| [1.0, -1.0][k]);
+        let y = Col::from_fn(2, |k| [10.0, 20.0][k]);
+        let x0 = Col::from_fn(1, |_| 4.0);
+        let z = disturbance_measurement(&lifted, x0.as_ref(), u.as_ref(), y.as_ref())
+            .expect("sizes match");
+        assert_eq!((z[0], z[1]), (1.0, 22.0));
+        let zero = disturbance_measurement(&lifted, Col::zeros(1).as_ref(), u.as_ref(), y.as_ref())
+            .expect("sizes match");
+        let plain = input_free_measurement(&lifted, u.as_ref(), y.as_ref()).expect("sizes match");
+        assert_eq!(zero, plain);
+        let nan = Col::from_fn(1, |_| f64::NAN);
+        match disturbance_measurement(&lifted, nan.as_ref(), u.as_ref(), y.as_ref()) {
+            Err(EstimationError::Value { what, .. }) => assert_eq!(what, "x~0[0]"),
+            other => panic!("expected a value error naming x~0[0], got {other:?}"),
         }
     }
 
