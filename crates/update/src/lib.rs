@@ -25,6 +25,11 @@
 //! (infeasible, not converged) is an [`UpdateOutcome`] with the status and residuals, never a
 //! panic. [`next_reference`] gives the next aircraft's reference, Eq. (19).
 //!
+//! Each aircraft starts from its own initial deviation `x~0`, measured at the gate.
+//! [`InputUpdate::solve_at_gate`] and [`next_reference_at_gate`] take it: the prediction of
+//! Eq. (15) becomes `F u + d_hat + d0(x~0)` with the free response `d0` of Eq. (10), the rows
+//! on `x~(0)` take it on their right-hand side, and Eq. (19) keeps `d0(x~0)`.
+//!
 //! Units: deviations in SI, in the layouts of the lifted system (`x~(1..=N)`, `u~(0..N)`).
 //!
 //! ```
@@ -61,7 +66,7 @@ mod settings;
 mod update;
 
 pub use constraints::{ConstraintSet, LinearConstraint, Var};
-pub use reference::{NextReference, next_reference};
+pub use reference::{NextReference, next_reference, next_reference_at_gate};
 pub use settings::{Difference, Formulation, Norm, UpdateSettings};
 pub use update::{InputUpdate, UpdateOutcome, UpdateSolution, UpdateStatus};
 

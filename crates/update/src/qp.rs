@@ -3,8 +3,9 @@
 //! (the envelope rows and the epigraph rows of l1 / l-inf).
 //!
 //! The structure (`P`, `A`, the cones) depends only on the lifted model, the constraints and
-//! the settings; the disturbance estimate enters linearly through `b = b0 + B_d d_hat` and
-//! `q = q0 + Q_d d_hat`, so a new flight only replaces vectors.
+//! the settings; the disturbance estimate enters linearly through `b = b0 + B_d d_hat +
+//! B_0 x~(0)` and `q = q0 + Q_d d_hat`, and so does the known initial deviation `x~(0)` of the
+//! rows on it, so a new flight only replaces vectors.
 //!
 //! Variables are scaled for conditioning: the solver's variable is the physical deviation
 //! divided by its characteristic magnitude (the entry scales of the cost `Scaling`s), and
@@ -49,19 +50,24 @@ pub(crate) struct Program {
     pub bd_start: Vec<usize>,
     pub bd_index: Vec<usize>,
     pub bd_coef: Vec<f64>,
+    /// `B_0`, the rows' terms on the initial deviation `x~(0)`, as `(row, state, coefficient)`.
+    pub b0_terms: Vec<(usize, usize, f64)>,
     /// `Q_d d_hat = qd_scale .* F^T (qd_weight .* d_hat)` on the input variables (condensed l2).
     pub qd: Option<(Col<f64>, Vec<f64>)>,
     pub cones: Vec<SupportedConeT<f64>>,
 }
 
 impl Program {
-    /// `b = b0 + B_d d_hat`.
-    pub fn b(&self, d_hat: ColRef<'_, f64>) -> Vec<f64> {
+    /// `b = b0 + B_d d_hat + B_0 x~(0)`.
+    pub fn b(&self, d_hat: ColRef<'_, f64>, x0: ColRef<'_, f64>) -> Vec<f64> {
         let mut b = self.b0.clone();
         for (r, value) in b.iter_mut().enumerate() {
             for t in self.bd_start[r]..self.bd_start[r + 1] {
                 *value += self.bd_coef[t] * d_hat[self.bd_index[t]];
             }
+        }
+        for &(r, i, c) in &self.b0_terms {
+            b[r] += c * x0[i];
         }
         b
     }
@@ -89,15 +95,17 @@ struct Rows {
     bd_start: Vec<usize>,
     bd_index: Vec<usize>,
     bd_coef: Vec<f64>,
+    b0_terms: Vec<(usize, usize, f64)>,
 }
 
 /// One row: coefficients on solver variables, a constant right-hand side and its
-/// dependence on `d_hat`.
+/// dependence on `d_hat` and on the initial deviation `x~(0)`.
 #[derive(Default)]
 struct Row {
     entries: Vec<(usize, f64)>,
     rhs: f64,
     rhs_d: Vec<(usize, f64)>,
+    rhs_x0: Vec<(usize, f64)>,
 }
 
 impl Rows {
@@ -110,6 +118,7 @@ impl Rows {
             bd_start: vec![0],
             bd_index: Vec::new(),
             bd_coef: Vec::new(),
+            b0_terms: Vec::new(),
         }
     }
 
@@ -133,6 +142,9 @@ impl Rows {
             self.bd_coef.push(c * factor);
         }
         self.bd_start.push(self.bd_index.len());
+        for (i, c) in row.rhs_x0 {
+            self.b0_terms.push((r, i, c * factor));
+        }
     }
 }
 
@@ -190,7 +202,7 @@ fn state_weight(state_cost: &Scaling, nx: usize, r: usize) -> f64 {
 /// l-inf), then the objective.
 pub(crate) fn assemble(inputs: &Inputs<'_>) -> Program {
     let variables = variables(inputs);
-    let terms = TermMap { lifted: inputs.lifted, f: inputs.f, layout: &variables.layout };
+    let terms = TermMap { f: inputs.f, layout: &variables.layout };
     let mut rows = Rows::new();
     let mut cones = Vec::new();
     if inputs.f.is_none() {
@@ -218,6 +230,7 @@ pub(crate) fn assemble(inputs: &Inputs<'_>) -> Program {
         bd_start: rows.bd_start,
         bd_index: rows.bd_index,
         bd_coef: rows.bd_coef,
+        b0_terms: rows.b0_terms,
         qd,
         cones,
     }
@@ -278,7 +291,6 @@ fn variables(inputs: &Inputs<'_>) -> Variables {
 
 /// Maps linear forms over physical deviations onto solver variables.
 struct TermMap<'a> {
-    lifted: &'a LiftedSystem,
     /// The dense `F` of the condensed form (`None`: sparse).
     f: Option<&'a Mat<f64>>,
     layout: &'a Layout,
@@ -286,7 +298,8 @@ struct TermMap<'a> {
 
 impl TermMap<'_> {
     /// Adds `terms` to `row`. In the condensed form a state term expands through the dense
-    /// F and its d_hat part moves to the rhs; `x~(0)` is known and moves to the rhs too.
+    /// F and its d_hat part moves to the rhs; `x~(0)` is known and moves to the rhs too, as a
+    /// term on the `x~(0)` given to each solve.
     fn add(&self, terms: &[(Var, f64)], row: &mut Row) {
         let layout = self.layout;
         let (nx, nu) = (layout.nx, layout.nu);
@@ -298,7 +311,7 @@ impl TermMap<'_> {
                     let col = layout.input(k, i);
                     row.entries.push((col, c * layout.var_scale[col]));
                 }
-                Var::State { k: 0, i } => row.rhs -= c * self.lifted.x0_deviation()[i],
+                Var::State { k: 0, i } => row.rhs_x0.push((i, -c)),
                 Var::State { k, i } => match self.f {
                     None => {
                         // The sparse layout: the states follow the inputs.

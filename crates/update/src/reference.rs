@@ -34,6 +34,46 @@ pub fn next_reference(
     u_desired: ColRef<'_, f64>,
     y_desired: ColRef<'_, f64>,
 ) -> Result<NextReference, UpdateError> {
+    check_shapes(lifted, u, x_desired, u_desired, y_desired)?;
+    Ok(reference_of(lifted, lifted.d0(), u, x_desired, u_desired, y_desired))
+}
+
+/// Eq. (19) for the next aircraft at its gate, with its own initial deviation `x~0` (`n_x`,
+/// state units, as measured there): `x_N = F u + d0_{j+1} + x_d` with
+/// `d0_{j+1} = d0(x~0)` its free response ([`LiftedSystem::free_response`]), the disturbance
+/// dropped and the initial deviation kept, as [`next_reference`] keeps the lifted system's.
+///
+/// # Errors
+/// [`UpdateError::Value`] naming the first entry of a vector that is not finite.
+///
+/// # Panics
+/// If `x0` is not `n_x` long, `u` or `u_d` not `N n_u`, `x_d` not `N n_x`, or `y_d` not
+/// `N n_y`.
+#[track_caller]
+pub fn next_reference_at_gate(
+    lifted: &LiftedSystem,
+    x0: ColRef<'_, f64>,
+    u: ColRef<'_, f64>,
+    x_desired: ColRef<'_, f64>,
+    u_desired: ColRef<'_, f64>,
+    y_desired: ColRef<'_, f64>,
+) -> Result<NextReference, UpdateError> {
+    check_len("x~0", lifted.nx(), x0.nrows());
+    check_shapes(lifted, u, x_desired, u_desired, y_desired)?;
+    check_finite("x~0", x0)?;
+    let d0 = lifted.free_response(x0);
+    Ok(reference_of(lifted, d0.as_ref(), u, x_desired, u_desired, y_desired))
+}
+
+/// The lengths (panics) and finiteness (errors) of Eq. (19)'s vectors.
+#[track_caller]
+fn check_shapes(
+    lifted: &LiftedSystem,
+    u: ColRef<'_, f64>,
+    x_desired: ColRef<'_, f64>,
+    u_desired: ColRef<'_, f64>,
+    y_desired: ColRef<'_, f64>,
+) -> Result<(), UpdateError> {
     let (n, nx, nu, ny) = (lifted.n(), lifted.nx(), lifted.nu(), lifted.ny());
     for (what, vector, expected) in [
         ("u", u, n * nu),
@@ -46,12 +86,26 @@ pub fn next_reference(
     for (what, vector) in [("u", u), ("x_d", x_desired), ("u_d", u_desired), ("y_d", y_desired)] {
         check_finite(what, vector)?;
     }
-    let deviation = lifted.predict(u);
+    Ok(())
+}
+
+/// Eq. (19) with the free response `d0` (checked vectors).
+fn reference_of(
+    lifted: &LiftedSystem,
+    d0: ColRef<'_, f64>,
+    u: ColRef<'_, f64>,
+    x_desired: ColRef<'_, f64>,
+    u_desired: ColRef<'_, f64>,
+    y_desired: ColRef<'_, f64>,
+) -> NextReference {
+    // As `LiftedSystem::predict`, with the given free response.
+    let mut deviation = lifted.apply_f(u);
+    deviation += d0;
     let mut outputs = lifted.output(deviation.as_ref(), u);
     outputs += y_desired;
     let mut states = deviation;
     states += x_desired;
     let mut inputs = u.to_owned();
     inputs += u_desired;
-    Ok(NextReference { states, inputs, outputs })
+    NextReference { states, inputs, outputs }
 }

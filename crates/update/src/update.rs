@@ -102,7 +102,9 @@ impl std::fmt::Display for UpdateStatus {
 pub struct UpdateSolution {
     /// The next input deviation `u_{j+1}` (lifted, `N n_u`, SI).
     pub input: Col<f64>,
-    /// Its predicted state deviation `F u_{j+1} + d_hat_j` of Eq. (15) (lifted, `N n_x`).
+    /// Its predicted state deviation `F u_{j+1} + d_hat_j` of Eq. (15) (lifted, `N n_x`);
+    /// solved at the gate ([`InputUpdate::solve_at_gate`]), `F u_{j+1} + d_hat_j +
+    /// d0(x~0_{j+1})`.
     pub predicted: Col<f64>,
     /// The value of the objective of Eq. (16) (l2: the squared norms).
     pub objective: f64,
@@ -136,7 +138,8 @@ pub struct UpdateOutcome {
 ///
 /// The program's structure is built once; [`InputUpdate::solve`] replaces only the vectors
 /// that depend on the estimate `d_hat` (clarabel's `update_b`, `update_q`, which need presolve
-/// and zero-dropping off, as set here).
+/// and zero-dropping off, as set here), and [`InputUpdate::solve_at_gate`] those that depend on
+/// the next aircraft's initial deviation too.
 pub struct InputUpdate {
     lifted: LiftedSystem,
     constraints: ConstraintSet,
@@ -145,8 +148,10 @@ pub struct InputUpdate {
     settings: UpdateSettings,
     program: Program,
     solver: DefaultSolver<f64>,
-    /// The estimate the solver's vectors were built for.
+    /// The estimate (with any free response) the solver's vectors were built for.
     current: Col<f64>,
+    /// The initial deviation `x~(0)` the solver's vectors were built for.
+    current_x0: Col<f64>,
 }
 
 impl std::fmt::Debug for InputUpdate {
@@ -244,7 +249,7 @@ impl InputUpdate {
         });
         let solver_settings = solver_settings(settings)?;
         let q = program.q(lifted, d_hat);
-        let b = program.b(d_hat);
+        let b = program.b(d_hat, lifted.x0_deviation());
         let solver =
             DefaultSolver::new(&program.p, &q, &program.a, &b, &program.cones, solver_settings)
                 .map_err(|e| UpdateError::Solver(e.to_string()))?;
@@ -262,6 +267,7 @@ impl InputUpdate {
             program,
             solver,
             current: d_hat.to_owned(),
+            current_x0: lifted.x0_deviation().to_owned(),
         })
     }
 
@@ -290,7 +296,10 @@ impl InputUpdate {
         self.program.p.nnz() + self.program.a.nnz()
     }
 
-    /// Solves Eq. (16) for the estimate `d_hat_j` (lifted, `N n_x`): Eqs. (15)-(17).
+    /// Solves Eq. (16) for the estimate `d_hat_j` (lifted, `N n_x`): Eqs. (15)-(17). The
+    /// prediction is `F u + d_hat`, so `d_hat` holds the whole disturbance, any free
+    /// response included; the rows on `x~(0)` take the lifted system's
+    /// ([`LiftedSystem::x0_deviation`]).
     ///
     /// # Errors
     /// [`UpdateError::Value`] for a non-finite `d_hat`; [`UpdateError::Solver`] if clarabel
@@ -302,19 +311,60 @@ impl InputUpdate {
     pub fn solve(&mut self, d_hat: ColRef<'_, f64>) -> Result<UpdateOutcome, UpdateError> {
         check_len("d_hat", self.current.nrows(), d_hat.nrows());
         check_finite("d_hat", d_hat)?;
-        if d_hat != self.current.as_ref() {
-            let b = self.program.b(d_hat);
+        let x0 = self.lifted.x0_deviation().to_owned();
+        self.solve_for(d_hat, x0.as_ref())
+    }
+
+    /// Solves Eq. (16) for the next aircraft at its gate, with its own initial deviation
+    /// `x~0` (`n_x`, state units, as measured there): the prediction of Eq. (15) is
+    /// `F u + d_hat + d0(x~0)`, with `d_hat` the estimate of the repetitive disturbance alone
+    /// (as `ilc_estimation::disturbance_measurement` feeds the filter) and `d0(x~0)` the free
+    /// response of Eq. (10) ([`LiftedSystem::free_response`]); and the rows on `x~(0)` (e.g.
+    /// the envelope's at sample 0, [`crate::Var::State`] `k = 0`) take `x~0`, a known value
+    /// on their right-hand side.
+    ///
+    /// # Errors
+    /// [`UpdateError::Value`] for a non-finite `x~0` or `d_hat`; [`UpdateError::Solver`] if
+    /// clarabel refuses the new vectors. A solve that fails is an [`UpdateOutcome`].
+    ///
+    /// # Panics
+    /// If `x0` is not `n_x` long or `d_hat` not `N n_x`.
+    #[track_caller]
+    pub fn solve_at_gate(
+        &mut self,
+        x0: ColRef<'_, f64>,
+        d_hat: ColRef<'_, f64>,
+    ) -> Result<UpdateOutcome, UpdateError> {
+        check_len("x~0", self.lifted.nx(), x0.nrows());
+        check_len("d_hat", self.current.nrows(), d_hat.nrows());
+        check_finite("x~0", x0)?;
+        check_finite("d_hat", d_hat)?;
+        let mut predicted = self.lifted.free_response(x0);
+        predicted += d_hat;
+        self.solve_for(predicted.as_ref(), x0)
+    }
+
+    /// Eqs. (15)-(17) for the disturbance `d` of the prediction `F u + d` and the initial
+    /// deviation `x0` of the rows on `x~(0)` (both checked by the caller).
+    fn solve_for(
+        &mut self,
+        d: ColRef<'_, f64>,
+        x0: ColRef<'_, f64>,
+    ) -> Result<UpdateOutcome, UpdateError> {
+        if d != self.current.as_ref() || x0 != self.current_x0.as_ref() {
+            let b = self.program.b(d, x0);
             self.solver.update_b(&b).map_err(|e| UpdateError::Solver(e.to_string()))?;
             if self.program.qd.is_some() {
-                let q = self.program.q(&self.lifted, d_hat);
+                let q = self.program.q(&self.lifted, d);
                 self.solver.update_q(&q).map_err(|e| UpdateError::Solver(e.to_string()))?;
             }
-            self.current = d_hat.to_owned();
+            self.current = d.to_owned();
+            self.current_x0 = x0.to_owned();
         }
         self.solver.solve();
         let info = &self.solver.info;
         let status = UpdateStatus::from_solver(self.solver.solution.status);
-        let solution = status.is_solved().then(|| self.solution(d_hat));
+        let solution = status.is_solved().then(|| self.solution(d));
         Ok(UpdateOutcome {
             status,
             solution,

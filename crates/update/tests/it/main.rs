@@ -3,6 +3,7 @@
 //! differences and direct evaluation of the performance model.
 
 mod envelope;
+mod gate;
 mod learning;
 mod problems;
 mod random;
