@@ -14,11 +14,12 @@
 //!   between the clamped command and the thrust ([`Simulator::with_effects`]).
 //! * **Non-repetitive noise**, drawn anew each flight ([`NoiseSettings`], all zero-mean
 //!   Gaussian): gusts added to `dV/dt` and `dgamma/dt` (white or first-order Gauss-Markov,
-//!   held over each sample), measurement noise on every state, and a per-flight temperature
-//!   deviation and wind-speed factor.
+//!   held over each sample), measurement noise on every state, a per-flight temperature
+//!   deviation and wind-speed factor, and a per-flight deviation of the initial state at the
+//!   gate ([`Simulator::gate`]).
 //!
 //! [`Simulator::fly`] applies the commanded inputs from the planned initial state with the
-//! true initial mass, integrates with the RK4 step map of `ilc-dynamics` (Eq. (6)), clamps the
+//! true initial mass and the flight's initial-state deviation, integrates with the RK4 step map of `ilc-dynamics` (Eq. (6)), clamps the
 //! thrust to the true engine's `[idle, max climb]` range and reports, without hiding them,
 //! every exceedance of the flight envelope of Eq. (22) ([`EnvelopeEvent`]). Those are soft
 //! limits, with margins: exceeding them is reported, not stopped. A state beyond the
@@ -69,7 +70,7 @@ pub use ilc_dynamics::ModelParameters;
 pub use model::FlightModel;
 pub use seed::{flight_seed, splitmix64};
 pub use settings::{DEFAULT_DRAG_RISE_FACTOR, NoiseSettings, Scenario, TruthEffects};
-pub use simulator::{Controller, Feedforward, Simulator, THRUST_IDLE, THRUST_MAX_CLIMB};
+pub use simulator::{Controller, Feedforward, Gate, Simulator, THRUST_IDLE, THRUST_MAX_CLIMB};
 pub use tracking::{Tracking, lqr_gains};
 
 use thiserror::Error;

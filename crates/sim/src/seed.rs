@@ -36,6 +36,9 @@ pub(crate) enum Source {
     Measurement,
     /// The step of the drift of the repetitive truth into this flight ([`crate::DriftSettings`]).
     Drift,
+    /// The flight's initial-state deviation at the gate
+    /// ([`crate::NoiseSettings::initial_state_std`]).
+    InitialState,
 }
 
 impl Source {
@@ -47,6 +50,9 @@ impl Source {
             Source::Measurement => 0x6A09_E667_F3BC_C908,
             // The next 64 bits of the fractional digits of pi.
             Source::Drift => 0x1319_8A2E_0370_7344,
+            // And the 64 bits after those. A new source gets a new tag and a generator of its
+            // own, so the draws of the others do not change.
+            Source::InitialState => 0xA409_3822_299F_31D0,
         }
     }
 }

@@ -34,6 +34,11 @@ pub struct NoiseSettings {
     /// Standard deviation of the flight's relative wind-speed variation `eps`: the flight's
     /// wind is `(1 + eps)` times the scenario's wind field (dimensionless).
     pub wind_scale_std: f64,
+    /// Standard deviation of the flight's initial-state deviation at the gate, in the state
+    /// layout `(V m/s, gamma rad, x m, h m, m kg)`: the true initial state is the planned one
+    /// (with the scenario's mass offset) plus this flight's draw
+    /// ([`crate::Simulator::gate`]). The gate state is measured like every other state.
+    pub initial_state_std: [f64; 5],
 }
 
 impl NoiseSettings {
@@ -52,6 +57,9 @@ impl NoiseSettings {
         }
         non_negative("noise.isa_dev_std_k", self.isa_dev_std_k)?;
         non_negative("noise.wind_scale_std", self.wind_scale_std)?;
+        for (i, (&std, name)) in self.initial_state_std.iter().zip(MEASURED_NAMES).enumerate() {
+            non_negative(&format!("noise.initial_state_std[{i}] ({name})"), std)?;
+        }
         Ok(())
     }
 }
@@ -253,13 +261,14 @@ mod tests {
     #[test]
     fn every_noise_field_is_named() {
         type Spoil = fn(&mut NoiseSettings);
-        let cases: [(Spoil, &str); 6] = [
+        let cases: [(Spoil, &str); 7] = [
             (|n| n.gust_accel_std_m_s2 = -1.0, "noise.gust_accel_std_m_s2"),
             (|n| n.gust_turn_std_rad_s = f64::NAN, "noise.gust_turn_std_rad_s"),
             (|n| n.gust_time_constant_s = -0.5, "noise.gust_time_constant_s"),
             (|n| n.measurement_std[3] = -2.0, "noise.measurement_std[3] (h m)"),
             (|n| n.isa_dev_std_k = f64::INFINITY, "noise.isa_dev_std_k"),
             (|n| n.wind_scale_std = f64::NAN, "noise.wind_scale_std"),
+            (|n| n.initial_state_std[4] = -1.0, "noise.initial_state_std[4] (m kg)"),
         ];
         for (spoil, name) in cases {
             let mut noise = NoiseSettings::none();

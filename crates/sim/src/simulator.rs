@@ -154,10 +154,45 @@ impl Simulator {
         &self.limits
     }
 
+    /// The gate of the flight with seed `seed`: its true initial state and what its sensors
+    /// measure there, before it flies ([`Gate`]). The true initial state is the planned one
+    /// `planned_x0` with the true initial mass
+    /// ([`ilc_dynamics::ModelParameters::initial_mass_kg`]), plus the flight's initial-state
+    /// deviation, a zero-mean Gaussian draw of standard deviation
+    /// [`crate::NoiseSettings::initial_state_std`] per state from a generator of its own (so
+    /// that the other noise sources draw as they do without it). Its measurement is the first
+    /// draw of the flight's measurement noise: [`Simulator::fly_drifted`] with the same seed
+    /// starts from `state` and records `measured` as its measurement of `x(0)`, bit for bit.
+    pub fn gate(&self, planned_x0: &[f64; NX], seed: u64) -> Gate {
+        let state = self.gate_state(planned_x0, seed);
+        let mut measurement_rng = source_rng(seed, Source::Measurement);
+        let std = &self.scenario.noise.measurement_std;
+        let measured =
+            std::array::from_fn(|i| state[i] + std[i] * standard_normal(&mut measurement_rng));
+        Gate { state, measured }
+    }
+
+    /// The true initial state of the flight with seed `seed` (see [`Simulator::gate`]).
+    fn gate_state(&self, planned_x0: &[f64; NX], seed: u64) -> [f64; NX] {
+        let mut x = *planned_x0;
+        x[M] = self.truth.params.initial_mass_kg(planned_x0[M]);
+        let mut rng = source_rng(seed, Source::InitialState);
+        for (x, std) in x.iter_mut().zip(&self.scenario.noise.initial_state_std) {
+            // Every state draws, so that a deviation of one state does not depend on the
+            // settings of the others; a zero deviation leaves the state as it is, bit for bit.
+            let draw = standard_normal(&mut rng);
+            if *std != 0.0 {
+                *x += std * draw;
+            }
+        }
+        x
+    }
+
     /// One flight of the inputs `u(0..N)` (SI, layout `(T N, C_L)`), open loop, from the
     /// planned initial state with the true initial mass
-    /// ([`ilc_dynamics::ModelParameters::initial_mass_kg`]). All the flight's noise comes
-    /// from `seed` (see [`crate::flight_seed`]): the same seed gives a bit-identical flight.
+    /// ([`ilc_dynamics::ModelParameters::initial_mass_kg`]) and the flight's initial-state
+    /// deviation ([`Simulator::gate`]). All the flight's noise comes from `seed` (see
+    /// [`crate::flight_seed`]): the same seed gives a bit-identical flight.
     ///
     /// Never panics: a non-finite input or state, or a state beyond the hard limits, ends
     /// the flight with [`Flight::stopped`] set and keeps what was flown.
@@ -232,8 +267,7 @@ impl Simulator {
             events: Vec::new(),
             stopped: None,
         };
-        let mut x = *planned_x0;
-        x[M] = self.truth.params.initial_mass_kg(planned_x0[M]);
+        let mut x = self.gate_state(planned_x0, seed);
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             let state = VerticalModel::STATE_NAMES[i];
             flight.stopped =
@@ -403,6 +437,16 @@ fn unflyable(x: &[f64; NX]) -> Option<StopReason> {
         }
     }
     None
+}
+
+/// A flight at its gate, before it flies: the true initial state and its measurement (SI,
+/// the state layout of `ilc_dynamics::vertical`). The learner knows only `measured`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gate {
+    /// The true initial state `x(0)`.
+    pub state: [f64; NX],
+    /// Its measurement, as the flight records it (`Flight::measured[0]`).
+    pub measured: [f64; NX],
 }
 
 /// A flight's command law: the input of sample `k` from the latest measurement of the state

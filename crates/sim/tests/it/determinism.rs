@@ -16,6 +16,7 @@ fn all_noise() -> NoiseSettings {
         measurement_std: [0.5, 1e-3, 10.0, 5.0, 20.0],
         isa_dev_std_k: 2.0,
         wind_scale_std: 0.1,
+        initial_state_std: [2.0, 4e-3, 300.0, 30.0, 300.0],
     }
 }
 
@@ -54,6 +55,7 @@ fn the_same_seed_gives_the_same_flight_and_another_seed_another() {
     assert_ne!(a.conditions.wind_scale, c.conditions.wind_scale);
     assert_ne!(a.gusts[0], c.gusts[0]);
     assert_ne!(a.measured[1], c.measured[1]);
+    assert!((0..5).all(|i| a.states[0][i] != c.states[0][i]), "every gate state varies");
     let noise = |f: &Flight, k: usize| f.measured[k][3] - f.states[k][3];
     assert!((1..50).all(|k| noise(&a, k) != noise(&c, k)));
 }
@@ -81,6 +83,9 @@ fn noise_sources_do_not_share_draws() {
         simulator(&reference, truth.clone(), noise).fly(&reference.states[0], &reference.inputs, 77)
     };
     let (a, b, c) = (fly(base), fly(doubled), fly(measurement_only));
+    // The gate varies in a and b alike (the same draws), and not at all in c.
+    assert_eq!(a.states[0], b.states[0]);
+    assert_eq!(c.states[0][..4], reference.states[0][..4]);
     for k in 0..a.states.len() {
         for i in 0..5 {
             let draw = |f: &Flight| f.measured[k][i] - f.states[k][i];
@@ -161,4 +166,55 @@ fn with_the_wind_variation_only_a_flight_flies_eps_times_the_wind() {
         epsilon = 1e-15
     );
     assert_ne!(bits(&variation), bits(&plain));
+}
+
+#[test]
+fn the_gate_is_the_flights_first_state_and_its_measurement() {
+    let reference = reference();
+    let truth = ModelParameters { mass_offset_kg: 800.0, ..windy_truth() };
+    let sim = simulator(&reference, truth.clone(), all_noise());
+    for j in 0..5 {
+        let seed = flight_seed(21, j);
+        let gate = sim.gate(&reference.states[0], seed);
+        let flight = sim.fly(&reference.states[0], &reference.inputs, seed);
+        assert_eq!(gate.state.map(f64::to_bits), flight.states[0].map(f64::to_bits));
+        assert_eq!(gate.measured.map(f64::to_bits), flight.measured[0].map(f64::to_bits));
+        assert_ne!(gate.state, gate.measured, "the gate is measured with noise");
+    }
+    // Without an initial-state deviation the gate is the planned state with the true mass,
+    // exactly, whatever the other noise.
+    let fixed = NoiseSettings { initial_state_std: [0.0; 5], ..all_noise() };
+    let gate = simulator(&reference, truth, fixed).gate(&reference.states[0], 5);
+    let mut planned = reference.states[0];
+    planned[4] += 800.0;
+    assert_eq!(gate.state.map(f64::to_bits), planned.map(f64::to_bits));
+}
+
+#[test]
+fn the_initial_state_deviation_leaves_the_other_draws_unchanged() {
+    // Common random numbers with the new source: switching the gate deviation on changes
+    // the start of the flight, and not one draw of the atmosphere, gusts or sensors.
+    let reference = reference();
+    let without = NoiseSettings { initial_state_std: [0.0; 5], ..all_noise() };
+    let fly = |noise: NoiseSettings| {
+        simulator(&reference, windy_truth(), noise).fly(
+            &reference.states[0],
+            &reference.inputs,
+            flight_seed(8, 4),
+        )
+    };
+    let (a, b) = (fly(all_noise()), fly(without));
+    assert!(a.completed() && b.completed());
+    assert_eq!(a.conditions, b.conditions);
+    assert_eq!(a.gusts, b.gusts);
+    for k in 0..a.states.len() {
+        for i in 0..5 {
+            // Measured minus true: the same draw times the same std, rounded at the scale of
+            // the state (an ulp of 6.5e4 kg is 1.5e-11): 1e-9 absolute is ample.
+            let draw = |f: &Flight| f.measured[k][i] - f.states[k][i];
+            assert_relative_eq!(draw(&a), draw(&b), epsilon = 1e-9, max_relative = 1e-9);
+        }
+    }
+    assert_ne!(a.states[0], b.states[0]);
+    assert_ne!(a.states[100], b.states[100]);
 }

@@ -27,6 +27,7 @@ fn noise() -> NoiseSettings {
         measurement_std: [0.3, 5e-4, 10.0, 5.0, 10.0],
         isa_dev_std_k: 1.0,
         wind_scale_std: 0.05,
+        initial_state_std: [0.0; 5],
     }
 }
 

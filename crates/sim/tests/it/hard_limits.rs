@@ -315,6 +315,7 @@ fn nominal_climbs_with_disturbances_and_strong_gusts_are_not_stopped() {
         measurement_std: [0.5, 1e-3, 10.0, 5.0, 20.0],
         isa_dev_std_k: 2.0,
         wind_scale_std: 0.1,
+        initial_state_std: [0.0; 5],
     };
     let truth = ModelParameters {
         thrust_factor: 0.92,

@@ -139,3 +139,38 @@ fn per_flight_atmosphere_varies_about_the_scenario() {
         / (n * 3.0 * 0.2);
     assert!(corr.abs() < 5.0 / n.sqrt(), "correlation {corr}");
 }
+
+#[test]
+fn the_gate_state_varies_about_the_planned_one_with_the_configured_std() {
+    let reference = reference();
+    let std = [2.5, 5e-3, 300.0, 30.0, 300.0];
+    let truth = ModelParameters { mass_offset_kg: 1000.0, ..ModelParameters::nominal() };
+    let noise = NoiseSettings { initial_state_std: std, ..NoiseSettings::none() };
+    let sim = simulator(&reference, truth, noise);
+    let mut planned = reference.states[0];
+    planned[4] += 1000.0;
+    let deviations: Vec<[f64; 5]> = (0..4000)
+        .map(|j| {
+            let gate = sim.gate(&reference.states[0], flight_seed(15, j));
+            // No measurement noise: the gate is measured exactly.
+            assert_eq!(gate.measured, gate.state);
+            std::array::from_fn(|i| gate.state[i] - planned[i])
+        })
+        .collect();
+    let n = deviations.len() as f64;
+    for (i, &sigma) in std.iter().enumerate() {
+        let mean = deviations.iter().map(|d| d[i]).sum::<f64>() / n;
+        let s = (deviations.iter().map(|d| d[i] * d[i]).sum::<f64>() / n).sqrt();
+        // The chi-square errors of the measurement test: 1 / sqrt(2 n) relative for s,
+        // sigma / sqrt(n) for the mean.
+        assert!((s / sigma - 1.0).abs() < 5.0 / (2.0 * n).sqrt(), "state {i}: s = {s}");
+        assert!(mean.abs() < 5.0 * sigma / n.sqrt(), "state {i}: mean = {mean}");
+    }
+    // The states draw independently: each correlation has standard error 1 / sqrt(n).
+    for a in 0..5 {
+        for b in a + 1..5 {
+            let corr = deviations.iter().map(|d| d[a] * d[b]).sum::<f64>() / (n * std[a] * std[b]);
+            assert!(corr.abs() < 5.0 / n.sqrt(), "states {a}, {b}: correlation {corr}");
+        }
+    }
+}

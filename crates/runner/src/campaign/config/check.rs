@@ -415,6 +415,13 @@ impl Checker<'_> {
             )?,
             isa_dev_std_k: std(&n.isa_dev_std_k, "noise.isa_dev_std_k")?,
             wind_scale_std: std(&n.wind_scale_std, "noise.wind_scale_std")?,
+            initial_state_std: self.numbers(
+                &n.initial_state_std,
+                "noise.initial_state_std",
+                [0.0; 5],
+                finite_nonnegative,
+                expected,
+            )?,
         })
     }
 

@@ -114,6 +114,7 @@ pub(super) struct RawNoise {
     pub(super) measurement_std: Field<[Spanned<f64>; 5]>,
     pub(super) isa_dev_std_k: Field<f64>,
     pub(super) wind_scale_std: Field<f64>,
+    pub(super) initial_state_std: Field<[Spanned<f64>; 5]>,
 }
 
 #[derive(Deserialize, Default)]

@@ -217,6 +217,8 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("[noise_floor]", "[drift]\nwind_speed_std = 0.1\n\n[noise_floor]", "wind_speed_std => drift.wind_speed_std: unknown field ... `wind_scale_std`"),
         ("omega_std = [0.2,", "omega_schedule_ratio = 0.5\nomega_std = [0.2,", "omega_schedule_ratio => learning.omega_schedule_ratio: expected learning.omega_schedule_ratio and learning.omega_schedule_floor together"),
         ("omega_std = [0.2,", "omega_schedule_ratio = 1.5\nomega_schedule_floor = 0.1\nomega_std = [0.2,", "omega_schedule_ratio => learning.omega_schedule_ratio: 1.5: expected a number in (0, 1]"),
+        ("wind_scale_std = 0.05", "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, -300.0, 30.0, 300.0]", "initial_state_std => noise.initial_state_std[2]: -300: expected a finite number >= 0"),
+        ("wind_scale_std = 0.05", "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005]", "initial_state_std => noise.initial_state_std: invalid length 2"),
         ("[noise]", "[truth.aircraft]\ncod = \"A320\"\n\n[noise]", "cod = => truth.aircraft.cod: unknown field `cod` ... `bada_dir` ... `code`"),
         // Keys that belong together or are required.
         ("[reference]", "[reference]\nplan = \"a.toml\"", "[reference] => reference: exactly one of ... found `file` and `plan`"),
