@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-2";
+const FORMAT: &str = "ilc-campaign-checkpoint-3";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -208,7 +208,7 @@ fn record_json(r: &FlightSummary) -> Value {
         })).collect::<Vec<_>>(),
         "stopped": r.stopped,
         "failed": r.failed,
-        "has_next_reference": r.has_next_reference,
+        "has_handed_reference": r.has_handed_reference,
     })
 }
 
@@ -339,9 +339,9 @@ impl Reader<'_> {
                 other => Some(self.string(other, "stopped")?),
             },
             failed: v["failed"].as_bool().ok_or_else(|| self.bad("failed"))?,
-            has_next_reference: v["has_next_reference"]
+            has_handed_reference: v["has_handed_reference"]
                 .as_bool()
-                .ok_or_else(|| self.bad("has_next_reference"))?,
+                .ok_or_else(|| self.bad("has_handed_reference"))?,
         })
     }
 }
@@ -456,7 +456,7 @@ mod tests {
             }],
             stopped: (j == 2).then(|| "flight stopped at sample 3".into()),
             failed: j == 2,
-            has_next_reference: j != 2,
+            has_handed_reference: j != 2,
         }
     }
 

@@ -147,7 +147,7 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     let Some(mut result) = runs.into_iter().next() else { bail!("no campaign ran") };
     // The flights the plots draw, read back from their trajectory files.
     let last_next =
-        result.flights.iter().rev().find(|f| f.summary.has_next_reference).map(|f| f.summary.j);
+        result.flights.iter().rev().find(|f| f.summary.has_handed_reference).map(|f| f.summary.j);
     let plotted = plots::plotted_flights(result.flights.len());
     for record in &mut result.flights {
         let j = record.summary.j;

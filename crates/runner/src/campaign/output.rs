@@ -76,10 +76,10 @@ fn event_columns() -> impl Iterator<Item = (&'static str, &'static str)> {
 }
 
 /// `trajectories/flight_<j>.csv`: the flight's true and measured states, applied inputs, the
-/// reference it tracked and the reference handed to the next aircraft.
+/// planned reference it is judged against and the reference handed to it at its gate.
 pub fn trajectory_csv(r: &Reference, f: &Trajectory) -> String {
     let mut out = String::from("t_s");
-    for prefix in ["true", "measured", "reference", "next_reference"] {
+    for prefix in ["true", "measured", "reference", "handed_reference"] {
         for name in STATE_NAMES {
             let _ = write!(out, ",{prefix}_{name}");
         }
@@ -89,7 +89,7 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory) -> String {
         let _ = write!(out, "{}", k as f64 * r.dt_s);
         let blank = [f64::NAN; NX];
         let measured = f.measured.get(k).unwrap_or(&blank);
-        let next = f.next_reference.as_ref().map_or(r.states[k], |next| next[k]);
+        let next = f.handed_reference.as_ref().map_or(r.states[k], |next| next[k]);
         for row in [&f.true_states[k], measured, &r.states[k], &next] {
             for v in row {
                 let _ = write!(out, ",{v}");
@@ -104,8 +104,8 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory) -> String {
 
 /// Reads back what the plots draw of a flight from its trajectory file (as
 /// [`trajectory_csv`] wrote it; Rust prints every `f64` so that it parses back exactly):
-/// the true and measured states, the applied inputs and, if the flight's update gave one,
-/// the next reference.
+/// the true and measured states, the applied inputs and, if the update at its gate gave one,
+/// the reference handed to it.
 pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory> {
     let path = outdir::trajectory_path(out, flight.j);
     let text =
@@ -134,8 +134,8 @@ pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory>
             .take(rows.len().saturating_sub(1))
             .map(|r| [r[inputs], r[inputs + 1]])
             .collect(),
-        next_reference: flight
-            .has_next_reference
+        handed_reference: flight
+            .has_handed_reference
             .then(|| rows.iter().map(|r| block(r, 3)).collect()),
     })
 }

@@ -25,7 +25,7 @@ const FIG4_TITLE: &str = "Fig. 4: inputs over flights";
 /// Title of Fig. 5.
 const FIG5_TITLE: &str = "Fig. 5: weighted state error e_w over flights";
 /// Start of the title of Fig. 6 (the rest names the aircraft).
-const FIG6_TITLE: &str = "Fig. 6: reference path handed to the next aircraft";
+const FIG6_TITLE: &str = "Fig. 6: reference path handed to the last aircraft";
 /// Start of the title of the Monte Carlo band plot (the rest gives the number of campaigns).
 const BANDS_TITLE: &str = "Weighted state error e_w over flights: mean and 10-90 % band";
 /// Legend text of the noise floor.
@@ -415,29 +415,29 @@ fn fig4_inputs(result: &CampaignResult) -> Result<String> {
     })
 }
 
-/// Fig. 6: the x-h path of the reference handed to the aircraft after the last flight whose
+/// Fig. 6: the x-h path of the reference handed at its gate to the last aircraft whose
 /// update succeeded (Eq. (19) in feedforward, `x* + r~` in reference mode; see
-/// [`Trajectory::next_reference`]), against the desired path; below, its deviation from the
+/// [`Trajectory::handed_reference`]), against the desired path; below, its deviation from the
 /// desired trajectory over time, which is too small to see in the path.
 fn fig6_next_reference(result: &CampaignResult) -> Result<String> {
     let reference = &result.reference;
     let last = result.flights.iter().rev().find_map(|f| {
-        let next = f.trajectory.as_ref()?.next_reference.as_ref()?;
+        let next = f.trajectory.as_ref()?.handed_reference.as_ref()?;
         Some((f.summary.j, next))
     });
     let title = match last {
-        Some((j, _)) => format!("{FIG6_TITLE}: aircraft {} (after flight {j})", j + 1),
+        Some((j, _)) => format!("{FIG6_TITLE}: aircraft {j} (at its gate)"),
         None => format!("{FIG6_TITLE}: none (no update succeeded)"),
     };
     let mut path = Vec::new();
     let mut deviations = Vec::new();
-    if let Some((_, full)) = last {
+    if let Some((j, full)) = last {
         path.push(Curve {
             points: path_km_m(full),
             colour: RGBColor(200, 30, 30),
             stroke: Stroke::Solid,
             width: 2,
-            label: Some("reference for the next aircraft".into()),
+            label: Some(format!("reference handed to aircraft {j}")),
         });
         for (index, name, colour) in
             [(X, "along-track x", RGBColor(31, 119, 180)), (H, "altitude h", RGBColor(200, 30, 30))]
@@ -717,11 +717,11 @@ mod tests {
             envelope_events: Vec::new(),
             stopped: None,
             failed: false,
-            has_next_reference: true,
+            has_handed_reference: true,
         };
         let trajectory = Trajectory {
             measured: true_states.clone(),
-            next_reference: Some(
+            handed_reference: Some(
                 reference
                     .states
                     .iter()
@@ -738,7 +738,7 @@ mod tests {
         FlightRecord { summary, trajectory: Some(trajectory) }
     }
 
-    /// Three flights; with `stopped`, the third stopped early (fewer rows, NaN e_w, no next
+    /// Three flights; with `stopped`, the third stopped early (fewer rows, NaN e_w, no handed
     /// reference).
     fn campaign(stopped: bool) -> CampaignResult {
         let reference = reference();
@@ -752,9 +752,9 @@ mod tests {
             trajectory.true_states.truncate(12);
             trajectory.true_states.push([f64::NAN; NX]);
             trajectory.applied_inputs.truncate(12);
-            trajectory.next_reference = None;
+            trajectory.handed_reference = None;
             summary.failed = true;
-            summary.has_next_reference = false;
+            summary.has_handed_reference = false;
         }
         CampaignResult {
             flights,
@@ -797,7 +797,7 @@ mod tests {
         check_svg(&dir, "fig3_path.svg", &[FIG3_TITLE, "flight 1", "flight 3", "desired path"])?;
         check_svg(&dir, "fig4_inputs.svg", &[FIG4_TITLE, "lift coefficient C_L", "thrust T, kN"])?;
         check_svg(&dir, "fig5_error.svg", &[FIG5_TITLE, NOISE_FLOOR])?;
-        check_svg(&dir, "fig6_next_reference.svg", &[FIG6_TITLE, "aircraft 4 (after flight 3)"])?;
+        check_svg(&dir, "fig6_next_reference.svg", &[FIG6_TITLE, "aircraft 3 (at its gate)"])?;
         check_svg(&dir, "fig5_error_bands.svg", &[BANDS_TITLE, "10-90 % band", NOISE_FLOOR])?;
         // e_w spans 1 to 0.02: more than a decade, so Fig. 5 is on a log axis.
         assert!(std::fs::read_to_string(dir.join("fig5_error.svg"))?.contains("log scale"));
@@ -815,11 +815,15 @@ mod tests {
     fn a_stopped_flight_is_left_out_without_error() -> Result<()> {
         let dir = scratch("plots-stopped");
         write(&dir, &campaign(true), None, false)?;
-        // The NaN e_w and the NaN state row are skipped (check_svg rejects NaN); the next
+        // The NaN e_w and the NaN state row are skipped (check_svg rejects NaN); the handed
         // reference comes from flight 2, the last with one.
         check_svg(&dir, "fig3_path.svg", &[FIG3_TITLE, "flight 3"])?;
         check_svg(&dir, "fig5_error.svg", &[FIG5_TITLE, NOISE_FLOOR])?;
-        check_svg(&dir, "fig6_next_reference.svg", &["aircraft 3 (after flight 2)"])?;
+        check_svg(
+            &dir,
+            "fig6_next_reference.svg",
+            &["aircraft 2 (at its gate)", "reference handed to aircraft 2"],
+        )?;
         assert!(!dir.join("fig5_error_bands.svg").exists());
         std::fs::remove_dir_all(&dir)?;
         Ok(())
@@ -833,7 +837,7 @@ mod tests {
         let mut result = campaign(false);
         result.noise_floor = f64::NAN;
         for trajectory in result.flights.iter_mut().filter_map(|f| f.trajectory.as_mut()) {
-            trajectory.next_reference = None;
+            trajectory.handed_reference = None;
         }
         write(&dir, &result, Some(&monte_carlo), false)?;
         check_svg(&dir, "fig5_error_bands.svg", &[BANDS_TITLE, "over 0 campaigns"])?;

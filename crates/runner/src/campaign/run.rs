@@ -1,22 +1,25 @@
-//! One campaign: flights of the true aircraft, each followed by the Kalman update of the
-//! disturbance estimate (Eqs. (13)-(14)), the input update (Eqs. (15)-(17)) and the next
-//! reference (Eq. (19)); and the noise floor.
+//! One campaign: flights of the true aircraft, each preceded, at its gate, by the input update
+//! (Eqs. (15)-(17)) and its reference (Eq. (19)) for its own measured initial deviation, and
+//! followed by the Kalman update of the disturbance estimate (Eqs. (13)-(14)); and the noise
+//! floor.
 
-use super::config::{CampaignConfig, FailurePolicy, FlightMode};
+use super::config::{CampaignConfig, FailurePolicy, FlightMode, InitialDeviation};
 use anyhow::{Context, Result, bail};
 use faer::Col;
 use ilc_dynamics::linearize::{Matrix, linearize_along};
 use ilc_dynamics::vertical::{H, M, NU, NX, X};
 use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
 use ilc_envelope::EnvelopeSettings;
-use ilc_estimation::{Covariance, KalmanFilter, KalmanSettings, input_free_measurement};
+use ilc_estimation::{
+    Covariance, KalmanFilter, KalmanSettings, disturbance_measurement, input_free_measurement,
+};
 use ilc_lifted::{LiftedSystem, Scaling, closed_loop};
 use ilc_planner::Reference;
 use ilc_sim::{
     Feedforward, Flight, FlightDrift, Scenario, Simulator, Tracking, flight_seed, lqr_gains,
 };
 use ilc_update::envelope::envelope_constraints;
-use ilc_update::{InputUpdate, next_reference};
+use ilc_update::{InputUpdate, next_reference, next_reference_at_gate};
 use std::time::Instant;
 
 /// The scalars one flight gave: what a campaign keeps of every flight (and checkpoints).
@@ -37,11 +40,14 @@ pub struct FlightSummary {
     /// Time errors at the waypoints (true minus planned time at their along-track
     /// positions), s: `(name, error)`.
     pub waypoint_time_errors_s: Vec<(String, f64)>,
-    /// The update after this flight: status, iterations, wall time.
+    /// The update solved at this aircraft's gate, which gave this flight its input and
+    /// reference (from the estimate after the previous flight and this aircraft's measured
+    /// initial deviation): its status, or why there was none (the first flight, or the
+    /// previous flight failed).
     pub update_status: String,
-    /// Interior-point iterations of the update.
+    /// Interior-point iterations of that update.
     pub update_iterations: u32,
-    /// Wall time of the Kalman update, input update and next reference, ms.
+    /// Wall time of that update and its reference (Eq. (19)) at the gate, ms.
     pub update_ms: f64,
     /// Envelope excursions and engine saturations of the true flight.
     pub envelope_events: Vec<EventRecord>,
@@ -49,11 +55,11 @@ pub struct FlightSummary {
     /// non-finite), and why.
     pub stopped: Option<String>,
     /// Whether the flight failed (stopped early): it gave no measurement, the filter made its
-    /// time update alone, the input update was skipped, and the next flight flies by
+    /// time update alone, the next aircraft's update is skipped, and it flies by
     /// `flight.on_failure`.
     pub failed: bool,
-    /// Whether the update after this flight gave a next reference (Eq. (19)).
-    pub has_next_reference: bool,
+    /// Whether the update at this aircraft's gate gave it a reference (Eq. (19)).
+    pub has_handed_reference: bool,
 }
 
 /// One envelope event of a true flight, as the outputs give it: a run of consecutive samples
@@ -105,7 +111,7 @@ impl EventRecord {
 }
 
 /// The trajectory of one flight: true states, measured states, applied inputs, and the
-/// reference handed to the next aircraft (Eq. (19)). [`Learner::run`] hands it to its
+/// reference handed to this aircraft at its gate (Eq. (19)). [`Learner::run`] hands it to its
 /// `after_flight` hook and drops it, so that a campaign's memory does not grow with its
 /// flights; the plots read the flights they draw back from `trajectories/`.
 #[derive(Clone, Debug)]
@@ -116,12 +122,13 @@ pub struct Trajectory {
     pub measured: Vec<[f64; NX]>,
     /// Inputs applied by the engine and wing, `0..N`.
     pub applied_inputs: Vec<[f64; NU]>,
-    /// The reference handed to the next aircraft, samples `0..=N`, if the update succeeded:
-    /// in feedforward the nominal model's prediction under the next input, `x_N` of Eq.
-    /// (19) (with `x_N(0) = x*(0)`); in reference mode what the next aircraft's tracking
-    /// controller follows, `x*(k) + r~(k)` for `k = 0..N-1`, and no value (NaN) at `N`, where
-    /// the controller no longer acts.
-    pub next_reference: Option<Vec<[f64; NX]>>,
+    /// The reference handed to this aircraft at its gate, samples `0..=N`, if the update
+    /// there succeeded: in feedforward the nominal model's prediction under its input, `x_N`
+    /// of Eq. (19) with the free response of its initial deviation (`x_N(0) = x*(0) + x~0`,
+    /// `x~0` as the learner uses it, see `learning.initial_deviation`); in reference mode
+    /// what its tracking controller follows, `x*(k) + r~(k)` for `k = 0..N-1`, and no value
+    /// (NaN) at `N`, where the controller no longer acts.
+    pub handed_reference: Option<Vec<[f64; NX]>>,
 }
 
 /// What one flight gave: its summary and, where it is held, its trajectory.
@@ -135,13 +142,16 @@ pub struct FlightRecord {
 
 /// Where a campaign stands after a complete flight: everything the next flight and the
 /// final outputs need, so that a campaign resumed from it (see `checkpoint`) continues
-/// exactly. The flights' noise comes from `flight_seed(seed, j)`, so no generator state is
-/// needed.
+/// exactly. The next aircraft's update is solved at its gate, from this state and its own
+/// measured initial deviation, so it is not part of the state. The flights' noise (and the
+/// gate's) comes from `flight_seed(seed, j)`, so no generator state is needed.
 #[derive(Clone, Debug)]
 pub struct CampaignState {
     /// The summaries of the flights flown, `1..=j`.
     pub records: Vec<FlightSummary>,
-    /// The decision deviation the next flight flies (`u~` or `r~`).
+    /// The decision deviation (`u~` or `r~`) the next flight flies unless the update at its
+    /// gate gives another: this flight's, or after a failed flight the one
+    /// `flight.on_failure` keeps.
     pub decision: Vec<f64>,
     /// The decision of the last flight that completed, for `flight.on_failure = "keep_input"`.
     pub last_good_decision: Vec<f64>,
@@ -213,11 +223,24 @@ pub struct Learner<'a> {
     first_update: std::sync::Mutex<Option<InputUpdate>>,
 }
 
+/// The update at an aircraft's gate, as its flight's record reports it.
+struct AtGate {
+    /// The solver's status, or why no update was solved.
+    status: String,
+    /// Interior-point iterations.
+    iterations: u32,
+    /// Wall time of the update and its reference, ms.
+    ms: f64,
+    /// The reference handed to the aircraft, if the update succeeded.
+    handed: Option<Vec<[f64; NX]>>,
+}
+
 /// The learning state of one campaign between flights.
 struct Campaign {
     update: InputUpdate,
     kalman: KalmanFilter,
-    /// The decision deviation the next flight flies (`u~` or `r~`).
+    /// The decision deviation (`u~` or `r~`) the next flight flies unless the update at its
+    /// gate gives another.
     decision: Col<f64>,
     /// The decision of the last flight that completed.
     last_good: Col<f64>,
@@ -343,9 +366,10 @@ impl<'a> Learner<'a> {
         })
     }
 
-    /// The reference handed to the next aircraft, which flies the decision `decision`
-    /// (samples `0..=N`, see [`Trajectory::next_reference`]).
-    fn handed_reference(&self, decision: &Col<f64>) -> Result<Vec<[f64; NX]>> {
+    /// The reference handed to an aircraft that flies the decision `decision` from the
+    /// initial deviation `x0` (as the learner uses it; samples `0..=N`, see
+    /// [`Trajectory::handed_reference`]).
+    fn handed_reference(&self, decision: &Col<f64>, x0: &Col<f64>) -> Result<Vec<[f64; NX]>> {
         let (reference, n) = (&self.reference, self.n);
         if self.gains.is_some() {
             // Reference mode: the decision is r~, and the tracker follows x* + r~.
@@ -355,21 +379,54 @@ impl<'a> Learner<'a> {
             handed.push([f64::NAN; NX]);
             return Ok(handed);
         }
-        // Feedforward: Eq. (19), the nominal model's prediction under u* + u~.
-        let predicted = next_reference(
-            &self.lifted,
-            decision.as_ref(),
-            self.x_desired.as_ref(),
-            self.decision_desired.as_ref(),
-            self.x_desired.as_ref(),
-        )?;
-        Ok(std::iter::once(reference.states[0])
+        // Feedforward: Eq. (19), the nominal model's prediction under u* + u~, from the gate
+        // (d0 of Eq. (19) kept).
+        let (start, predicted) = match self.config.learning.initial_deviation {
+            InitialDeviation::Ignored => (
+                reference.states[0],
+                next_reference(
+                    &self.lifted,
+                    decision.as_ref(),
+                    self.x_desired.as_ref(),
+                    self.decision_desired.as_ref(),
+                    self.x_desired.as_ref(),
+                )?,
+            ),
+            InitialDeviation::Measured => (
+                std::array::from_fn(|i| reference.states[0][i] + x0[i]),
+                next_reference_at_gate(
+                    &self.lifted,
+                    x0.as_ref(),
+                    decision.as_ref(),
+                    self.x_desired.as_ref(),
+                    self.decision_desired.as_ref(),
+                    self.x_desired.as_ref(),
+                )?,
+            ),
+        };
+        Ok(std::iter::once(start)
             .chain((0..n).map(|k| std::array::from_fn(|i| predicted.states[k * NX + i])))
             .collect())
     }
 
+    /// The initial deviation `x~0` of the flight with seed `seed` as the learner uses it
+    /// (`learning.initial_deviation`): its gate state as measured, minus the planned one
+    /// (the sensors' noise included: the learner never sees the true state); or zero.
+    fn initial_deviation(&self, seed: u64) -> Col<f64> {
+        match self.config.learning.initial_deviation {
+            InitialDeviation::Ignored => Col::zeros(NX),
+            InitialDeviation::Measured => {
+                let planned = &self.reference.states[0];
+                let gate = self.truth.gate(planned, seed);
+                Col::from_fn(NX, |i| gate.measured[i] - planned[i])
+            }
+        }
+    }
+
     /// Runs one campaign with the campaign seed `seed`; `progress` advances by one per
-    /// flight (the noise-floor flights included).
+    /// flight (the noise-floor flights included). Each flight `j`: at its gate, the update
+    /// for its measured initial deviation gives its decision and reference; it flies; its
+    /// measurement updates the Kalman estimate.
     ///
     /// `resume` continues from the state after a flight (flights `1..=j` are not flown
     /// again). After every flight `after_flight` gets the flight's summary, its trajectory
@@ -387,8 +444,10 @@ impl<'a> Learner<'a> {
         let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
         for j in campaign.records.len() + 1..=self.config.flights {
             let drift = self.config.drift.at(seed, j);
+            let x0 = self.initial_deviation(flight_seed(seed, j));
+            let at_gate = self.at_gate(&x0, &mut campaign)?;
             let flight = self.fly(&self.truth, &campaign.decision, flight_seed(seed, j), &drift);
-            let (summary, trajectory) = self.learn(j, flight, &mut campaign)?;
+            let (summary, trajectory) = self.learn(j, flight, &x0, at_gate, &mut campaign)?;
             campaign.records.push(summary);
             let state = CampaignState {
                 records: std::mem::take(&mut campaign.records),
@@ -478,21 +537,52 @@ impl<'a> Learner<'a> {
         }
     }
 
-    /// Learns from flight `j`: a complete flight's measurement updates the Kalman estimate,
-    /// the input update gives the next decision and the next reference (Eq. (19)); a failed
-    /// one leaves the filter its time update alone and the next flight flies by
-    /// `flight.on_failure`. Returns the flight's summary and trajectory.
+    /// The update for the next aircraft at its gate, with its initial deviation `x0` (as the
+    /// learner uses it): from the estimate after the previous flight, its decision
+    /// (`campaign.decision`, kept where the update fails) and its reference (Eq. (19)). The
+    /// first aircraft flies the plan; after a failed flight the update is skipped and the
+    /// aircraft flies what `flight.on_failure` kept.
+    fn at_gate(&self, x0: &Col<f64>, campaign: &mut Campaign) -> Result<AtGate> {
+        let start = Instant::now();
+        let (mut iterations, mut handed) = (0, None);
+        let status = match campaign.records.last() {
+            None => "none: the first flight flies the plan".to_string(),
+            Some(previous) if previous.failed => format!("skipped: flight {} failed", previous.j),
+            Some(_) => {
+                let estimate = campaign.kalman.estimate();
+                let outcome = match self.config.learning.initial_deviation {
+                    InitialDeviation::Ignored => campaign.update.solve(estimate)?,
+                    InitialDeviation::Measured => {
+                        campaign.update.solve_at_gate(x0.as_ref(), estimate)?
+                    }
+                };
+                iterations = outcome.iterations;
+                // A failed update keeps the previous input (and says so in the status).
+                if let Some(solution) = outcome.solution {
+                    campaign.decision = solution.input;
+                    handed = Some(self.handed_reference(&campaign.decision, x0)?);
+                }
+                outcome.status.name().to_string()
+            }
+        };
+        Ok(AtGate { status, iterations, ms: start.elapsed().as_secs_f64() * 1e3, handed })
+    }
+
+    /// Learns from flight `j`, which started from the initial deviation `x0` (as the learner
+    /// uses it) after the update `at_gate`: a complete flight's measurement, its own free
+    /// response removed, updates the Kalman estimate; a failed one leaves the filter its time
+    /// update alone and the next flight flies by `flight.on_failure`. Returns the flight's
+    /// summary and trajectory.
     fn learn(
         &self,
         j: usize,
         flight: Flight,
+        x0: &Col<f64>,
+        at_gate: AtGate,
         campaign: &mut Campaign,
     ) -> Result<(FlightSummary, Trajectory)> {
         let (reference, n, lifted) = (&self.reference, self.n, &self.lifted);
         let complete = is_complete(&flight, n);
-        let start = Instant::now();
-        let (mut status, mut iterations, mut next) =
-            ("skipped: the flight failed".to_string(), 0, None);
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
         if complete {
@@ -504,19 +594,19 @@ impl<'a> Learner<'a> {
                 rms[i] = (values.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
                 max_abs[i] = values.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
             }
-            let z = input_free_measurement(lifted, campaign.decision.as_ref(), y.as_ref())?;
+            // Eq. (13) with the flight's own free response removed (Eq. (10)'s d0 of its
+            // measured initial deviation), so that it does not enter the estimate.
+            let u = campaign.decision.as_ref();
+            let z = match self.config.learning.initial_deviation {
+                InitialDeviation::Ignored => input_free_measurement(lifted, u, y.as_ref())?,
+                InitialDeviation::Measured => {
+                    disturbance_measurement(lifted, x0.as_ref(), u, y.as_ref())?
+                }
+            };
             campaign
                 .kalman
                 .update(z.as_ref())
                 .with_context(|| format!("Kalman update after flight {j}"))?;
-            let outcome = campaign.update.solve(campaign.kalman.estimate())?;
-            status = outcome.status.name().to_string();
-            iterations = outcome.iterations;
-            // A failed update keeps the previous input (and says so in the status).
-            if let Some(solution) = outcome.solution {
-                campaign.decision = solution.input;
-                next = Some(self.handed_reference(&campaign.decision)?);
-            }
         } else {
             // No measurement: the filter's time update alone (its drift is not forgotten).
             campaign.kalman.skip();
@@ -532,7 +622,6 @@ impl<'a> Learner<'a> {
                 FailurePolicy::KeepLastGoodInput => campaign.decision = campaign.last_good.clone(),
             }
         }
-        let update_ms = start.elapsed().as_secs_f64() * 1e3;
         let waypoint_time_errors_s = self
             .waypoints
             .iter()
@@ -556,26 +645,28 @@ impl<'a> Learner<'a> {
             },
             fuel_kg: if complete { flight.states[0][M] - flight.states[n][M] } else { f64::NAN },
             waypoint_time_errors_s,
-            update_status: status,
-            update_iterations: iterations,
-            update_ms,
+            update_status: at_gate.status,
+            update_iterations: at_gate.iterations,
+            update_ms: at_gate.ms,
             envelope_events: flight.events.iter().map(EventRecord::of).collect(),
             stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
             failed: !complete,
-            has_next_reference: next.is_some(),
+            has_handed_reference: at_gate.handed.is_some(),
         };
         let trajectory = Trajectory {
             true_states: flight.states,
             measured: flight.measured,
             applied_inputs: flight.applied_inputs,
-            next_reference: next,
+            handed_reference: at_gate.handed,
         };
         Ok((summary, trajectory))
     }
 
     /// The noise floor: the mean e_w of flights of the nominal aircraft under the same
     /// noise, flying the reference (flights that stop early are left out), and the e_w of
-    /// each.
+    /// each. The noise includes the per-flight variation of the gate state, and nothing is
+    /// subtracted: the floor is the error the nominal aircraft flying its plan sees, free
+    /// response of its gate deviation included.
     fn noise_floor(&self, seed: u64, progress: &indicatif::ProgressBar) -> (f64, Vec<f64>) {
         let (reference, n) = (&self.reference, self.n);
         let flights: Vec<f64> = (0..self.config.noise_floor_flights)
@@ -621,5 +712,102 @@ mod tests {
         assert_eq!(learner.truth.effects(), &config.truth_effects);
         // The noise floor's nominal aircraft is plain BADA.
         assert!(learner.nominal_truth.effects().is_none());
+    }
+
+    /// The default campaign without any noise, `flights` long, with a noise floor of one
+    /// flight.
+    fn quiet_default(flights: usize) -> CampaignConfig {
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let mut config = CampaignConfig::load(&campaigns.join("default.toml")).expect("loads");
+        config.noise = ilc_sim::NoiseSettings::none();
+        config.flights = flights;
+        config.noise_floor_flights = 1;
+        config
+    }
+
+    /// The records of a campaign of `config` and the Kalman estimate after each flight.
+    fn run_campaign(config: &CampaignConfig) -> (Vec<FlightSummary>, Vec<Vec<f64>>) {
+        let reference = super::super::reference::of(&config.reference).expect("reference");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
+        let learner =
+            Learner::new(config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
+        let mut estimates = Vec::new();
+        let mut keep = |_: &FlightSummary, _: &Trajectory, state: &CampaignState| {
+            estimates.push(state.kalman.estimate.clone());
+            Ok(())
+        };
+        let progress = indicatif::ProgressBar::hidden();
+        let result = learner.run(config.seed, &progress, None, &mut keep).expect("runs");
+        (result.flights.into_iter().map(|f| f.summary).collect(), estimates)
+    }
+
+    /// The distance of two estimates in the units of Eq. (18) (the mass included).
+    fn distance(a: &[f64], b: &[f64], config: &CampaignConfig) -> f64 {
+        let n = a.len() / NX;
+        let scaling = Scaling::new(n, &config.learning.state_scale, &[1.0; NX], None).expect("ok");
+        scaling.weighted_error(Col::from_fn(a.len(), |r| a[r] - b[r]).as_ref())
+    }
+
+    #[test]
+    fn a_measured_zero_initial_deviation_learns_as_the_ignored_one_bit_for_bit() {
+        // No noise and no mass offset: every gate is the planned state, measured exactly, so
+        // the measured deviation is zero and both readings of d0 must leave the numbers as
+        // they are without them.
+        let mut config = quiet_default(3);
+        config.truth.mass_offset_kg = 0.0;
+        config.learning.initial_deviation = InitialDeviation::Ignored;
+        let (ignored, ignored_estimates) = run_campaign(&config);
+        config.learning.initial_deviation = InitialDeviation::Measured;
+        let (measured, measured_estimates) = run_campaign(&config);
+        let bits = |records: &[FlightSummary]| -> Vec<u64> {
+            records
+                .iter()
+                .flat_map(|r| [r.weighted_error, r.final_alt_error_m])
+                .map(f64::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&ignored), bits(&measured));
+        assert_eq!(ignored_estimates, measured_estimates);
+        assert_eq!(ignored[1].update_status, "solved");
+    }
+
+    #[test]
+    fn with_a_varying_gate_the_estimate_learns_the_disturbance_of_a_fixed_gate() {
+        // No other noise: the estimate after six flights of a campaign whose gate varies
+        // (at the plausible magnitudes of gate-variation.toml, and twice those) against the
+        // one of the same campaign with a fixed gate, each learner handling the gate alike.
+        // With the flights' own free responses removed from the measurements (the fixed
+        // gate's is that of the repetitive mass offset, measured exactly here), what remains
+        // is the same repetitive disturbance up to the linear model's error, second order in
+        // the deviation; left in, the free responses scatter the estimate, first order.
+        let flights = 6;
+        let estimate_after = |scale: f64, handling: InitialDeviation| {
+            let mut config = quiet_default(flights);
+            config.noise.initial_state_std = [2.5, 0.005, 300.0, 30.0, 300.0].map(|s| scale * s);
+            config.learning.initial_deviation = handling;
+            let (records, estimates) = run_campaign(&config);
+            assert!(records.iter().all(|r| !r.failed), "every flight completes");
+            estimates[flights - 1].clone()
+        };
+        let config = quiet_default(flights);
+        let gap = |scale: f64, handling: InitialDeviation| {
+            let fixed = estimate_after(0.0, handling);
+            distance(&estimate_after(scale, handling), &fixed, &config)
+        };
+        let fixed = estimate_after(0.0, InitialDeviation::Measured);
+        let size = distance(&fixed, &vec![0.0; fixed.len()], &config);
+        let (with_d0, without_d0) =
+            (gap(1.0, InitialDeviation::Measured), gap(1.0, InitialDeviation::Ignored));
+        // Measured: 9.0 with d0 against 111 without, of an estimate of size 1365.
+        assert!(with_d0 < 0.02 * size, "{with_d0} against the disturbance's {size}");
+        assert!(with_d0 < 0.15 * without_d0, "{with_d0} with d0 against {without_d0} without");
+        // Twice the variation: the gap with d0 grows about fourfold (41.8; one update of the
+        // six is then primal_infeasible, a gate 10 m/s slow against the plan's 7 m/s above
+        // the minimum speed), the one without twofold (219).
+        let with_twice = gap(2.0, InitialDeviation::Measured);
+        let without_twice = gap(2.0, InitialDeviation::Ignored);
+        assert!(with_twice / with_d0 > 3.0, "{with_twice} after {with_d0}");
+        let ratio = without_twice / without_d0;
+        assert!((1.7..2.3).contains(&ratio), "{without_twice} after {without_d0}");
     }
 }

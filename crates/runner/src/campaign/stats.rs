@@ -130,7 +130,7 @@ mod tests {
                 envelope_events: Vec::new(),
                 stopped: None,
                 failed,
-                has_next_reference: !failed,
+                has_handed_reference: !failed,
             },
             trajectory: None,
         };

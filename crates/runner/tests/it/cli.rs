@@ -389,20 +389,31 @@ fn campaign_learns_and_writes_its_outputs_and_keeps_them_unless_forced() {
     assert!(flights[0]["final_alt_error_m"].as_f64().expect("alt") < -1000.0);
     assert!(e[2] < 0.1 * e[0] && e[3] < 0.1 * e[0], "{e:?}");
     assert!(e[3] < 3.0 * floor, "{e:?} against {floor}");
+    // The first aircraft flies the plan; each later one the update solved at its gate.
+    assert_eq!(flights[0]["update_status"], "none: the first flight flies the plan");
     for f in flights {
-        assert_eq!(f["update_status"], "solved");
+        if f["j"] != 1 {
+            assert_eq!(f["update_status"], "solved");
+        }
         for key in ["fuel_kg", "update_ms"] {
             assert!(f[key].as_f64().is_some_and(f64::is_finite), "{key}");
         }
     }
     let csv = std::fs::read_to_string(out_dir.join("flights.csv")).expect("flights.csv");
     assert_eq!(csv.lines().count(), 5);
-    // In feedforward the reference handed over is Eq. (19)'s prediction: it starts at the
-    // planned initial state and is defined at every sample.
+    // In feedforward the reference handed to the second aircraft at its gate is Eq. (19)'s
+    // prediction: without a gate variation it starts at the planned initial state, is
+    // defined at every sample, and is not the plan.
+    let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_2.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (handed_h, planned_h) = (col("handed_reference_h_m"), col("reference_h_m"));
+    assert_eq!(rows[0][handed_h], rows[0][planned_h]);
+    assert!(rows.iter().all(|r| r[handed_h].is_finite()));
+    assert!(rows.iter().any(|r| r[handed_h] != r[planned_h]));
+    // The first aircraft flies the plan, which its trajectory gives as its reference.
     let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_1.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    assert_eq!(rows[0][col("next_reference_h_m")], rows[0][col("reference_h_m")]);
-    assert!(rows.iter().all(|r| r[col("next_reference_h_m")].is_finite()));
+    assert!(rows.iter().all(|r| r[col("handed_reference_h_m")] == r[col("reference_h_m")]));
     for j in 1..=4 {
         assert!(out_dir.join(format!("trajectories/flight_{j}.csv")).exists());
     }
@@ -665,14 +676,14 @@ fn a_reference_mode_campaign_learns_on_top_of_the_tracking_controller() {
     // The controller alone keeps the first flight near the plan; the learned reference
     // lowers the error further (the regression curve holds the exact values).
     assert!(e[0] < 100.0 && e[2] < e[0], "{e:?}");
-    // The trajectory hands over the reference the next aircraft's controller tracks,
-    // x* + r~ at k = 0..N-1, with no value at N: not the planned x* (r~ is not zero after a
-    // learning step, also at k = 0) and not a prediction of the states.
-    let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_1.csv"));
+    // The second trajectory gives the reference its aircraft's controller tracked, handed to
+    // it at its gate, x* + r~ at k = 0..N-1, with no value at N: not the planned x* (r~ is
+    // not zero after a learning step, also at k = 0) and not a prediction of the states.
+    let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_2.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    let (next_h, planned_h) = (col("next_reference_h_m"), col("reference_h_m"));
+    let (next_h, planned_h) = (col("handed_reference_h_m"), col("reference_h_m"));
     let last = rows.last().expect("rows");
-    assert!(last[next_h].is_nan() && last[col("next_reference_tas_m_s")].is_nan(), "{last:?}");
+    assert!(last[next_h].is_nan() && last[col("handed_reference_tas_m_s")].is_nan(), "{last:?}");
     assert!(rows[..rows.len() - 1].iter().all(|r| r[next_h].is_finite()));
     let moved = rows[..rows.len() - 1].iter().filter(|r| r[next_h] != r[planned_h]).count();
     assert!(moved > rows.len() / 2, "only {moved} of {} samples moved", rows.len());

@@ -41,12 +41,17 @@ fn a_flight_that_leaves_the_envelope_is_failed_and_the_last_good_input_flies_nex
     .expect("JSON");
     let flights = summary["flights"].as_array().expect("flights");
     assert_eq!(flights.len(), 3);
-    for f in flights {
+    for (i, f) in flights.iter().enumerate() {
         assert_eq!(f["failed"], true, "{f}");
         let stopped = f["stopped"].as_str().expect("a reason");
         assert!(stopped.contains("left the envelope"), "{stopped}");
         assert!(f["weighted_error"].is_null(), "no e_w of an incomplete flight");
-        assert_eq!(f["update_status"], "skipped: the flight failed");
+        // No update at the gate of an aircraft after a failed flight.
+        let status = match i {
+            0 => "none: the first flight flies the plan".to_string(),
+            _ => format!("skipped: flight {i} failed"),
+        };
+        assert_eq!(f["update_status"], status.as_str());
     }
     // No flight completed, so every flight flew the nominal input: each trajectory's commanded
     // thrust is the planned one wherever the engine did not clip it.

@@ -3,8 +3,8 @@
 
 use super::schema::*;
 use super::{
-    AircraftChoice, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy, FlightMode, Learning,
-    ReferenceSource,
+    AircraftChoice, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy, FlightMode,
+    InitialDeviation, Learning, ReferenceSource,
 };
 use anyhow::Result;
 use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
@@ -536,9 +536,17 @@ impl Checker<'_> {
         Ok(limits)
     }
 
-    pub(super) fn learning(&self, raw: Field<RawLearning>) -> Result<Learning> {
+    /// `[learning]`; `gate_varies` (some `noise.initial_state_std` is not zero) sets the
+    /// default of `learning.initial_deviation`.
+    pub(super) fn learning(&self, raw: Field<RawLearning>, gate_varies: bool) -> Result<Learning> {
         let (l, _) = section(raw);
         use ilc_update::{Difference, Formulation, Norm};
+        let initial_deviation = self.choice(
+            &l.initial_deviation,
+            "learning.initial_deviation",
+            if gate_varies { InitialDeviation::Measured } else { InitialDeviation::Ignored },
+            &[("measured", InitialDeviation::Measured), ("ignored", InitialDeviation::Ignored)],
+        )?;
         let norm = self.choice(
             &l.norm,
             "learning.norm",
@@ -622,6 +630,7 @@ impl Checker<'_> {
         };
         Ok(Learning {
             omega_schedule,
+            initial_deviation,
             update: ilc_update::UpdateSettings {
                 norm,
                 alpha,

@@ -59,6 +59,21 @@ pub enum FailurePolicy {
     Abort,
 }
 
+/// Which initial deviation `x~0` of each flight the learner uses in Eq. (10)'s free response
+/// `d0` (`learning.initial_deviation`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialDeviation {
+    /// `measured`: the flight's gate state as its sensors measured it, minus the planned one
+    /// (measurement noise included; the learner never sees the true one). Both readings of
+    /// `d0` apply: the Kalman measurement of flight `j` removes flight `j`'s own free
+    /// response, and the update for aircraft `j + 1`, solved at its gate, predicts with its
+    /// own (Eqs. (15), (19)).
+    Measured,
+    /// `ignored`: `x~0 = 0`, `d0 = 0`; a deviation at the gate is left to the disturbance
+    /// estimate (its repetitive part) and to the noise (the rest).
+    Ignored,
+}
+
 /// A validated campaign (SI).
 #[derive(Clone, Debug)]
 pub struct CampaignConfig {
@@ -156,6 +171,8 @@ pub struct Learning {
     pub kalman_measurement_std: [f64; 5],
     /// How `Omega` changes over flights (`learning.omega_schedule_*`).
     pub omega_schedule: ilc_estimation::OmegaSchedule,
+    /// Which initial deviation the learner uses (`learning.initial_deviation`).
+    pub initial_deviation: InitialDeviation,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.
@@ -220,7 +237,8 @@ impl CampaignConfig {
         let (bada_dir, aircraft_code) = checker.aircraft(raw.aircraft, "aircraft")?;
         let (truth, mass_offset_line, truth_aircraft, truth_effects) = checker.truth(raw.truth)?;
         let noise = checker.noise(raw.noise)?;
-        let learning = checker.learning(raw.learning)?;
+        let gate_varies = noise.initial_state_std.iter().any(|std| *std != 0.0);
+        let learning = checker.learning(raw.learning, gate_varies)?;
         let (noise_floor, _) = section(raw.noise_floor);
         let noise_floor_flights = match &noise_floor.flights {
             Some(n) => checker.count(n, "noise_floor.flights", 1, MAX_FLIGHTS)?,

@@ -132,6 +132,7 @@ pub(super) struct RawLearning {
     pub(super) kalman_measurement_std: Field<[Spanned<f64>; 5]>,
     pub(super) omega_schedule_ratio: Field<f64>,
     pub(super) omega_schedule_floor: Field<f64>,
+    pub(super) initial_deviation: Field<String>,
 }
 
 /// The learning defaults (`docs/campaigns.md`).

@@ -219,6 +219,7 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("omega_std = [0.2,", "omega_schedule_ratio = 1.5\nomega_schedule_floor = 0.1\nomega_std = [0.2,", "omega_schedule_ratio => learning.omega_schedule_ratio: 1.5: expected a number in (0, 1]"),
         ("wind_scale_std = 0.05", "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, -300.0, 30.0, 300.0]", "initial_state_std => noise.initial_state_std[2]: -300: expected a finite number >= 0"),
         ("wind_scale_std = 0.05", "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005]", "initial_state_std => noise.initial_state_std: invalid length 2"),
+        ("alpha = 0.001", "alpha = 0.001\ninitial_deviation = \"true\"", "initial_deviation => learning.initial_deviation: \"true\": expected \"measured\" or \"ignored\""),
         ("[noise]", "[truth.aircraft]\ncod = \"A320\"\n\n[noise]", "cod = => truth.aircraft.cod: unknown field `cod` ... `bada_dir` ... `code`"),
         // Keys that belong together or are required.
         ("[reference]", "[reference]\nplan = \"a.toml\"", "[reference] => reference: exactly one of ... found `file` and `plan`"),
@@ -575,6 +576,33 @@ fn docs_campaigns_md_documents_every_key_of_the_campaign_file() {
         }
     }
     assert!(gaps.is_empty(), "{}:\n  {}", docs_path.display(), gaps.join("\n  "));
+}
+
+#[test]
+fn the_gate_variation_and_the_learners_initial_deviation_are_read() {
+    use super::InitialDeviation;
+    let dir = scratch("config-gate");
+    // Without the key, no gate variation, and the learner has no deviation to use.
+    let (_, result) = load_bytes(&dir, default_text().as_bytes());
+    let config = result.expect("the default campaign");
+    assert_eq!(config.noise.initial_state_std, [0.0; 5]);
+    assert_eq!(config.learning.initial_deviation, InitialDeviation::Ignored);
+    // A varying gate: the learner uses each flight's measured deviation, unless told not to.
+    let varied = default_text().replace(
+        "wind_scale_std = 0.05",
+        "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, 300.0, 30.0, 300.0]",
+    );
+    let (_, result) = load_bytes(&dir, varied.as_bytes());
+    let config = result.expect("a varying gate");
+    assert_eq!(config.noise.initial_state_std, [2.5, 0.005, 300.0, 30.0, 300.0]);
+    assert_eq!(config.learning.initial_deviation, InitialDeviation::Measured);
+    let ignored = varied.replace("alpha = 0.001", "alpha = 0.001\ninitial_deviation = \"ignored\"");
+    let (_, result) = load_bytes(&dir, ignored.as_bytes());
+    assert_eq!(result.expect("ignored").learning.initial_deviation, InitialDeviation::Ignored);
+    let measured =
+        default_text().replace("alpha = 0.001", "alpha = 0.001\ninitial_deviation = \"measured\"");
+    let (_, result) = load_bytes(&dir, measured.as_bytes());
+    assert_eq!(result.expect("measured").learning.initial_deviation, InitialDeviation::Measured);
 }
 
 #[test]
