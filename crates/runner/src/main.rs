@@ -60,8 +60,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run a learning campaign (TOML): flights of the true aircraft, the Kalman estimate of
-    /// the repetitive disturbance and the constrained input update after each; writes
+    /// Run a learning campaign (TOML): flights of the true aircraft, each after the
+    /// constrained input update at its gate and followed by the Kalman estimate of the
+    /// repetitive disturbance; writes
     /// summary.json, flights.csv and trajectories/ under --out (default
     /// `target/campaigns/<name>`).
     Campaign {
