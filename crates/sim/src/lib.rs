@@ -69,7 +69,7 @@ pub use ilc_dynamics::ModelParameters;
 pub use model::FlightModel;
 pub use seed::{flight_seed, splitmix64};
 pub use settings::{DEFAULT_DRAG_RISE_FACTOR, NoiseSettings, Scenario, TruthEffects};
-pub use simulator::{Controller, Feedforward, Simulator, THRUST_IDLE, THRUST_MAX_CLIMB};
+pub use simulator::{Controller, Feedforward, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB};
 pub use tracking::{Tracking, lqr_gains};
 
 use thiserror::Error;

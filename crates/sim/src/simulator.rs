@@ -8,7 +8,7 @@ use crate::hard_limits::{Crossing, HardLimits};
 use crate::model::FlightModel;
 use crate::noise::{GaussMarkov, standard_normal};
 use crate::seed::{Source, source_rng};
-use crate::settings::{Scenario, TruthEffects, validate_discretization};
+use crate::settings::{NoiseSettings, Scenario, TruthEffects, validate_discretization};
 use ilc_bada::Aircraft;
 use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel};
 use ilc_dynamics::{Discretization, Dynamics, step};
@@ -203,12 +203,7 @@ impl Simulator {
                 * (if self.wind_variation_only { 0.0 } else { 1.0 }
                     + noise.wind_scale_std * standard_normal(&mut atmosphere_rng)),
         };
-        let mut truth = self.truth.clone();
-        truth.params.isa_dev_k = conditions.isa_dev_k;
-        // The wind is resolved on the course: veering it by a turns it a further from the
-        // course, as turning the course back by a would.
-        truth.params.course_rad -= drift.wind_direction_rad;
-        let mut model = FlightModel::new(truth, conditions.wind_scale).with_effects(&self.effects);
+        let mut model = self.flight_model(&conditions, drift);
         let mut gust_rng = source_rng(seed, Source::Gust);
         let mut gust = GaussMarkov::new(
             [noise.gust_accel_std_m_s2, noise.gust_turn_std_rad_s],
@@ -289,6 +284,46 @@ impl Simulator {
         flight
     }
 
+    /// The true aircraft of a flight under `conditions`, its repetitive truth drifted by
+    /// `drift`, with the effects and no gust yet.
+    fn flight_model(&self, conditions: &FlightConditions, drift: &FlightDrift) -> FlightModel {
+        let mut truth = self.truth.clone();
+        truth.params.isa_dev_k = conditions.isa_dev_k;
+        // The wind is resolved on the course: veering it by a turns it a further from the
+        // course, as turning the course back by a would.
+        truth.params.course_rad -= drift.wind_direction_rad;
+        FlightModel::new(truth, conditions.wind_scale).with_effects(&self.effects)
+    }
+
+    /// The repetitive truth of a flight drifted by `drift`: the true aircraft, its effects and
+    /// its atmosphere as a flight of [`Simulator::fly_drifted`] meets them with every draw of
+    /// the noise at zero (the scenario's temperature deviation and wind, drifted; no gust).
+    /// Its step map is the one a flight of [`Simulator::without_noise`] integrates, so its
+    /// exact Jacobians ([`ilc_dynamics::linearize`]) are the true aircraft's. The spool lag
+    /// acts between samples and is not in it ([`SpoolLag`]).
+    pub fn repetitive_model(&self, drift: &FlightDrift) -> FlightModel {
+        let wind_scale = if self.wind_variation_only { 0.0 } else { 1.0 };
+        let conditions = FlightConditions {
+            isa_dev_k: self.truth.params.isa_dev_k + drift.isa_dev_k,
+            wind_scale: drift.wind_scale * wind_scale,
+        };
+        self.flight_model(&conditions, drift)
+    }
+
+    /// The same simulator without its non-repetitive noise ([`NoiseSettings::none`]): no
+    /// gust, no measurement noise, no per-flight variation of the atmosphere. Its flights
+    /// fly the repetitive truth alone, and every flight of the same inputs is the same.
+    pub fn without_noise(&self) -> Self {
+        let mut quiet = self.clone();
+        quiet.scenario.noise = NoiseSettings::none();
+        quiet
+    }
+
+    /// The engine's spool lag at this simulator's sample time, if the true aircraft has one.
+    pub fn spool_lag(&self) -> Option<SpoolLag> {
+        SpoolLag::new(self.effects.spool_time_constant_s, self.disc.dt_s)
+    }
+
     /// The first hard limit the finite state `x` has crossed, on the flight's true aircraft
     /// at the flight's temperature deviation.
     fn left_envelope(&self, model: &FlightModel, x: &[f64; NX]) -> Option<Crossing> {
@@ -358,9 +393,22 @@ impl Simulator {
     }
 }
 
-/// The engine's first-order spool lag `dT_e/dt = (T_c - T_e) / tau` under a command held
-/// over each sample, integrated exactly from sample to sample ([`TruthEffects`]).
-struct SpoolLag {
+/// The engine's first-order spool lag `dT_e/dt = (T_c - T_e) / tau` under a command `T_c`
+/// held over each sample, integrated exactly from sample to sample ([`TruthEffects`]).
+///
+/// Over a sample of length `dt`, with `delta = exp(-dt/tau)` and
+/// `mu = (tau/dt) (1 - exp(-dt/tau))`:
+///
+/// ```text
+/// T_e(k+1) = delta T_e(k) + (1 - delta) T_c(k)
+/// T(k)     = mu T_e(k) + (1 - mu) T_c(k)        (the mean of T_e over the sample)
+/// ```
+///
+/// `T(k)` is the thrust held over the sample, the one Eq. (23) integrates. The first command
+/// sets `T_e(0) = T_c(0)`: the engine starts established. Both lines are linear, so the lag
+/// is a linear system of its own (one state, `T_e`) between the command and the dynamics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpoolLag {
     /// `exp(-dt/tau)`: the part of the gap to the command left after one sample.
     decay: f64,
     /// `(tau/dt) (1 - exp(-dt/tau))`: the mean over a sample of the gap's decay.
@@ -372,7 +420,7 @@ struct SpoolLag {
 impl SpoolLag {
     /// The lag of time constant `tau_s` sampled at `dt_s`; `None` when there is no lag
     /// (`tau_s = 0`), so that the command then acts unchanged.
-    fn new(tau_s: f64, dt_s: f64) -> Option<Self> {
+    pub fn new(tau_s: f64, dt_s: f64) -> Option<Self> {
         (tau_s > 0.0).then(|| {
             let ratio = dt_s / tau_s;
             // `-expm1(-r)` is `1 - exp(-r)` without the cancellation of a long time constant.
@@ -380,14 +428,44 @@ impl SpoolLag {
         })
     }
 
+    /// `delta = exp(-dt/tau)`: `T_e(k+1) = delta T_e(k) + (1 - delta) T_c(k)`.
+    pub fn decay(&self) -> f64 {
+        self.decay
+    }
+
+    /// `mu = (tau/dt) (1 - exp(-dt/tau))`: `T(k) = mu T_e(k) + (1 - mu) T_c(k)`.
+    pub fn mean_decay(&self) -> f64 {
+        self.mean_decay
+    }
+
     /// The thrust held over the sample of the (clamped) command `command_n`, N: the mean of
     /// the lagged thrust over the sample. Advances `T_e` to the next sample. The first
     /// command sets `T_e(0)`, so that the engine starts established.
-    fn advance(&mut self, command_n: f64) -> f64 {
+    pub fn advance(&mut self, command_n: f64) -> f64 {
         let start = self.thrust_n.unwrap_or(command_n);
         let gap = start - command_n;
         self.thrust_n = Some(command_n + gap * self.decay);
         command_n + gap * self.mean_decay
+    }
+
+    /// The commands `T_c(0..N)` and engine thrusts `T_e(0..=N)` of an engine that starts
+    /// established and produced the thrusts `applied` (`T(0..N)`, what
+    /// [`SpoolLag::advance`] returned): the lag inverted sample by sample,
+    /// `T_c(k) = (T(k) - mu T_e(k)) / (1 - mu)`. A flight's `applied_inputs` give back the
+    /// clamped commands its engine followed.
+    pub fn invert(&self, applied: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let mut commands = Vec::with_capacity(applied.len());
+        let mut engine = Vec::with_capacity(applied.len() + 1);
+        let Some(&first) = applied.first() else { return (commands, engine) };
+        let mut thrust = first;
+        for &t in applied {
+            engine.push(thrust);
+            let command = (t - self.mean_decay * thrust) / (1.0 - self.mean_decay);
+            thrust = command + (thrust - command) * self.decay;
+            commands.push(command);
+        }
+        engine.push(thrust);
+        (commands, engine)
     }
 }
 
@@ -425,6 +503,49 @@ impl Controller for Feedforward<'_> {
 mod tests {
     use super::*;
     use ilc_dynamics::ModelParameters;
+
+    #[test]
+    fn the_spool_lag_inverted_gives_back_the_commands_and_the_engine_thrust() {
+        let mut lag = SpoolLag::new(2.0, 2.0).expect("a lag");
+        let commands = [100e3, 100e3, 120e3, 90e3, 90e3, 60e3, 110e3];
+        let applied: Vec<f64> = commands.iter().map(|&c| lag.advance(c)).collect();
+        let (back, engine) = lag.invert(&applied);
+        for (got, want) in back.iter().zip(commands) {
+            assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
+        }
+        // T_e(0) is the first command; T_e(N) is the lag's own state after the last sample.
+        assert_eq!(engine[0], commands[0]);
+        let last = lag.thrust_n.expect("advanced");
+        assert!((engine[commands.len()] - last).abs() < 1e-9 * last);
+        // The two lines of the lag, independently: T_e after one sample of a step from
+        // 100 kN to 120 kN is 120 - 20 e^-1 kN, and the mean over it 120 - 20 (1 - e^-1).
+        let step = SpoolLag::new(2.0, 2.0).expect("a lag");
+        let (_, engine) = step.invert(&[100e3, 120e3 - 20e3 * (1.0 - (-1.0f64).exp())]);
+        assert!((engine[2] - (120e3 - 20e3 * (-1.0f64).exp())).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_noise_free_flight_is_the_repetitive_model_stepped() {
+        use crate::settings::NoiseSettings;
+        let aircraft = ilc_bada::bundled::open_a320().expect("bundled aircraft");
+        let truth = ModelParameters { thrust_factor: 0.95, isa_dev_k: 4.0, ..ModelParameters::nominal() };
+        let noise = NoiseSettings { gust_accel_std_m_s2: 0.1, isa_dev_std_k: 2.0, ..NoiseSettings::none() };
+        let sim = Simulator::new(aircraft, Scenario { truth, noise }, Discretization::new(2.0))
+            .expect("valid")
+            .without_noise();
+        let drift = FlightDrift { wind_scale: 1.0, wind_direction_rad: 0.0, isa_dev_k: 1.5 };
+        let x0 = [110.0, 0.1, 0.0, 600.0, 65_000.0];
+        let inputs = vec![[110e3, 0.9]; 5];
+        let flight = sim.fly_drifted(&x0, 5, &mut Feedforward(&inputs), 7, &drift);
+        assert_eq!(flight.conditions.isa_dev_k, 5.5);
+        let model = sim.repetitive_model(&drift);
+        let mut x = x0;
+        for (k, u) in flight.applied_inputs.iter().enumerate() {
+            x = step(&model, sim.discretization(), &x, u, k);
+            assert_eq!(x, flight.states[k + 1]);
+        }
+        assert_eq!(flight.measured, flight.states);
+    }
 
     #[test]
     fn saturation_names_are_the_envelope_thrust_limits() {
