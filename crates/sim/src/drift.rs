@@ -71,6 +71,21 @@ impl DriftSettings {
         Ok(())
     }
 
+    /// Whether the truth does not drift at all (every standard deviation and trend 0), so
+    /// that every flight meets the scenario's truth itself.
+    pub fn is_none(&self) -> bool {
+        [
+            self.wind_scale_std,
+            self.wind_scale_trend,
+            self.wind_direction_std_rad,
+            self.wind_direction_trend_rad,
+            self.isa_dev_std_k,
+            self.isa_dev_trend_k,
+        ]
+        .iter()
+        .all(|v| *v == 0.0)
+    }
+
     /// The drift of flight `j` (1-based) of the campaign with seed `campaign_seed`: none at
     /// flight 1, then the sum over flights `i = 2..=j` of `trend + std w_i`, each `w_i` a
     /// standard normal draw of flight `i`'s own generator. So a flight's drift depends on

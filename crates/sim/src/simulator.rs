@@ -528,8 +528,10 @@ mod tests {
     fn a_noise_free_flight_is_the_repetitive_model_stepped() {
         use crate::settings::NoiseSettings;
         let aircraft = ilc_bada::bundled::open_a320().expect("bundled aircraft");
-        let truth = ModelParameters { thrust_factor: 0.95, isa_dev_k: 4.0, ..ModelParameters::nominal() };
-        let noise = NoiseSettings { gust_accel_std_m_s2: 0.1, isa_dev_std_k: 2.0, ..NoiseSettings::none() };
+        let truth =
+            ModelParameters { thrust_factor: 0.95, isa_dev_k: 4.0, ..ModelParameters::nominal() };
+        let noise =
+            NoiseSettings { gust_accel_std_m_s2: 0.1, isa_dev_std_k: 2.0, ..NoiseSettings::none() };
         let sim = Simulator::new(aircraft, Scenario { truth, noise }, Discretization::new(2.0))
             .expect("valid")
             .without_noise();

@@ -107,7 +107,10 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     let files = outdir::files(&config, seeds);
     outdir::prepare(&out, &files, &fingerprint, options, config.flights)?;
 
-    let total = (seeds * (config.flights + config.noise_floor_flights)) as u64;
+    // The achievable floor flies its own `noise_floor.flights` flights: once, or once per
+    // flight when the truth drifts.
+    let floor_solves = if config.drift.is_none() { 1 } else { config.flights };
+    let total = (seeds * (config.flights + (1 + floor_solves) * config.noise_floor_flights)) as u64;
     let progress = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
@@ -179,19 +182,24 @@ fn table(
     timings: bool,
     out: &Path,
 ) -> String {
+    let floor = &result.achievable_floor;
     let mut table = format!(
-        "campaign {}: {} flights, noise floor e_w = {:.3}\n flight   e_w      e_w/floor  final alt err m  fuel kg  update\n",
+        "campaign {}: {} flights, noise floor e_w = {:.3}, achievable floor e_w = {:.3}{}\n flight   e_w      e_w/noise  e_w/achv  final alt err m  fuel kg  update\n",
         config.name,
         result.flights.len(),
-        result.noise_floor
+        result.noise_floor,
+        floor.mean,
+        if floor.converged() { "" } else { " (NOT CONVERGED)" },
     );
     for f in result.flights.iter().map(|f| &f.summary) {
+        let achievable = floor.per_flight.get(f.j - 1).copied().unwrap_or(f64::NAN);
         let _ = writeln!(
             table,
-            " {:>6}  {:>8.3}  {:>9.2}  {:>15.1}  {:>7.1}  {}{}",
+            " {:>6}  {:>8.3}  {:>9.2}  {:>8.2}  {:>15.1}  {:>7.1}  {}{}",
             f.j,
             f.weighted_error,
             f.weighted_error / result.noise_floor,
+            f.weighted_error / achievable,
             f.final_alt_error_m,
             f.fuel_kg,
             f.update_status,
@@ -201,12 +209,25 @@ fn table(
     if let Some(mc) = monte_carlo {
         let _ = writeln!(
             table,
-            "Monte Carlo over {} campaigns (seeds {}..): noise floor mean {:.3}\n flight   e_w mean  10 %      90 %",
-            mc.seeds, config.seed, mc.noise_floor.mean
+            "Monte Carlo over {} campaigns (seeds {}..): noise floor mean {:.3}, achievable floor mean {:.3}{}\n flight   e_w mean  10 %      90 %      /noise  /achv",
+            mc.seeds,
+            config.seed,
+            mc.noise_floor.mean,
+            mc.achievable_floor.mean,
+            if mc.achievable_floor_converged { "" } else { " (NOT CONVERGED)" },
         );
         for f in &mc.flights {
             let e = f.weighted_error;
-            let _ = writeln!(table, " {:>6}  {:>8.3}  {:>8.3}  {:>8.3}", f.j, e.mean, e.p10, e.p90);
+            let _ = writeln!(
+                table,
+                " {:>6}  {:>8.3}  {:>8.3}  {:>8.3}  {:>6.2}  {:>5.2}",
+                f.j,
+                e.mean,
+                e.p10,
+                e.p90,
+                e.mean / mc.noise_floor.mean,
+                e.mean / f.achievable_floor.mean
+            );
         }
     }
     let _ = writeln!(table, "outputs: {}", out.display());

@@ -17,7 +17,10 @@ const STATE_NAMES: [&str; NX] = ["tas_m_s", "gamma_rad", "x_m", "h_m", "mass_kg"
 
 /// `flights.csv`: one row per flight (`update_ms` empty without timings).
 pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
-    let mut out = String::from("j,weighted_error,final_alt_error_m,fuel_kg");
+    let mut out = String::from(
+        "j,weighted_error,e_w_over_noise_floor,achievable_floor,e_w_over_achievable_floor,\
+         final_alt_error_m,fuel_kg",
+    );
     for name in STATE_NAMES {
         let _ = write!(out, ",rms_{name},max_abs_{name}");
     }
@@ -30,7 +33,18 @@ pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
     }
     out.push_str(",stopped,failed\n");
     for f in result.flights.iter().map(|f| &f.summary) {
-        let _ = write!(out, "{},{},{},{}", f.j, f.weighted_error, f.final_alt_error_m, f.fuel_kg);
+        let achievable =
+            result.achievable_floor.per_flight.get(f.j - 1).copied().unwrap_or(f64::NAN);
+        let _ = write!(
+            out,
+            "{},{},{},{achievable},{},{},{}",
+            f.j,
+            f.weighted_error,
+            f.weighted_error / result.noise_floor,
+            f.weighted_error / achievable,
+            f.final_alt_error_m,
+            f.fuel_kg
+        );
         for i in 0..NX {
             let _ = write!(out, ",{},{}", f.rms[i], f.max_abs[i]);
         }
@@ -148,14 +162,19 @@ pub fn summary_json(
     monte_carlo: Option<&MonteCarlo>,
     timings: bool,
 ) -> Result<serde_json::Value> {
+    let floor = &result.achievable_floor;
     let flights: Vec<_> = result
         .flights
         .iter()
         .map(|f| {
             let f = &f.summary;
+            let achievable = floor.per_flight.get(f.j - 1).copied().unwrap_or(f64::NAN);
             json!({
                 "j": f.j,
                 "weighted_error": f.weighted_error,
+                "e_w_over_noise_floor": f.weighted_error / result.noise_floor,
+                "achievable_floor": achievable,
+                "e_w_over_achievable_floor": f.weighted_error / achievable,
                 "final_alt_error_m": f.final_alt_error_m,
                 "fuel_kg": f.fuel_kg,
                 "update_status": f.update_status,
@@ -179,6 +198,19 @@ pub fn summary_json(
         },
         "noise_floor": result.noise_floor,
         "noise_floor_flights": result.noise_floor_flights,
+        "achievable_floor": floor.mean,
+        "achievable_floor_converged": floor.converged(),
+        "achievable_floor_solves": floor.solves.iter().zip(&floor.flights).enumerate().map(|(s, (solve, flights))| json!({
+            // Without drift one solve serves every flight; with drift solve s is flight s + 1's.
+            "flights": if floor.solves.len() == 1 { json!("all") } else { json!(s + 1) },
+            "iterations": solve.iterations,
+            "last_change": solve.last_change,
+            "converged": solve.converged,
+            "status": solve.status,
+            "noise_free_weighted_error": solve.noise_free_weighted_error,
+            "floor": super::run::mean_of(flights),
+            "floor_flights": flights,
+        })).collect::<Vec<_>>(),
         "reference": {"source": config.reference.to_string(), "samples": result.reference.inputs.len(), "dt_s": result.reference.dt_s},
         "flights": flights,
     });
@@ -195,19 +227,20 @@ pub fn summary_json(
 }
 
 /// `monte_carlo.csv`: per flight, the mean and 10/90 % band of e_w, the final altitude
-/// error and the fuel over the campaigns, and the campaigns in which the flight failed and in
-/// which its true aircraft overspeeded (exceeded its own `V_MO` or `M_MO`).
+/// error and the fuel over the campaigns, the campaigns in which the flight failed and in
+/// which its true aircraft overspeeded (exceeded its own `V_MO` or `M_MO`), and the band of
+/// the flight's achievable floor.
 pub fn monte_carlo_csv(mc: &MonteCarlo) -> String {
     let mut out = String::from(
         "j,weighted_error_mean,weighted_error_p10,weighted_error_p90,final_alt_error_m_mean,\
          final_alt_error_m_p10,final_alt_error_m_p90,fuel_kg_mean,fuel_kg_p10,fuel_kg_p90,\
-         failed,overspeed\n",
+         failed,overspeed,achievable_floor_mean,achievable_floor_p10,achievable_floor_p90\n",
     );
     for f in &mc.flights {
-        let (e, a, q) = (f.weighted_error, f.final_alt_error_m, f.fuel_kg);
+        let (e, a, q, g) = (f.weighted_error, f.final_alt_error_m, f.fuel_kg, f.achievable_floor);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             f.j,
             e.mean,
             e.p10,
@@ -219,7 +252,10 @@ pub fn monte_carlo_csv(mc: &MonteCarlo) -> String {
             q.p10,
             q.p90,
             f.failed,
-            f.overspeed
+            f.overspeed,
+            g.mean,
+            g.p10,
+            g.p90,
         );
     }
     out

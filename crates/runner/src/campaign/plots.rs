@@ -30,6 +30,8 @@ const FIG6_TITLE: &str = "Fig. 6: reference path handed to the next aircraft";
 const BANDS_TITLE: &str = "Weighted state error e_w over flights: mean and 10-90 % band";
 /// Legend text of the noise floor.
 const NOISE_FLOOR: &str = "noise floor";
+/// The legend's name of the achievable floor.
+const ACHIEVABLE_FLOOR: &str = "achievable floor";
 
 /// Font family the plots use; [`register_font`] binds it to DejaVu Sans.
 const FONT: &str = "sans-serif";
@@ -482,12 +484,55 @@ struct ErrorSeries {
     label: String,
     /// The 10-90 % band (j, p10, p90), if any.
     band: Vec<(f64, f64, f64)>,
-    /// The horizontal noise-floor line, if finite.
-    noise_floor: f64,
-    /// Its legend text.
-    noise_floor_label: String,
+    /// The floor lines (noise floor, achievable floor); the non-finite ones are not drawn.
+    floors: Vec<FloorLine>,
     /// Number of flights (the x axis spans 1..=flights).
     flights: usize,
+}
+
+/// A floor drawn across an e_w panel: one value (a horizontal line), or one per flight (a
+/// line through them, held to the axis ends).
+struct FloorLine {
+    /// The floor, or the floor of each flight `1..`.
+    values: Vec<f64>,
+    /// Its legend text.
+    label: String,
+    /// Its colour.
+    colour: RGBColor,
+    /// Its dash: (dash, gap) in pixels.
+    dash: (u32, u32),
+}
+
+impl FloorLine {
+    /// The noise floor `value` (dashed black).
+    fn noise(value: f64, label: String) -> Self {
+        Self { values: vec![value], label, colour: BLACK, dash: DASH_PX }
+    }
+
+    /// The achievable floor `values` (dotted red).
+    fn achievable(values: Vec<f64>, label: String) -> Self {
+        Self { values, label, colour: RGBColor(214, 39, 40), dash: (3, 4) }
+    }
+
+    /// The line's points across `x_range`, if every value is finite (and positive on a log
+    /// axis).
+    fn points(&self, x_range: &std::ops::Range<f64>, log: bool) -> Option<Vec<(f64, f64)>> {
+        let usable = |v: &f64| v.is_finite() && (!log || *v > 0.0);
+        let (first, last) = (self.values.first()?, self.values.last()?);
+        if !self.values.iter().all(usable) {
+            return None;
+        }
+        let inner = (self.values.len() > 1)
+            .then(|| self.values.iter().enumerate().map(|(i, &v)| ((i + 1) as f64, v)))
+            .into_iter()
+            .flatten();
+        Some(
+            std::iter::once((x_range.start, *first))
+                .chain(inner)
+                .chain(std::iter::once((x_range.end, *last)))
+                .collect(),
+        )
+    }
 }
 
 /// Runs of consecutive band entries whose quantiles are both finite (and positive on a log
@@ -522,14 +567,15 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
         .iter()
         .map(|p| p.1)
         .chain(series.band.iter().flat_map(|b| [b.1, b.2]))
-        .chain(std::iter::once(series.noise_floor))
+        .chain(series.floors.iter().flat_map(|f| f.values.iter().copied()))
         .filter(|v| v.is_finite())
         .collect();
     let (low, high) =
         values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
     let log = low > 0.0 && high / low > 10.0;
     let x_range = 0.5..series.flights.max(1) as f64 + 0.5;
-    let floor = series.noise_floor.is_finite() && (!log || series.noise_floor > 0.0);
+    let floors: Vec<(&FloorLine, Vec<(f64, f64)>)> =
+        series.floors.iter().filter_map(|f| Some((f, f.points(&x_range, log)?))).collect();
     let runs = band_runs(&series.band, log);
     let points: Vec<(f64, f64)> =
         series.points.iter().copied().filter(|p| p.1.is_finite() && (!log || p.1 > 0.0)).collect();
@@ -579,14 +625,14 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
                 .label(series.label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], line));
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
-            if floor {
-                let style = BLACK.stroke_width(2);
-                let ends = [(x_range.start, series.noise_floor), (x_range.end, series.noise_floor)];
+            for (floor, line) in &floors {
+                let style = floor.colour.stroke_width(2);
+                let (dash, gap) = floor.dash;
                 chart
-                    .draw_series(DashedLineSeries::new(ends, DASH_PX.0, DASH_PX.1, style))?
-                    .label(series.noise_floor_label.as_str())
+                    .draw_series(DashedLineSeries::new(line.iter().copied(), dash, gap, style))?
+                    .label(floor.label.as_str())
                     .legend(move |(x, y)| {
-                        DashedPathElement::new(vec![(x, y), (x + 24, y)], 7, 4, style)
+                        DashedPathElement::new(vec![(x, y), (x + 24, y)], dash, gap, style)
                     });
             }
             draw_legend!(chart, $legend);
@@ -595,8 +641,15 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
 
     // The legend goes where the curve, the band and the noise floor are not.
     let x_span = (x_range.start, x_range.end);
-    let floor_points = (0..=20).map(|i| x_span.0 + (x_span.1 - x_span.0) * f64::from(i) / 20.0);
-    let floor_points = floor_points.filter(|_| floor).map(|x| (x, series.noise_floor));
+    // Each floor line, sampled along the axis so that the legend avoids it too.
+    let floor_points = floors.iter().flat_map(|(_, line)| {
+        line.windows(2).flat_map(|w| {
+            (0..10).map(move |i| {
+                let t = f64::from(i) / 10.0;
+                (w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1))
+            })
+        })
+    });
     let occupied: Vec<(f64, f64)> = points
         .iter()
         .copied()
@@ -616,6 +669,15 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
     Ok(())
 }
 
+/// The achievable floor's line: one value when every flight has the same floor (no drift),
+/// else one per flight.
+fn achievable_values(per_flight: &[f64]) -> Vec<f64> {
+    match per_flight.first() {
+        Some(first) if per_flight.iter().all(|v| v.to_bits() == first.to_bits()) => vec![*first],
+        _ => per_flight.to_vec(),
+    }
+}
+
 /// Fig. 5: e_w of each flight (Eq. (24)) and the noise floor; flights without e_w (stopped
 /// early) are left out.
 fn fig5_error(result: &CampaignResult) -> Result<String> {
@@ -625,8 +687,16 @@ fn fig5_error(result: &CampaignResult) -> Result<String> {
         ),
         label: "e_w of the flight".into(),
         band: Vec::new(),
-        noise_floor: result.noise_floor,
-        noise_floor_label: format!("{NOISE_FLOOR} (reference flown by the nominal aircraft)"),
+        floors: vec![
+            FloorLine::noise(
+                result.noise_floor,
+                format!("{NOISE_FLOOR} (reference flown by the nominal aircraft)"),
+            ),
+            FloorLine::achievable(
+                achievable_values(&result.achievable_floor.per_flight),
+                format!("{ACHIEVABLE_FLOOR} (best input for the true aircraft)"),
+            ),
+        ],
         flights: result.flights.len(),
     };
     render(SIZE_ONE_PANEL, |root| {
@@ -646,8 +716,15 @@ fn fig5_error_bands(monte_carlo: &MonteCarlo) -> Result<String> {
             .iter()
             .map(|f| (f.j as f64, f.weighted_error.p10, f.weighted_error.p90))
             .collect(),
-        noise_floor: monte_carlo.noise_floor.mean,
-        noise_floor_label: format!("{NOISE_FLOOR} (mean)"),
+        floors: vec![
+            FloorLine::noise(monte_carlo.noise_floor.mean, format!("{NOISE_FLOOR} (mean)")),
+            FloorLine::achievable(
+                achievable_values(
+                    &flights.iter().map(|f| f.achievable_floor.mean).collect::<Vec<_>>(),
+                ),
+                format!("{ACHIEVABLE_FLOOR} (mean)"),
+            ),
+        ],
         flights: flights.len(),
     };
     let title = format!("{BANDS_TITLE} over {} campaigns", monte_carlo.seeds);
@@ -660,6 +737,7 @@ fn fig5_error_bands(monte_carlo: &MonteCarlo) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::campaign::run::AchievableFloor;
     use crate::campaign::run::FlightSummary;
     use crate::testing::scratch;
     use ilc_dynamics::vertical::{GAMMA, M, NU, V};
@@ -760,6 +838,7 @@ mod tests {
             flights,
             noise_floor: 0.02,
             noise_floor_flights: vec![0.02; 3],
+            achievable_floor: AchievableFloor::constant(0.03, 3),
             reference,
             waypoints: Vec::new(),
         }
@@ -796,9 +875,10 @@ mod tests {
         assert!(written.iter().all(|p| p.exists()));
         check_svg(&dir, "fig3_path.svg", &[FIG3_TITLE, "flight 1", "flight 3", "desired path"])?;
         check_svg(&dir, "fig4_inputs.svg", &[FIG4_TITLE, "lift coefficient C_L", "thrust T, kN"])?;
-        check_svg(&dir, "fig5_error.svg", &[FIG5_TITLE, NOISE_FLOOR])?;
+        check_svg(&dir, "fig5_error.svg", &[FIG5_TITLE, NOISE_FLOOR, ACHIEVABLE_FLOOR])?;
         check_svg(&dir, "fig6_next_reference.svg", &[FIG6_TITLE, "aircraft 4 (after flight 3)"])?;
-        check_svg(&dir, "fig5_error_bands.svg", &[BANDS_TITLE, "10-90 % band", NOISE_FLOOR])?;
+        let bands = [BANDS_TITLE, "10-90 % band", NOISE_FLOOR, ACHIEVABLE_FLOOR];
+        check_svg(&dir, "fig5_error_bands.svg", &bands)?;
         // e_w spans 1 to 0.02: more than a decade, so Fig. 5 is on a log axis.
         assert!(std::fs::read_to_string(dir.join("fig5_error.svg"))?.contains("log scale"));
 
@@ -832,14 +912,16 @@ mod tests {
         assert_eq!(monte_carlo.seeds, 0);
         let mut result = campaign(false);
         result.noise_floor = f64::NAN;
+        result.achievable_floor = AchievableFloor::constant(f64::NAN, 3);
         for trajectory in result.flights.iter_mut().filter_map(|f| f.trajectory.as_mut()) {
             trajectory.next_reference = None;
         }
         write(&dir, &result, Some(&monte_carlo), false)?;
         check_svg(&dir, "fig5_error_bands.svg", &[BANDS_TITLE, "over 0 campaigns"])?;
         check_svg(&dir, "fig6_next_reference.svg", &["no update succeeded", "desired path"])?;
-        // Without a noise floor there is no line to name.
-        assert!(!std::fs::read_to_string(dir.join("fig5_error.svg"))?.contains(NOISE_FLOOR));
+        // Without floors there is no line to name.
+        let fig5 = std::fs::read_to_string(dir.join("fig5_error.svg"))?;
+        assert!(!fig5.contains(NOISE_FLOOR) && !fig5.contains(ACHIEVABLE_FLOOR));
         result.flights.clear();
         write(&dir, &result, None, true)?;
         std::fs::remove_dir_all(&dir)?;

@@ -19,6 +19,9 @@ use ilc_update::envelope::envelope_constraints;
 use ilc_update::{InputUpdate, next_reference};
 use std::time::Instant;
 
+mod achievable;
+pub use achievable::{AchievableFloor, FloorSolve};
+
 /// The scalars one flight gave: what a campaign keeps of every flight (and checkpoints).
 #[derive(Clone, Debug)]
 pub struct FlightSummary {
@@ -158,6 +161,8 @@ pub struct CampaignResult {
     pub noise_floor: f64,
     /// e_w of each noise-floor flight.
     pub noise_floor_flights: Vec<f64>,
+    /// The achievable floor: the e_w of the best decision for the true aircraft itself.
+    pub achievable_floor: AchievableFloor,
     /// The reference.
     pub reference: Reference,
     /// Waypoints (name, along-track m) the time errors refer to.
@@ -211,6 +216,9 @@ pub struct Learner<'a> {
     /// The update built by [`Learner::new`] to check the program, handed to the first
     /// campaign that starts (every campaign's update is a fresh one of the same program).
     first_update: std::sync::Mutex<Option<InputUpdate>>,
+    /// The achievable floor's decision when the truth does not drift: solved once, by the
+    /// first campaign that needs it, for all of them.
+    floor_without_drift: std::sync::OnceLock<Result<std::sync::Arc<FloorSolve>, String>>,
 }
 
 /// The learning state of one campaign between flights.
@@ -340,6 +348,7 @@ impl<'a> Learner<'a> {
             decision_desired,
             planned_times,
             first_update: std::sync::Mutex::new(Some(update)),
+            floor_without_drift: std::sync::OnceLock::new(),
         })
     }
 
@@ -369,7 +378,7 @@ impl<'a> Learner<'a> {
     }
 
     /// Runs one campaign with the campaign seed `seed`; `progress` advances by one per
-    /// flight (the noise-floor flights included).
+    /// flight (the noise-floor and achievable-floor flights included).
     ///
     /// `resume` continues from the state after a flight (flights `1..=j` are not flown
     /// again). After every flight `after_flight` gets the flight's summary, its trajectory
@@ -402,6 +411,7 @@ impl<'a> Learner<'a> {
             progress.inc(1);
         }
         let (noise_floor, noise_floor_flights) = self.noise_floor(seed, progress);
+        let achievable_floor = self.achievable_floor(seed, progress)?;
         Ok(CampaignResult {
             flights: campaign
                 .records
@@ -410,6 +420,7 @@ impl<'a> Learner<'a> {
                 .collect(),
             noise_floor,
             noise_floor_flights,
+            achievable_floor,
             reference: self.reference.clone(),
             waypoints: self.waypoints.clone(),
         })
@@ -595,13 +606,13 @@ impl<'a> Learner<'a> {
                 })
             })
             .collect();
-        let mean = if flights.is_empty() {
-            f64::NAN
-        } else {
-            flights.iter().sum::<f64>() / flights.len() as f64
-        };
-        (mean, flights)
+        (mean_of(&flights), flights)
     }
+}
+
+/// The mean of `values` (NaN for none): of the floors' flights.
+pub fn mean_of(values: &[f64]) -> f64 {
+    if values.is_empty() { f64::NAN } else { values.iter().sum::<f64>() / values.len() as f64 }
 }
 
 #[cfg(test)]

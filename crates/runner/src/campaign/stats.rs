@@ -56,6 +56,9 @@ pub struct FlightBands {
     pub failed: usize,
     /// The campaigns in which this flight's true aircraft exceeded its own `V_MO` or `M_MO`.
     pub overspeed: usize,
+    /// The achievable floor of this flight (of its repetitive truth, which differs from
+    /// flight to flight only when the truth drifts).
+    pub achievable_floor: Band,
 }
 
 /// The Monte Carlo summary: per-flight bands and the band of the noise floor.
@@ -67,6 +70,11 @@ pub struct MonteCarlo {
     pub flights: Vec<FlightBands>,
     /// The noise floor's band over the campaigns.
     pub noise_floor: Band,
+    /// The achievable floor's band over the campaigns (of each campaign's mean over its
+    /// flights).
+    pub achievable_floor: Band,
+    /// Whether the achievable floor converged in every campaign.
+    pub achievable_floor_converged: bool,
 }
 
 impl MonteCarlo {
@@ -90,9 +98,14 @@ impl MonteCarlo {
                             r.flights[i].summary.envelope_events.iter().any(|e| e.is_overspeed())
                         })
                         .count(),
+                    achievable_floor: band(&|r| {
+                        r.achievable_floor.per_flight.get(i).copied().unwrap_or(f64::NAN)
+                    }),
                 })
                 .collect(),
             noise_floor: band(&|r| r.noise_floor),
+            achievable_floor: band(&|r| r.achievable_floor.mean),
+            achievable_floor_converged: runs.iter().all(|r| r.achievable_floor.converged()),
         }
     }
 }
@@ -138,6 +151,7 @@ mod tests {
             flights: vec![flight(1, false), flight(2, fail_second)],
             noise_floor: 1.0,
             noise_floor_flights: vec![1.0],
+            achievable_floor: crate::campaign::run::AchievableFloor::constant(1.5, 2),
             reference: ilc_planner::Reference { dt_s: 1.0, states: Vec::new(), inputs: Vec::new() },
             waypoints: Vec::new(),
         }

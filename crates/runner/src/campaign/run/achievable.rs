@@ -1,0 +1,576 @@
+//! The achievable floor: the e_w (Eq. (24)) of the best decision for the true aircraft
+//! itself, found without the learner, so that it does not depend on the learner it judges.
+//!
+//! The program is the update's (Eq. (16): the objective, the smoothing term, the envelope of
+//! Eq. (22)), posed on the noise-free true aircraft with the true aircraft's own limits and
+//! solved by Gauss-Newton (sequential quadratic programming on the linearised truth):
+//!
+//! 1. fly the decision on the true aircraft without its non-repetitive noise
+//!    ([`ilc_sim::Simulator::without_noise`]): its repetitive truth alone;
+//! 2. linearise the true aircraft about that flight with its exact Jacobians (the step map
+//!    the simulator integrated, [`ilc_sim::Simulator::repetitive_model`], by forward-mode
+//!    AD): the lifted model of Eqs. (9)-(11) about the flown trajectory, and the envelope
+//!    rows about it, written as deviations from the plan;
+//! 3. solve the update's program on that model, with the flight's deviation from the plan
+//!    as the disturbance (`d = x_flown - x* - F v_flown`, so that the prediction `F v + d`
+//!    is the flown trajectory plus the linearised response to `v - v_flown`);
+//! 4. step towards the solution, halving the step until the program's objective, evaluated
+//!    on the true flight, does not grow; repeat until e_w changes by less than
+//!    [`TOLERANCE`] (relative) between iterations, or for at most [`MAX_ITERATIONS`].
+//!
+//! **The engine.** A thrust command clipped by the true engine is flown clipped: the flight
+//! is linearised about the thrust the engine delivered, and the thrust limits of the
+//! program keep the next command inside the engine's range. A spool lag
+//! ([`ilc_sim::SpoolLag`]) is a linear system between the command and the thrust; it joins
+//! the state (`T_e`, the engine's thrust, a sixth state of zero weight in the objective) so
+//! that the Jacobians stay exact: the thrust limits bound the command (what the engine
+//! clips), the other limits see the delivered thrust.
+//!
+//! **Reference mode.** The decision is the reference deviation `r~`, and the truth includes
+//! the tracking controller (`u = u* + K (x* + r~ - x)`, on the true state, as the flights
+//! measure it without noise) and its saturation: the closed loop is linearised about the
+//! flown trajectory ([`ilc_lifted::closed_loop`]) and the envelope rows pass through the
+//! feedback (`ConstraintSet::through_feedback`), as the learner's do.
+//!
+//! **Approximation.** The acceleration limits of the program are those of Eq. (22) on the
+//! true BADA model with the truth's factors; the thrust lapse with Mach and the drag rise of
+//! `[truth]` are in the dynamics (and so in the Jacobians) but not in those two limits.
+
+use super::{Learner, is_complete, lifted_deviation};
+use anyhow::{Context, Result};
+use faer::Col;
+use ilc_dynamics::linearize::{Linearization, Matrix, discrete_jacobians};
+use ilc_dynamics::vertical::{NU, NX, THRUST};
+use ilc_dynamics::{OutputSelection, VerticalModel};
+use ilc_envelope::EnvelopeSettings;
+use ilc_lifted::{LiftedSystem, Scaling, closed_loop};
+use ilc_sim::{
+    Flight, FlightDrift, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB, flight_seed,
+    splitmix64,
+};
+use ilc_update::envelope::envelope_constraints;
+use ilc_update::{ConstraintSet, InputUpdate, LinearConstraint, Var};
+use std::sync::Arc;
+
+/// The most Gauss-Newton iterations of one floor.
+pub const MAX_ITERATIONS: usize = 50;
+/// The relative change of e_w between iterations below which the floor has converged.
+pub const TOLERANCE: f64 = 1e-6;
+/// The status of a floor whose program, linearised about its flight, predicts no decrease.
+const STATIONARY: &str = "converged: stationary (the linearised program predicts no decrease)";
+/// The most solves of one iteration, each in a smaller trust region.
+const MAX_ATTEMPTS: usize = 12;
+/// A step is taken when the objective grows by no more than this (relative): the solver's
+/// tolerance and rounding, near the optimum.
+const OBJECTIVE_SLACK: f64 = 1e-6;
+/// Mixed into the campaign seed for the seeds of the achievable floor's noisy flights, so
+/// that they are neither the learner's nor the noise floor's.
+const FLOOR_SEED_SALT: u64 = 0x6163_6869_6576_6162;
+
+/// One Gauss-Newton solve of the achievable floor's decision for one repetitive truth.
+#[derive(Clone, Debug)]
+pub struct FloorSolve {
+    /// Gauss-Newton iterations (QP solves).
+    pub iterations: usize,
+    /// The relative change of the noise-free e_w at the last iteration (NaN before the
+    /// first step).
+    pub last_change: f64,
+    /// Whether e_w changed by less than [`TOLERANCE`] between the last two iterations.
+    pub converged: bool,
+    /// Why it stopped: `converged`, `max_iterations`, or what went wrong.
+    pub status: String,
+    /// e_w of the decision's flight on the noise-free true aircraft.
+    pub noise_free_weighted_error: f64,
+    /// The decision deviation (`u~` or `r~`, the learner's layout).
+    pub decision: Col<f64>,
+}
+
+/// The achievable floor of one campaign.
+#[derive(Clone, Debug)]
+pub struct AchievableFloor {
+    /// The mean over the flights of [`AchievableFloor::per_flight`]: the floor itself
+    /// when the truth does not drift.
+    pub mean: f64,
+    /// Per flight `j` (from 1), the mean e_w of the floor's decision for flight `j`'s
+    /// repetitive truth, flown under the campaign's noise (the same for every flight when the
+    /// truth does not drift).
+    pub per_flight: Vec<f64>,
+    /// The solves: one for every flight without drift, one per flight with drift.
+    pub solves: Vec<Arc<FloorSolve>>,
+    /// e_w of each noisy flight of each solve's decision, in the order of `solves`.
+    pub flights: Vec<Vec<f64>>,
+}
+
+impl AchievableFloor {
+    /// A converged floor of `value` at each of `flights` flights, from one solve (for the
+    /// tests of the outputs).
+    #[cfg(test)]
+    pub fn constant(value: f64, flights: usize) -> Self {
+        let solve = FloorSolve {
+            iterations: 1,
+            last_change: 0.0,
+            converged: true,
+            status: "converged".into(),
+            noise_free_weighted_error: value / 2.0,
+            decision: Col::zeros(0),
+        };
+        Self {
+            mean: value,
+            per_flight: vec![value; flights],
+            solves: vec![Arc::new(solve)],
+            flights: vec![vec![value]],
+        }
+    }
+
+    /// Whether every solve converged.
+    pub fn converged(&self) -> bool {
+        self.solves.iter().all(|s| s.converged)
+    }
+}
+
+/// A flown trajectory as the point of a linearisation: states, the thrust the engine
+/// delivered and the commands it followed, and the state `z` (with the engine's thrust
+/// `T_e` when `NZ = NX + 1`).
+struct Point<const NZ: usize> {
+    x: Vec<[f64; NX]>,
+    z: Vec<[f64; NZ]>,
+    applied: Vec<[f64; NU]>,
+    commands: Vec<[f64; NU]>,
+}
+
+impl<const NZ: usize> Point<NZ> {
+    fn of(flight: &Flight, lag: Option<&SpoolLag>) -> Self {
+        let applied = flight.applied_inputs.clone();
+        let thrust: Vec<f64> = applied.iter().map(|u| u[THRUST]).collect();
+        let (commanded, engine) = match lag {
+            Some(lag) => lag.invert(&thrust),
+            None => {
+                (thrust.clone(), thrust.iter().copied().chain(thrust.last().copied()).collect())
+            }
+        };
+        let commands = applied.iter().zip(&commanded).map(|(u, &t)| [t, u[1]]).collect::<Vec<_>>();
+        let x = flight.states.clone();
+        let z = x
+            .iter()
+            .zip(&engine)
+            .map(|(x, &t)| std::array::from_fn(|i| if i < NX { x[i] } else { t }))
+            .collect();
+        Self { x, z, applied, commands }
+    }
+}
+
+/// `values` with `extra` appended, as long as the augmented state `NZ`.
+fn augmented<const NZ: usize>(values: &[f64; NX], extra: f64) -> [f64; NZ] {
+    std::array::from_fn(|i| if i < NX { values[i] } else { extra })
+}
+
+impl Learner<'_> {
+    /// The achievable floor of the campaign with seed `seed`: the floor's decision (solved
+    /// once for all campaigns when the truth does not drift, else per flight from that
+    /// flight's drifted truth, each from the previous flight's), each flown
+    /// `noise_floor.flights` times under the campaign's noise on seeds of its own.
+    pub(super) fn achievable_floor(
+        &self,
+        seed: u64,
+        progress: &indicatif::ProgressBar,
+    ) -> Result<AchievableFloor> {
+        let flights = self.config.flights;
+        let (solves, drifts): (Vec<Arc<FloorSolve>>, Vec<FlightDrift>) =
+            if self.config.drift.is_none() {
+                let solve = self
+                    .floor_without_drift
+                    .get_or_init(|| {
+                        let quiet = self.truth.without_noise();
+                        let start = Col::zeros(self.n * self.nd);
+                        self.floor_solve(&quiet, &FlightDrift::NONE, start)
+                            .map(Arc::new)
+                            .map_err(|e| format!("{e:#}"))
+                    })
+                    .clone()
+                    .map_err(anyhow::Error::msg)?;
+                (vec![solve], vec![FlightDrift::NONE])
+            } else {
+                let quiet = self.truth.without_noise();
+                let mut start = Col::zeros(self.n * self.nd);
+                let mut solves = Vec::with_capacity(flights);
+                let mut drifts = Vec::with_capacity(flights);
+                for j in 1..=flights {
+                    let drift = self.config.drift.at(seed, j);
+                    let solve = self
+                        .floor_solve(&quiet, &drift, start.clone())
+                        .with_context(|| format!("the achievable floor of flight {j}"))?;
+                    if solve.noise_free_weighted_error.is_finite() {
+                        start = solve.decision.clone();
+                    }
+                    solves.push(Arc::new(solve));
+                    drifts.push(drift);
+                }
+                (solves, drifts)
+            };
+        let mut floors = Vec::with_capacity(solves.len());
+        let mut noisy = Vec::with_capacity(solves.len());
+        for (s, (solve, drift)) in solves.iter().zip(&drifts).enumerate() {
+            let salt = splitmix64(seed ^ FLOOR_SEED_SALT ^ s as u64);
+            let e_w: Vec<f64> = (0..self.config.noise_floor_flights)
+                .filter_map(|i| {
+                    let flight =
+                        self.fly(&self.truth, &solve.decision, flight_seed(salt, i + 1), drift);
+                    progress.inc(1);
+                    is_complete(&flight, self.n).then(|| {
+                        let y = lifted_deviation(&flight.measured, &self.reference.states);
+                        self.state_cost.weighted_error(y.as_ref())
+                    })
+                })
+                .collect();
+            floors.push(super::mean_of(&e_w));
+            noisy.push(e_w);
+        }
+        let per_flight = if floors.len() == 1 { vec![floors[0]; flights] } else { floors.clone() };
+        Ok(AchievableFloor {
+            mean: super::mean_of(&per_flight),
+            per_flight,
+            solves,
+            flights: noisy,
+        })
+    }
+
+    /// The floor's decision for the repetitive truth drifted by `drift`, from `start`.
+    fn floor_solve(
+        &self,
+        quiet: &Simulator,
+        drift: &FlightDrift,
+        start: Col<f64>,
+    ) -> Result<FloorSolve> {
+        match quiet.spool_lag() {
+            None => self.gauss_newton::<NX>(quiet, drift, None, start),
+            Some(lag) => self.gauss_newton::<{ NX + 1 }>(quiet, drift, Some(&lag), start),
+        }
+    }
+
+    /// Gauss-Newton on the true aircraft (see the module's doc) in the state `z` of `NZ`
+    /// entries: the aircraft's, and the engine's thrust with a spool lag.
+    fn gauss_newton<const NZ: usize>(
+        &self,
+        quiet: &Simulator,
+        drift: &FlightDrift,
+        lag: Option<&SpoolLag>,
+        start: Col<f64>,
+    ) -> Result<FloorSolve> {
+        let (n, reference, learning) = (self.n, &self.reference, &self.config.learning);
+        let model = quiet.repetitive_model(drift);
+        let disc = *quiet.discretization();
+        let (mu, delta) = lag.map_or((0.0, 0.0), |l| (l.mean_decay(), l.decay()));
+        // The plan in z, the engine's thrust at the planned thrust.
+        let planned: Vec<[f64; NZ]> = (0..=n)
+            .map(|k| augmented(&reference.states[k], reference.inputs[k.min(n - 1)][THRUST]))
+            .collect();
+        let thrust_scale = learning.input_scale[THRUST];
+        let state_scale: [f64; NZ] = augmented(&learning.state_scale, thrust_scale);
+        let state_cost =
+            Scaling::new(n, &state_scale, &augmented::<NZ>(&learning.state_weight, 0.0), None)?;
+        // Reference mode: the feedback acts on the aircraft's states, not on T_e.
+        let gains: Option<Vec<Matrix<NU, NZ>>> = self.gains.as_ref().map(|gains| {
+            gains
+                .iter()
+                .map(|k| {
+                    std::array::from_fn(|r| {
+                        std::array::from_fn(|c| if c < NX { k[r][c] } else { 0.0 })
+                    })
+                })
+                .collect()
+        });
+        let input_cost = match &gains {
+            None => self.input_cost.clone(),
+            Some(_) => Scaling::new(n, &state_scale, &[1.0; NZ], None)?,
+        };
+        let nd = if gains.is_some() { NZ } else { NU };
+        // The learner's decision in the program's layout, and back.
+        let to_program = |decision: &Col<f64>| -> Col<f64> {
+            Col::from_fn(n * nd, |r| {
+                let (k, i) = (r / nd, r % nd);
+                if i < self.nd { decision[k * self.nd + i] } else { 0.0 }
+            })
+        };
+        let from_program = |v: &Col<f64>| -> Col<f64> {
+            Col::from_fn(n * self.nd, |r| v[(r / self.nd) * nd + r % self.nd])
+        };
+        let deviation = |flight: &Flight| -> Col<f64> {
+            Col::from_fn(n * NZ, |r| {
+                let (k, i) = (r / NZ + 1, r % NZ);
+                if i < NX { flight.states[k][i] - planned[k][i] } else { 0.0 }
+            })
+        };
+        let weighted_error = |flight: &Flight| {
+            self.state_cost
+                .weighted_error(lifted_deviation(&flight.states, &reference.states).as_ref())
+        };
+
+        let mut decision = start;
+        let mut flight = self.fly(quiet, &decision, 0, drift);
+        if !is_complete(&flight, n) {
+            let why =
+                flight.stopped.as_ref().map_or("it ended early".to_string(), |s| s.to_string());
+            return Ok(FloorSolve {
+                iterations: 0,
+                last_change: f64::NAN,
+                converged: false,
+                status: format!("the first decision fails on the noise-free true aircraft: {why}"),
+                noise_free_weighted_error: f64::NAN,
+                decision,
+            });
+        }
+        let mut e_w = weighted_error(&flight);
+        let (mut iterations, mut last_change) = (0, f64::NAN);
+        // The trust region on the decision's change (scaled, max norm); none at first.
+        let mut radius: Option<f64> = None;
+        let status = loop {
+            if iterations == MAX_ITERATIONS {
+                break "max_iterations".to_string();
+            }
+            iterations += 1;
+            let point = Point::<NZ>::of(&flight, lag);
+            // The lifted truth about the flown trajectory: exact Jacobians of the step map
+            // with respect to the delivered input, and the lag's linear state beside them.
+            let mut lin: Linearization<NZ, NU> = Linearization {
+                a: Vec::with_capacity(n),
+                b: Vec::with_capacity(n),
+                defect: vec![[0.0; NZ]; n],
+            };
+            for k in 0..n {
+                let (_, a5, b5) =
+                    discrete_jacobians(&model, &disc, &point.x[k], &point.applied[k], k);
+                let mut a = [[0.0; NZ]; NZ];
+                let mut b = [[0.0; NU]; NZ];
+                for i in 0..NX {
+                    a[i][..NX].copy_from_slice(&a5[i]);
+                    b[i] = b5[i];
+                    // The engine starts established (`T_e(0) = T_c(0)`): at k = 0 the
+                    // command is the thrust, and `T_e(1)` follows it alone.
+                    if NZ > NX && k > 0 {
+                        a[i][NX] = b5[i][THRUST] * mu;
+                        b[i][THRUST] = b5[i][THRUST] * (1.0 - mu);
+                    }
+                }
+                if NZ > NX {
+                    (a[NX][NX], b[NX][THRUST]) =
+                        if k > 0 { (delta, 1.0 - delta) } else { (0.0, 1.0) };
+                }
+                lin.a.push(a);
+                lin.b.push(b);
+            }
+            let lifted = match &gains {
+                None => {
+                    LiftedSystem::from_linearization(&lin, &OutputSelection::all(NZ), &[0.0; NZ])?
+                }
+                Some(gains) => closed_loop(&lin, gains)?,
+            };
+            // The decision at the linearisation point: the commands the engine followed
+            // (feedforward), or the reference flown (reference mode).
+            let at_point = match &gains {
+                None => Col::from_fn(n * NU, |r| {
+                    point.commands[r / NU][r % NU] - reference.inputs[r / NU][r % NU]
+                }),
+                Some(_) => to_program(&decision),
+            };
+            // A command beyond the engine's range flew clipped: the decision is what the
+            // engine followed, which flies the same flight and is the point of the model.
+            if gains.is_none() {
+                decision = at_point.clone();
+            }
+            let response = lifted.apply_f(at_point.as_ref());
+            let d = Col::from_fn(n * NZ, |r| {
+                let (k, i) = (r / NZ + 1, r % NZ);
+                point.z[k][i] - planned[k][i] - response[r]
+            });
+            let constraints = self.floor_constraints(
+                &model.truth().clone(),
+                &point,
+                gains.as_deref(),
+                &at_point,
+                &planned,
+                (mu, lag.is_some()),
+            )?;
+            let current = to_program(&decision);
+            let mut attempts = 0usize;
+            let step = loop {
+                attempts += 1;
+                let mut bounded = constraints.clone();
+                if let Some(radius) = radius {
+                    trust_region(&mut bounded, &current, input_cost.entry_scale(), radius)?;
+                }
+                let mut update = InputUpdate::with_estimate(
+                    &lifted,
+                    bounded,
+                    &state_cost,
+                    &input_cost,
+                    &learning.update,
+                    d.as_ref(),
+                )?;
+                let outcome = update.solve(d.as_ref())?;
+                let Some(solution) = outcome.solution else {
+                    break Err(format!("update {}", outcome.status));
+                };
+                let objective = |v: &Col<f64>, flight: &Flight| {
+                    let (tracking, smoothing) =
+                        update.objective_parts(v.as_ref(), deviation(flight).as_ref());
+                    tracking + learning.update.alpha * smoothing
+                };
+                let before = objective(&current, &flight);
+                // The model's prediction of the objective at the solution, from the lifted
+                // response itself (`F v + d`) rather than the solver's state variables, which
+                // hold it only to the solver's feasibility tolerance.
+                let mut predicted = lifted.apply_f(solution.input.as_ref());
+                predicted += &d;
+                let (tracking, smoothing) =
+                    update.objective_parts(solution.input.as_ref(), predicted.as_ref());
+                let predicted = tracking + learning.update.alpha * smoothing;
+                let scale = input_cost.entry_scale();
+                let length = (0..current.nrows())
+                    .map(|r| (solution.input[r] - current[r]).abs() / scale[r % nd])
+                    .fold(0.0, f64::max);
+                let limited = radius.is_some_and(|radius| length >= radius * (1.0 - 1e-6));
+                // The model of the truth about this flight sees nothing left to gain: a
+                // stationary point of the program (for l1 and l-inf, whose objective has
+                // kinks there, no step may lower it by rounding's worth).
+                if !limited && before - predicted <= TOLERANCE * before {
+                    break Err(STATIONARY.to_string());
+                }
+                let trial_decision = from_program(&solution.input);
+                let trial_flight = self.fly(quiet, &trial_decision, 0, drift);
+                let after = if is_complete(&trial_flight, n) {
+                    objective(&solution.input, &trial_flight)
+                } else {
+                    f64::INFINITY
+                };
+                if after <= before * (1.0 + OBJECTIVE_SLACK) {
+                    // How well the model predicted the decrease sets the next radius.
+                    let ratio = (before - after) / (before - predicted);
+                    if ratio < 0.25 {
+                        radius = Some(0.25 * length);
+                    } else if ratio > 0.75 && limited {
+                        radius = radius.map(|radius| 2.0 * radius);
+                    }
+                    break Ok((trial_decision, trial_flight));
+                }
+                if attempts == MAX_ATTEMPTS {
+                    break Err("no step within the trust region lowers the objective on the true \
+                               aircraft"
+                        .to_string());
+                }
+                radius = Some(0.25 * length);
+            };
+            let (next_decision, next_flight) = match step {
+                Ok(step) => step,
+                Err(why) => break why,
+            };
+            let next_e_w = weighted_error(&next_flight);
+            last_change = (next_e_w - e_w).abs() / e_w;
+            (decision, flight, e_w) = (next_decision, next_flight, next_e_w);
+            // A step the trust region cut short is no evidence of convergence.
+            if last_change < TOLERANCE {
+                break "converged".to_string();
+            }
+        };
+        Ok(FloorSolve {
+            iterations,
+            last_change,
+            converged: status == "converged" || status == STATIONARY,
+            status,
+            noise_free_weighted_error: e_w,
+            decision,
+        })
+    }
+
+    /// The envelope of Eq. (22) on the true aircraft `truth` (its own limits), linearised
+    /// about the flown `point` and written on deviations from the plan `planned`: the
+    /// program's constraints. With a lag (`lag = (mu, true)`) the thrust limits bound the
+    /// command and the other limits the delivered thrust `mu T_e + (1 - mu) T_c`; in
+    /// reference mode they pass through the feedback `gains`. `at_point` is the decision at
+    /// the point (the program's layout).
+    fn floor_constraints<const NZ: usize>(
+        &self,
+        truth: &VerticalModel,
+        point: &Point<NZ>,
+        gains: Option<&[Matrix<NU, NZ>]>,
+        at_point: &Col<f64>,
+        planned: &[[f64; NZ]],
+        (mu, lagged): (f64, bool),
+    ) -> Result<ConstraintSet> {
+        let (n, dt) = (self.n, self.reference.dt_s);
+        let settings = EnvelopeSettings::default();
+        let delivered = envelope_constraints(truth, dt, &point.x, &point.applied, &settings)?;
+        let commanded = lagged
+            .then(|| envelope_constraints(truth, dt, &point.x, &point.commands, &settings))
+            .transpose()?;
+        let mut about_point = ConstraintSet::new(n, NZ, NU);
+        for (r, row) in delivered.rows().iter().enumerate() {
+            let thrust_limit = row.name == THRUST_MAX_CLIMB || row.name == THRUST_IDLE;
+            let row = match &commanded {
+                Some(commanded) if thrust_limit => &commanded.rows()[r],
+                _ => row,
+            };
+            let mut terms = Vec::with_capacity(row.terms.len() + 1);
+            for &(var, c) in &row.terms {
+                match var {
+                    Var::Input { k, i: THRUST } if lagged && !thrust_limit && k > 0 => {
+                        terms.push((Var::Input { k, i: THRUST }, c * (1.0 - mu)));
+                        terms.push((Var::State { k, i: NX }, c * mu));
+                    }
+                    other => terms.push((other, c)),
+                }
+            }
+            about_point.push(LinearConstraint { name: row.name, k: row.k, terms, rhs: row.rhs })?;
+        }
+        let about_point = match gains {
+            None => about_point,
+            Some(gains) => about_point.through_feedback(gains)?,
+        };
+        // Deviations from the point -> deviations from the plan. The initial state is the
+        // point's (the flight's gate state): its terms vanish.
+        let nd = about_point.nu();
+        let mut set = ConstraintSet::new(n, NZ, nd);
+        for row in about_point.rows() {
+            let mut rhs = row.rhs;
+            let mut terms = Vec::with_capacity(row.terms.len());
+            for &(var, c) in &row.terms {
+                match var {
+                    Var::State { k: 0, .. } => {}
+                    Var::State { k, i } => {
+                        rhs += c * (point.z[k][i] - planned[k][i]);
+                        terms.push((var, c));
+                    }
+                    Var::Input { k, i } => {
+                        rhs += c * at_point[k * nd + i];
+                        terms.push((var, c));
+                    }
+                }
+            }
+            set.push(LinearConstraint { name: row.name, k: row.k, terms, rhs })?;
+        }
+        Ok(set)
+    }
+}
+
+/// Bounds each entry of the decision `v` (the program's layout, `scale.len()` entries per
+/// sample) to `current +- radius scale`: the trust region of one Gauss-Newton iteration.
+fn trust_region(
+    set: &mut ConstraintSet,
+    current: &Col<f64>,
+    scale: &[f64],
+    radius: f64,
+) -> Result<()> {
+    let nd = scale.len();
+    for r in 0..current.nrows() {
+        let (k, i) = (r / nd, r % nd);
+        let width = radius * scale[i];
+        for sign in [1.0, -1.0] {
+            set.push(LinearConstraint {
+                name: "trust region",
+                k,
+                terms: vec![(Var::Input { k, i }, sign)],
+                rhs: sign * current[r] + width,
+            })?;
+        }
+    }
+    Ok(())
+}
