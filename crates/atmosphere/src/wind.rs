@@ -324,6 +324,30 @@ impl Default for WindModel {
     }
 }
 
+impl WindModel {
+    /// The same field with every wind vector (and so its vertical gradient) multiplied by
+    /// `factor`: a factor of 0 is calm, a negative one reverses the wind. This is the
+    /// per-flight variation of a wind's speed; the wind is scaled at the field, not in the
+    /// model, because the crab angle makes the ground speed non-linear in the wind.
+    pub fn scaled(&self, factor: f64) -> Self {
+        if factor == 0.0 {
+            return Self::Calm(Calm);
+        }
+        match self {
+            Self::Calm(c) => Self::Calm(*c),
+            Self::Profile(p) => Self::Profile(WindProfile {
+                alt_m: p.alt_m.clone(),
+                north_m_s: p.north_m_s.iter().map(|n| n * factor).collect(),
+                east_m_s: p.east_m_s.iter().map(|e| e * factor).collect(),
+            }),
+            Self::BoundaryLayer(b) => Self::BoundaryLayer(BoundaryLayerWind {
+                speed_ref_m_s: b.speed_ref_m_s * factor,
+                ..*b
+            }),
+        }
+    }
+}
+
 impl WindField for WindModel {
     fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S> {
         match self {
@@ -509,6 +533,45 @@ mod tests {
             max_relative = 1e-12
         );
         assert_eq!(wind.wind(&WindQuery::at_altitude(500.0, 0.0)).along_m_s, 0.0);
+    }
+
+    #[test]
+    fn a_scaled_field_scales_every_component_and_gradient() {
+        let rows = [
+            ProfileRow { alt_m: 0.0, speed_m_s: 5.0, from_direction_rad: deg(250.0) },
+            ProfileRow { alt_m: 2000.0, speed_m_s: 25.0, from_direction_rad: deg(290.0) },
+        ];
+        let power = BoundaryLayerWind::new(
+            BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 },
+            12.0,
+            10.0,
+            600.0,
+            3000.0,
+            deg(300.0),
+        )
+        .expect("valid");
+        let models = [
+            WindModel::Profile(WindProfile::new(&rows).expect("valid")),
+            WindModel::BoundaryLayer(power),
+        ];
+        for model in &models {
+            for factor in [1.3, -0.4] {
+                let scaled = model.scaled(factor);
+                for alt in [700.0, 1500.0, 2900.0] {
+                    let q = WindQuery::at_altitude(alt, deg(40.0));
+                    let (w, s) = (model.wind(&q), scaled.wind(&q));
+                    // One product more or less than the unscaled evaluation: a few ulps of
+                    // the components (up to 25 m/s, an ulp 4e-15), also where they cancel.
+                    let close = |a: f64, b: f64| (a * factor - b).abs() <= 1e-13 * a.abs().max(1.0);
+                    assert!(close(w.along_m_s, s.along_m_s), "{factor} {alt}");
+                    assert!(close(w.cross_m_s, s.cross_m_s), "{factor} {alt}");
+                    assert!(close(w.d_along_d_alt_per_s, s.d_along_d_alt_per_s), "{factor}");
+                    assert!(close(w.d_cross_d_alt_per_s, s.d_cross_d_alt_per_s), "{factor}");
+                }
+            }
+        }
+        assert_eq!(WindModel::default().scaled(2.0), WindModel::default());
+        assert_eq!(models[0].scaled(0.0), WindModel::default());
     }
 
     #[test]
