@@ -5,9 +5,12 @@
 //!   model of Eq. (21), states `(V, chi, gamma, x_e, y_e, h_e, m)`, inputs `(T, mu, C_L)`.
 //!   Forces and fuel flow come from `ilc-bada`, the atmosphere (with dT) and wind from
 //!   `ilc-atmosphere`; the wind enters the kinematics and, through its vertical gradient, the
-//!   dynamic equations. Each layout is a set of named index constants.
-//! * [`ModelParameters`]: the drag, thrust and fuel-flow factors, mass offset, dT and wind
-//!   that make the "true" aircraft differ from the learner's nominal model.
+//!   dynamic equations. In the vertical model the aircraft holds its track by crabbing into
+//!   the crosswind: `x' = sqrt((V cos gamma)^2 - W_c^2) + W_a`. Each layout is a set of named
+//!   index constants.
+//! * [`ModelParameters`]: the drag, thrust and fuel-flow factors, mass offset, dT, wind and
+//!   the [`Course`] the wind is resolved on (one course, or a route's legs stepping at the
+//!   fixes) that make the "true" aircraft differ from the learner's nominal model.
 //! * [`step`]: the step map `x(k+1) = Phi(x(k), u(k), k)` of Eq. (6), inputs held over `dt`,
 //!   classical RK4 with optional sub-steps, generic over the scalar.
 //! * [`linearize`]: `A_D(k)`, `B_D(k)` as exact Jacobians of that step map by forward-mode
@@ -30,6 +33,7 @@
 //! # Ok::<(), ilc_bada::BadaError>(())
 //! ```
 
+mod course;
 pub mod linearize;
 mod model;
 mod output;
@@ -38,6 +42,7 @@ pub mod reference;
 pub mod three_dof;
 pub mod vertical;
 
+pub use course::{Course, CourseError, RouteCourse, RouteLeg};
 pub use model::{Discretization, Dynamics, rollout, step};
 pub use output::{OutputError, OutputSelection};
 pub use params::ModelParameters;

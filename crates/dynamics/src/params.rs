@@ -1,6 +1,7 @@
 //! The parameters the simulator perturbs: the "true" aircraft and the learner's nominal model
 //! are two values of [`ModelParameters`].
 
+use crate::course::Course;
 use ilc_atmosphere::wind::WindModel;
 
 /// Model parameters beyond the aircraft's BADA coefficients.
@@ -19,9 +20,10 @@ pub struct ModelParameters {
     pub isa_dev_k: f64,
     /// The wind field.
     pub wind: WindModel,
-    /// Track course of the vertical-plane model, rad clockwise from true north (the wind is
-    /// resolved on it). The 3-DOF model uses its own heading state instead.
-    pub course_rad: f64,
+    /// Track course of the vertical-plane model as a function of the along-track distance
+    /// (one course, or a route's legs); the wind is resolved on it. The 3-DOF model uses its
+    /// own heading state instead.
+    pub course: Course,
 }
 
 impl Default for ModelParameters {
@@ -33,13 +35,13 @@ impl Default for ModelParameters {
             fuel_flow_factor: 1.0,
             isa_dev_k: 0.0,
             wind: WindModel::default(),
-            course_rad: 0.0,
+            course: Course::default(),
         }
     }
 }
 
 impl ModelParameters {
-    /// The nominal model: ISA, calm, every factor 1.
+    /// The nominal model: ISA, calm, every factor 1 (on the default course, due north).
     pub fn nominal() -> Self {
         Self::default()
     }

@@ -53,7 +53,8 @@ pub const CL: usize = 2;
 /// Number of inputs.
 pub const NU: usize = 3;
 
-/// The 3-DOF model of one aircraft under one set of parameters (`params.course_rad` unused).
+/// The 3-DOF model of one aircraft under one set of parameters (`params.course` unused: the
+/// heading is a state).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThreeDofModel {
     /// The aircraft's performance model.

@@ -4,26 +4,44 @@
 //! relative), along-track distance m, altitude m (pressure altitude, taken as the height of
 //! the model), mass kg. Input layout `u = (T, C_L)`: thrust N, lift coefficient.
 //!
-//! With an along-track wind `W(h)` (tailwind positive), the equations for the air-relative
-//! velocity are
+//! **Wind.** The aircraft holds its track, whose course `c(x)` is
+//! [`ModelParameters::course`] (one course, or a route's legs stepping at the fixes; see
+//! [`crate::Course`]). The wind at `(x, h)` resolved on it has an along-track component
+//! `W_a` (tailwind positive) and a cross-track one `W_c` (towards the right positive). To
+//! hold the track the aircraft crabs into the crosswind: its heading is `c + delta` with
+//! `V cos(gamma) sin(delta) = -W_c`, so that the air vector plus the wind vector lies along
+//! the track, and the equations for the air-relative velocity are
 //!
 //! ```text
 //! V'     = (T - D) / m - g0 sin(gamma) - W' cos(gamma)
 //! gamma' = (L - m g0 cos(gamma)) / (m V) + W' sin(gamma) / V
-//! x'     = V cos(gamma) + W
+//! x'     = sqrt((V cos gamma)^2 - W_c^2) + W_a
 //! h'     = V sin(gamma)
 //! m'     = -eta(V) T
 //! ```
 //!
-//! where `W' = dW/dh h'` is the wind change the aircraft meets by climbing through the
-//! gradient (the wind field is steady; its along-track and time variations are not modelled).
-//! With calm wind these are exactly Eq. (23).
+//! where `W' = (dW_a/dh cos(delta) + dW_c/dh sin(delta)) h'` is the change of the wind along
+//! the heading that the aircraft meets by climbing through the gradient (the wind field is
+//! steady and has no along-track variation; at a fix the course steps, the wind vector does
+//! not, so the airspeed is continuous there). These are the 3-DOF equations of Eq. (21) (see
+//! [`crate::three_dof`]) at the crab heading, wings level: the wind gradient's component
+//! across the heading, which would turn the aircraft off its heading, is taken as held by
+//! the crew, whose small bank does not change the vertical balance to first order. Without
+//! crosswind (`delta = 0`) `W'` is the along-track gradient `dW_a/dh h'` and `x'` is
+//! `V cos(gamma) + W_a`. With calm wind these are exactly Eq. (23), computed as before the
+//! crab angle was modelled, bit for bit.
+//!
+//! A crosswind stronger than the horizontal airspeed, `|W_c| >= V cos(gamma)`, leaves no
+//! heading that holds the track: the square root is NaN there (the model's domain ends), so
+//! a simulated flight stops at a non-finite state and a linearisation reports a non-finite
+//! Jacobian. At the model's speeds (over 100 m/s) it would take a crosswind of hurricane
+//! strength.
 
 use crate::model::Dynamics;
 use crate::params::ModelParameters;
 use ilc_atmosphere::Scalar;
 use ilc_atmosphere::isa::{self, G0_M_S2};
-use ilc_atmosphere::wind::{WindField, WindQuery};
+use ilc_atmosphere::wind::{WindField, WindModel, WindQuery};
 use ilc_bada::{Aircraft, Configuration};
 
 /// Index of the true airspeed V, m/s.
@@ -92,24 +110,38 @@ impl Dynamics<NX, NU> for VerticalModel {
     const STATE_NAMES: [&'static str; NX] = ["V m/s", "gamma rad", "x m", "h m", "m kg"];
     const INPUT_NAMES: [&'static str; NU] = ["T N", "C_L"];
 
-    /// Eq. (23) with wind.
+    /// Eq. (23) with wind, the crosswind held by the crab angle (see the module doc).
     fn derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
         let (v, gamma, h, m) = (x[V], x[GAMMA], x[H], x[M]);
         let f = forces(&self.aircraft, &self.params, v, h, u[THRUST], u[CL]);
+        // A step in course at each fix: the branch is taken on the real part of x.
         let query = WindQuery {
             alt_m: h,
             along_track_m: x[X],
             time_s: S::cst(t_s),
-            course_rad: self.params.course_rad,
+            course_rad: self.params.course.at(x[X].value()),
         };
         let wind = self.params.wind.wind(&query);
         let (sin_g, cos_g) = (gamma.sin(), gamma.cos());
         let h_dot = v * sin_g;
-        let w_dot = wind.d_along_d_alt_per_s * h_dot;
+        let horizontal = v * cos_g;
+        // The air vector's along-track part and the wind change along the heading.
+        let (air_along, w_dot) = if matches!(self.params.wind, WindModel::Calm(_)) {
+            // Calm: no crab; the expressions of the model without crosswind, bit for bit.
+            (horizontal, wind.d_along_d_alt_per_s * h_dot)
+        } else {
+            // V cos(gamma) cos(delta); cos(delta) and sin(delta) are it and -W_c over
+            // V cos(gamma).
+            let air_along = (horizontal * horizontal - wind.cross_m_s * wind.cross_m_s).sqrt();
+            let along_heading = (wind.d_along_d_alt_per_s * air_along
+                - wind.d_cross_d_alt_per_s * wind.cross_m_s)
+                / horizontal;
+            (air_along, along_heading * h_dot)
+        };
         let mut dx = [S::cst(0.0); NX];
         dx[V] = (f.thrust_n - f.drag_n) / m - sin_g * G0_M_S2 - w_dot * cos_g;
         dx[GAMMA] = (f.lift_n - m * cos_g * G0_M_S2) / (m * v) + w_dot * sin_g / v;
-        dx[X] = v * cos_g + wind.along_m_s;
+        dx[X] = air_along + wind.along_m_s;
         dx[H] = h_dot;
         dx[M] = -f.fuel_flow_kg_s;
         dx

@@ -3,30 +3,21 @@
 //! Mach, compressibility drag rise), plus the gust held over the current sample.
 
 use crate::settings::TruthEffects;
-use ilc_atmosphere::wind::{Calm, WindModel};
 use ilc_atmosphere::{Scalar, isa};
+use ilc_dynamics::Dynamics;
 use ilc_dynamics::vertical::{GAMMA, H, M, NU, NX, THRUST, V, VerticalModel};
-use ilc_dynamics::{Dynamics, ModelParameters};
 
 /// The true aircraft of one flight: `f(x, u) + (a_g, q_g, 0, 0, 0)`, where `f` is the true
 /// [`VerticalModel`] (Eq. (23) with wind) with the flight's wind scaled by `s = 1 + eps`,
 /// and `a_g` (m/s^2, on `dV/dt`) and `q_g` (rad/s, on `dgamma/dt`) are the gust, constant
 /// over a sample.
 ///
-/// **Wind scaling.** The atmosphere crate's wind fields keep their parameters private, and
-/// [`VerticalModel`] reads the concrete [`WindModel`] enum, so a scaled copy of the wind
-/// cannot be built from outside. The wind enters Eq. (23) linearly, though, through the
-/// along-track wind `W` and its vertical gradient `dW/dh` only (the forces are air-relative).
-/// So the derivative under the wind `s W` is exactly
-///
-/// ```text
-/// f_s = f_calm + s (f_W - f_calm)
-/// ```
-///
-/// with `f_W` the model under the scenario's wind and `f_calm` the same model in calm air;
-/// this type evaluates both when `s != 1` and the wind is not calm (and only `f_W`
-/// otherwise, so a flight with `s = 1` integrates exactly the true model). The identity is
-/// checked against a wind field built with a scaled speed in this module's tests.
+/// **Wind scaling.** The flight's wind is the scenario's wind field with every wind vector
+/// multiplied by `s` ([`ilc_atmosphere::wind::WindModel::scaled`]), on the scenario's course. It is scaled at the
+/// field because the model is not linear in the wind: the crab angle that holds the track
+/// against the crosswind `W_c` gives the ground speed `sqrt((V cos gamma)^2 - W_c^2) + W_a`.
+/// With `s = 1` (or calm wind) the model is the true model itself, so such a flight
+/// integrates exactly the true model.
 ///
 /// **Effects.** [`FlightModel::with_effects`] adds the thrust lapse with Mach and the
 /// compressibility drag rise of [`TruthEffects`], both functions of the state's true Mach
@@ -40,8 +31,8 @@ use ilc_dynamics::{Dynamics, ModelParameters};
 /// flight at the first non-finite state anyway.
 #[derive(Clone, Debug)]
 pub struct FlightModel {
+    /// The true model under the flight's (scaled) wind.
     truth: VerticalModel,
-    calm: Option<VerticalModel>,
     wind_scale: f64,
     gust: [f64; 2],
     /// `k_M` of the thrust lapse; 0 is none.
@@ -52,13 +43,11 @@ pub struct FlightModel {
 
 impl FlightModel {
     /// The true model `truth` with its wind scaled by `wind_scale` and no gust yet.
-    pub fn new(truth: VerticalModel, wind_scale: f64) -> Self {
-        let calm_wind = matches!(truth.params.wind, WindModel::Calm(_));
-        let calm = (wind_scale != 1.0 && !calm_wind).then(|| {
-            let params = ModelParameters { wind: WindModel::Calm(Calm), ..truth.params.clone() };
-            VerticalModel::new(truth.aircraft.clone(), params)
-        });
-        Self { truth, calm, wind_scale, gust: [0.0; 2], thrust_mach_lapse: 0.0, drag_rise: None }
+    pub fn new(mut truth: VerticalModel, wind_scale: f64) -> Self {
+        if wind_scale != 1.0 {
+            truth.params.wind = truth.params.wind.scaled(wind_scale);
+        }
+        Self { truth, wind_scale, gust: [0.0; 2], thrust_mach_lapse: 0.0, drag_rise: None }
     }
 
     /// The same model with the thrust lapse and the drag rise of `effects` (its spool lag is
@@ -69,7 +58,7 @@ impl FlightModel {
         self
     }
 
-    /// The true vertical model (with the scenario's, unscaled wind).
+    /// The true vertical model under the flight's wind (the scenario's, scaled).
     pub fn truth(&self) -> &VerticalModel {
         &self.truth
     }
@@ -121,14 +110,7 @@ impl FlightModel {
 
     /// Eq. (23) under the flight's wind at `(x, u)`, without effects or gust.
     fn plain_derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
-        let windy = self.truth.derivative(x, u, t_s);
-        match &self.calm {
-            None => windy,
-            Some(calm_model) => {
-                let calm = calm_model.derivative(x, u, t_s);
-                std::array::from_fn(|i| calm[i] + (windy[i] - calm[i]) * self.wind_scale)
-            }
-        }
+        self.truth.derivative(x, u, t_s)
     }
 }
 
@@ -149,17 +131,25 @@ impl Dynamics<NX, NU> for FlightModel {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use ilc_atmosphere::wind::{BoundaryLayerLaw, BoundaryLayerWind, ProfileRow, WindProfile};
+    use ilc_atmosphere::wind::{
+        BoundaryLayerLaw, BoundaryLayerWind, ProfileRow, WindModel, WindProfile,
+    };
     use ilc_dynamics::vertical::{H, M, X};
+    use ilc_dynamics::{Course, ModelParameters};
 
     fn boundary_layer(speed_m_s: f64) -> WindModel {
+        boundary_layer_from(speed_m_s, 2.0)
+    }
+
+    fn boundary_layer_from(speed_m_s: f64, from_direction_rad: f64) -> WindModel {
         let law = BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 };
-        let wind = BoundaryLayerWind::new(law, speed_m_s, 10.0, 600.0, 4000.0, 2.0);
+        let wind = BoundaryLayerWind::new(law, speed_m_s, 10.0, 600.0, 4000.0, from_direction_rad);
         WindModel::BoundaryLayer(wind.expect("valid wind"))
     }
 
     fn model(wind: WindModel) -> VerticalModel {
-        let params = ModelParameters { wind, course_rad: 5.5, ..ModelParameters::nominal() };
+        let params =
+            ModelParameters { wind, course: Course::Fixed(5.5), ..ModelParameters::nominal() };
         VerticalModel::new(ilc_bada::bundled::open_a320().expect("bundled aircraft"), params)
     }
 
@@ -167,13 +157,20 @@ mod tests {
     fn scaled_wind_equals_a_wind_field_of_scaled_speed() {
         let x = [150.0, 0.06, 3000.0, 1200.0, 65_000.0];
         let u = [110_000.0, 0.55];
-        for scale in [0.7, 1.3] {
+        // A negative scale (the noise floor flies the variation eps alone) reverses the
+        // wind: the same speed from the opposite direction.
+        let opposite = 2.0 + std::f64::consts::PI;
+        for (scale, direct) in [
+            (0.7, boundary_layer(7.0)),
+            (1.3, boundary_layer(13.0)),
+            (-0.2, boundary_layer_from(2.0, opposite)),
+        ] {
             let flight = FlightModel::new(model(boundary_layer(10.0)), scale);
-            let direct = model(boundary_layer(10.0 * scale));
             let got = flight.derivative(&x, &u, 0.0);
-            let want = direct.derivative(&x, &u, 0.0);
-            // The superposition adds and subtracts terms of size |f| (x' is about 150 m/s),
-            // so the rounding is a few ulps of that: 1e-12 relative is ample.
+            let want = model(direct).derivative(&x, &u, 0.0);
+            // The same formulas with the speed scaled before or after the power law (and
+            // the direction's sine and cosine of pi apart): a few ulps of each term, and
+            // x' is about 150 m/s; 1e-12 relative is ample.
             for i in [V, GAMMA, X, H, M] {
                 assert_relative_eq!(got[i], want[i], max_relative = 1e-12, epsilon = 1e-12);
             }

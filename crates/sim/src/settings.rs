@@ -3,7 +3,7 @@
 //! with their validation.
 
 use crate::SimError;
-use ilc_dynamics::{Discretization, ModelParameters};
+use ilc_dynamics::{Course, Discretization, ModelParameters};
 
 /// Names of the measured states, for error messages and reports (layout of
 /// [`ilc_dynamics::vertical`]).
@@ -182,7 +182,10 @@ impl Scenario {
         non_negative("truth.fuel_flow_factor", p.fuel_flow_factor)?;
         finite("truth.mass_offset_kg", p.mass_offset_kg)?;
         finite("truth.isa_dev_k", p.isa_dev_k)?;
-        finite("truth.course_rad", p.course_rad)?;
+        // A route's legs are checked where it is built (`Course::route`).
+        if let Course::Fixed(course_rad) = p.course {
+            finite("truth.course", course_rad)?;
+        }
         self.noise.validate()
     }
 }

@@ -207,7 +207,7 @@ impl Simulator {
         truth.params.isa_dev_k = conditions.isa_dev_k;
         // The wind is resolved on the course: veering it by a turns it a further from the
         // course, as turning the course back by a would.
-        truth.params.course_rad -= drift.wind_direction_rad;
+        truth.params.course = truth.params.course.turned(-drift.wind_direction_rad);
         let mut model = FlightModel::new(truth, conditions.wind_scale).with_effects(&self.effects);
         let mut gust_rng = source_rng(seed, Source::Gust);
         let mut gust = GaussMarkov::new(

@@ -8,8 +8,8 @@ use ilc_bada::Configuration;
 use ilc_dynamics::linearize::{self, LinearizeError};
 use ilc_dynamics::reference::{ExampleClimb, SteadyClimb, example_climb};
 use ilc_dynamics::{
-    Discretization, Dynamics, ModelParameters, OutputSelection, ThreeDofModel, VerticalModel,
-    rollout, step, three_dof, vertical,
+    Course, Discretization, Dynamics, ModelParameters, OutputSelection, RouteLeg, ThreeDofModel,
+    VerticalModel, rollout, step, three_dof, vertical,
 };
 
 const G0: f64 = 9.80665;
@@ -117,38 +117,54 @@ fn parameters_scale_the_forces_they_name() {
     );
 }
 
+/// A wind of `speed_m_s` from `from_deg` at every altitude.
+fn uniform_wind(speed_m_s: f64, from_deg: f64) -> WindModel {
+    let row = ProfileRow { alt_m: 0.0, speed_m_s, from_direction_rad: from_deg.to_radians() };
+    WindModel::Profile(WindProfile::new(&[row]).expect("valid"))
+}
+
+fn on_course(wind: WindModel, course: Course) -> ModelParameters {
+    ModelParameters { wind, course, ..ModelParameters::nominal() }
+}
+
+/// Legs of a route like PINAR1U's (courses 142, 110, 8 and 58 degrees), starting at 0 m,
+/// 5.4 km, 20 km and 75 km.
+fn route() -> Course {
+    let legs = [(0.0, 142.0), (5_400.0, 110.0), (20_000.0, 8.0), (75_000.0, 58.0)]
+        .map(|(start_m, deg): (f64, f64)| RouteLeg { start_m, course_rad: deg.to_radians() });
+    Course::route(&legs).expect("valid legs")
+}
+
 #[test]
 fn wind_enters_the_kinematics_and_through_its_gradient_the_dynamics() {
     let (x, u) = ([180.0, 0.06, 0.0, 4000.0, 64_000.0], [100e3, 0.5]);
     let calm = model(ModelParameters::nominal()).derivative(&x, &u, 0.0);
     // A uniform tailwind of 20 m/s on an eastbound track (wind from the west): only x' moves.
-    let uniform = WindModel::Profile(
-        WindProfile::new(&[ProfileRow {
-            alt_m: 0.0,
-            speed_m_s: 20.0,
-            from_direction_rad: 270f64.to_radians(),
-        }])
-        .expect("valid"),
-    );
-    let east = std::f64::consts::FRAC_PI_2;
-    let tail =
-        model(ModelParameters { wind: uniform, course_rad: east, ..ModelParameters::nominal() })
-            .derivative(&x, &u, 0.0);
+    let east = Course::Fixed(std::f64::consts::FRAC_PI_2);
+    let tail = model(on_course(uniform_wind(20.0, 270.0), east)).derivative(&x, &u, 0.0);
     assert_relative_eq!(tail[vertical::X], calm[vertical::X] + 20.0, max_relative = 1e-12);
     for i in [vertical::V, vertical::GAMMA, vertical::H, vertical::M] {
         assert_eq!(tail[i], calm[i]);
     }
-    // A sheared wind: V' and gamma' change by -W' cos(gamma) and W' sin(gamma) / V, with
-    // W' = dW/dh V sin(gamma); dW/dh from the profile's rows, resolved on the course.
-    let sheared =
-        ModelParameters { wind: sheared_wind(), course_rad: east, ..ModelParameters::nominal() };
-    let along = |h: f64| {
+    // A sheared wind with a crosswind: V' and gamma' change by -W' cos(gamma) and
+    // W' sin(gamma) / V, with W' the gradient along the crab heading times V sin(gamma);
+    // the gradients by central differences of the profile resolved on the course.
+    // On a course of 30 degrees the wind from about 265 degrees is mostly across.
+    let course_rad = 30f64.to_radians();
+    let sheared = on_course(sheared_wind(), Course::Fixed(course_rad));
+    let resolved = |h: f64| {
         use ilc_atmosphere::wind::{WindField, WindQuery};
-        sheared.wind.wind(&WindQuery::at_altitude(h, east)).along_m_s
+        let w = sheared.wind.wind(&WindQuery::at_altitude(h, course_rad));
+        (w.along_m_s, w.cross_m_s)
     };
-    let dw_dh = (along(4001.0) - along(3999.0)) / 2.0;
-    let w_dot = dw_dh * 180.0 * 0.06f64.sin();
-    let got = model(sheared.clone()).derivative(&x, &u, 0.0);
+    let ((along, cross), (up, down)) = (resolved(4000.0), (resolved(4001.0), resolved(3999.0)));
+    assert!(cross.abs() > 15.0, "the test wants a crosswind, found {cross} m/s");
+    let (d_along, d_cross) = ((up.0 - down.0) / 2.0, (up.1 - down.1) / 2.0);
+    let horizontal = 180.0 * 0.06f64.cos();
+    let sin_delta = -cross / horizontal;
+    let cos_delta = (1.0 - sin_delta * sin_delta).sqrt();
+    let w_dot = (d_along * cos_delta + d_cross * sin_delta) * 180.0 * 0.06f64.sin();
+    let got = model(sheared).derivative(&x, &u, 0.0);
     assert_relative_eq!(
         got[vertical::V],
         calm[vertical::V] - w_dot * 0.06f64.cos(),
@@ -159,32 +175,98 @@ fn wind_enters_the_kinematics_and_through_its_gradient_the_dynamics() {
         calm[vertical::GAMMA] + w_dot * 0.06f64.sin() / 180.0,
         max_relative = 1e-9
     );
-    assert_relative_eq!(got[vertical::X], calm[vertical::X] + along(4000.0), max_relative = 1e-12);
+    assert_relative_eq!(got[vertical::X], horizontal * cos_delta + along, max_relative = 1e-12);
 }
 
 #[test]
-fn the_3dof_model_in_its_vertical_plane_is_the_vertical_model() {
+fn the_ground_speed_closes_the_vector_triangle() {
+    // Air vector + wind vector = ground vector along the track. 3-4-5: an air vector of
+    // 250 m/s (level) against a crosswind of 150 m/s (from the north, on an eastbound
+    // track) leaves 200 m/s along the track.
+    let east = Course::Fixed(std::f64::consts::FRAC_PI_2);
+    let level = [250.0, 0.0, 0.0, 3000.0, 64_000.0];
+    let u = [100e3, 0.5];
+    let crossed = model(on_course(uniform_wind(150.0, 0.0), east)).derivative(&level, &u, 0.0);
+    assert_relative_eq!(crossed[vertical::X], 200.0, max_relative = 1e-14);
+    // Any wind, course and climb: with the track's unit vector e and the wind vector w
+    // (north, east), the ground speed g solves |g e - w| = V cos(gamma), the larger root of
+    // g^2 - 2 (e.w) g + |w|^2 - (V cos gamma)^2 = 0.
+    let mut points = Points(19);
+    for _ in 0..40 {
+        let (speed_m_s, from_deg, course_deg) =
+            (points.within(0.0, 60.0), points.within(0.0, 360.0), points.within(0.0, 360.0));
+        let (x, u) = points.vertical();
+        let from = from_deg.to_radians();
+        let w = [-speed_m_s * from.cos(), -speed_m_s * from.sin()];
+        let e = [course_deg.to_radians().cos(), course_deg.to_radians().sin()];
+        let e_w = e[0] * w[0] + e[1] * w[1];
+        let air = x[vertical::V] * x[vertical::GAMMA].cos();
+        let ground = e_w + (e_w * e_w - speed_m_s * speed_m_s + air * air).sqrt();
+        let course = Course::Fixed(course_deg.to_radians());
+        let got =
+            model(on_course(uniform_wind(speed_m_s, from_deg), course)).derivative(&x, &u, 0.0);
+        assert_relative_eq!(got[vertical::X], ground, max_relative = 1e-12);
+    }
+    // A crosswind at or beyond the horizontal airspeed leaves no heading that holds the
+    // track: the model's domain ends (NaN), and so does its linearisation.
+    let slow: [f64; 5] = [120.0, 0.0, 0.0, 3000.0, 64_000.0];
+    let beyond =
+        model(on_course(uniform_wind(130.0, 0.0), Course::Fixed(std::f64::consts::FRAC_PI_2)));
+    assert!(beyond.derivative(&slow, &u, 0.0)[vertical::X].is_nan());
+    let disc = Discretization::new(1.0);
+    assert_eq!(
+        linearize::linearize_along(&beyond, &disc, &[slow, slow], &[u]),
+        Err(LinearizeError::NotFinite { sample: 0 })
+    );
+}
+
+#[test]
+fn the_3dof_model_crabbed_on_the_track_is_the_vertical_model() {
     let mut points = Points(11);
-    for wind in [WindModel::default(), sheared_wind()] {
-        let params = ModelParameters { wind, course_rad: 0.0, ..ModelParameters::nominal() };
+    for (wind, course) in [
+        (WindModel::default(), Course::default()),
+        (WindModel::default(), route()),
+        (sheared_wind(), Course::default()),
+        (sheared_wind(), route()),
+    ] {
+        let params = on_course(wind, course.clone());
         let vertical_model = model(params.clone());
-        let full = ThreeDofModel::new(vertical_model.aircraft.clone(), params);
+        let full = ThreeDofModel::new(vertical_model.aircraft.clone(), params.clone());
         for _ in 0..20 {
             let (x, u) = points.vertical();
-            // Heading north (chi = 0), wings level: the north plane of Eq. (21).
-            let x3 = [x[0], 0.0, x[1], x[2], 0.0, x[3], x[4]];
+            let c = course.at(x[vertical::X]);
+            // The wind north and east by hand from the profile (the 3-DOF model reads it
+            // on a northbound course), resolved across the track; the heading that holds
+            // the track, c + delta, has V cos(gamma) sin(delta) = -W_c.
+            let north_east = {
+                use ilc_atmosphere::wind::{WindField, WindQuery};
+                let w = params.wind.wind(&WindQuery::at_altitude(x[vertical::H], 0.0));
+                (w.along_m_s, w.cross_m_s)
+            };
+            let cross = north_east.1 * c.cos() - north_east.0 * c.sin();
+            let horizontal = x[vertical::V] * x[vertical::GAMMA].cos();
+            let heading = c + (-cross / horizontal).asin();
+            // Wings level at that heading: the vertical plane of Eq. (21).
+            let x3 = [x[0], heading, x[1], x[2], 0.0, x[3], x[4]];
             let u3 = [u[0], 0.0, u[1]];
             let d2 = vertical_model.derivative(&x, &u, 0.0);
             let d3 = full.derivative(&x3, &u3, 0.0);
-            for (i3, i2) in [
-                (three_dof::V, vertical::V),
-                (three_dof::GAMMA, vertical::GAMMA),
-                (three_dof::XE, vertical::X),
-                (three_dof::HE, vertical::H),
-                (three_dof::M, vertical::M),
+            // The 3-DOF ground velocity along and across the track.
+            let along = d3[three_dof::XE] * c.cos() + d3[three_dof::YE] * c.sin();
+            let across = d3[three_dof::YE] * c.cos() - d3[three_dof::XE] * c.sin();
+            for (got, want) in [
+                (d3[three_dof::V], d2[vertical::V]),
+                (d3[three_dof::GAMMA], d2[vertical::GAMMA]),
+                (along, d2[vertical::X]),
+                (d3[three_dof::HE], d2[vertical::H]),
+                (d3[three_dof::M], d2[vertical::M]),
             ] {
-                assert_relative_eq!(d3[i3], d2[i2], max_relative = 1e-12, epsilon = 1e-15);
+                // Both sum terms up to V = 240 m/s along different routes (the heading's
+                // sine and cosine against the crab's square root): 1e-12 relative, and
+                // 1e-12 of 240 m/s absolute for rates that nearly cancel.
+                assert_relative_eq!(got, want, max_relative = 1e-12, epsilon = 3e-10);
             }
+            assert!(across.abs() < 1e-10, "cross-track ground speed {across} m/s");
         }
     }
     // Banked flight turns: chi' = L sin(mu) / (m V cos(gamma)) in calm air.
@@ -206,6 +288,33 @@ fn the_3dof_model_in_its_vertical_plane_is_the_vertical_model() {
         180.0 * 0.02f64.cos() * 0.3f64.sin(),
         max_relative = 1e-12
     );
+}
+
+#[test]
+fn on_a_route_the_wind_is_resolved_on_the_leg_and_steps_at_the_fix() {
+    let route = route();
+    let (u, t) = ([100e3, 0.5], 0.0);
+    let on = |course: Course| model(on_course(sheared_wind(), course));
+    let on_route = on(route.clone());
+    // On each leg the route model is the single-course model of that leg, bit for bit, and
+    // so are its exact Jacobians; at a fix (x = the next leg's start) it is the next leg's:
+    // the one-sided Jacobian from beyond the fix.
+    for (x_m, leg_course_deg) in
+        [(-50.0, 142.0), (5_399.0, 142.0), (5_400.0, 110.0), (30_000.0, 8.0), (75_000.0, 58.0)]
+    {
+        let x = [200.0, 0.05, x_m, 3500.0, 63_000.0];
+        let single = on(Course::Fixed(f64::to_radians(leg_course_deg)));
+        assert_eq!(on_route.derivative(&x, &u, t), single.derivative(&x, &u, t), "x = {x_m}");
+        assert_eq!(
+            linearize::continuous_jacobians(&on_route, &x, &u, t),
+            linearize::continuous_jacobians(&single, &x, &u, t),
+            "x = {x_m}"
+        );
+    }
+    // The 32 degree turn at 5.4 km steps the ground speed, not the airspeed's rate by much.
+    let before = on_route.derivative(&[200.0, 0.05, 5_399.9, 3500.0, 63_000.0], &u, t);
+    let after = on_route.derivative(&[200.0, 0.05, 5_400.0, 3500.0, 63_000.0], &u, t);
+    assert!((after[vertical::X] - before[vertical::X]).abs() > 1.0);
 }
 
 /// Central differences of `g` in each of the `n` coordinates with steps `h`.
@@ -258,44 +367,57 @@ fn step_map_jacobians_match_central_differences() {
     let disc = Discretization { dt_s: 1.0, substeps: 2 };
     let hx = [1e-2, 1e-5, 1.0, 0.1, 1.0];
     let hu = [10.0, 1e-4];
+    let mut checked = 0;
     for wind in [WindModel::default(), sheared_wind()] {
-        let m = model(ModelParameters {
-            wind,
-            course_rad: 1.2,
-            isa_dev_k: 7.0,
-            ..ModelParameters::nominal()
-        });
-        for k in 0..25 {
-            let (x, u) = points.vertical();
-            let (next, a, b) = linearize::discrete_jacobians(&m, &disc, &x, &u, k);
-            // The dual pass's real part is the step map to the last bits (dual arithmetic may
-            // round differently from f64 in a few operations).
-            let plain = step(&m, &disc, &x, &u, k);
-            for i in 0..vertical::NX {
-                assert_relative_eq!(next[i], plain[i], max_relative = 4.0 * f64::EPSILON);
+        for course in [Course::Fixed(1.2), route()] {
+            let m = model(ModelParameters {
+                wind: wind.clone(),
+                course: course.clone(),
+                isa_dev_k: 7.0,
+                ..ModelParameters::nominal()
+            });
+            for k in 0..25 {
+                let (x, u) = points.vertical();
+                // On a route, a point whose step (at most 250 m in 1 s) or differences cross a
+                // fix would difference across the step in course: away from the fixes only.
+                if let Course::Route(r) = &course
+                    && r.legs().iter().any(|l| (x[vertical::X] - l.start_m).abs() < 1000.0)
+                {
+                    continue;
+                }
+                let (next, a, b) = linearize::discrete_jacobians(&m, &disc, &x, &u, k);
+                // The dual pass's real part is the step map to the last bits (dual arithmetic may
+                // round differently from f64 in a few operations).
+                let plain = step(&m, &disc, &x, &u, k);
+                for i in 0..vertical::NX {
+                    assert_relative_eq!(next[i], plain[i], max_relative = 4.0 * f64::EPSILON);
+                }
+                let fd_a = central(&x, &hx, |xp| step(&m, &disc, xp, &u, k));
+                let fd_b = central(&u, &hu, |up| step(&m, &disc, &x, up, k));
+                assert_jacobian_close(&a, &fd_a, &next, &hx, "A_D");
+                assert_jacobian_close(&b, &fd_b, &next, &hu, "B_D");
+                let (ac, bc) = linearize::continuous_jacobians(&m, &x, &u, 0.0);
+                let f = m.derivative(&x, &u, 0.0);
+                assert_jacobian_close(
+                    &ac,
+                    &central(&x, &hx, |xp| m.derivative(xp, &u, 0.0)),
+                    &f,
+                    &hx,
+                    "A",
+                );
+                assert_jacobian_close(
+                    &bc,
+                    &central(&u, &hu, |up| m.derivative(&x, up, 0.0)),
+                    &f,
+                    &hu,
+                    "B",
+                );
+                checked += 1;
             }
-            let fd_a = central(&x, &hx, |xp| step(&m, &disc, xp, &u, k));
-            let fd_b = central(&u, &hu, |up| step(&m, &disc, &x, up, k));
-            assert_jacobian_close(&a, &fd_a, &next, &hx, "A_D");
-            assert_jacobian_close(&b, &fd_b, &next, &hu, "B_D");
-            let (ac, bc) = linearize::continuous_jacobians(&m, &x, &u, 0.0);
-            let f = m.derivative(&x, &u, 0.0);
-            assert_jacobian_close(
-                &ac,
-                &central(&x, &hx, |xp| m.derivative(xp, &u, 0.0)),
-                &f,
-                &hx,
-                "A",
-            );
-            assert_jacobian_close(
-                &bc,
-                &central(&u, &hu, |up| m.derivative(&x, up, 0.0)),
-                &f,
-                &hu,
-                "B",
-            );
         }
     }
+    // Every wind and course was checked at most of its points.
+    assert!(checked >= 4 * 20, "{checked} points checked");
     // The 3-DOF model, banked and heading east.
     let full = ThreeDofModel::new(
         ilc_bada::bundled::open_a320().expect("bundled"),

@@ -304,7 +304,7 @@ impl<'a> Learner<'a> {
             Scenario {
                 truth: ModelParameters {
                     wind: config.truth.wind.clone(),
-                    course_rad: config.truth.course_rad,
+                    course: config.truth.course.clone(),
                     ..ModelParameters::nominal()
                 },
                 noise: config.noise.clone(),

@@ -4,7 +4,7 @@
 use crate::{reference, simulator};
 use approx::assert_relative_eq;
 use ilc_atmosphere::wind::{BoundaryLayerLaw, BoundaryLayerWind, WindModel};
-use ilc_dynamics::ModelParameters;
+use ilc_dynamics::{Course, ModelParameters};
 use ilc_sim::{Flight, NoiseSettings, flight_seed};
 use std::collections::HashSet;
 
@@ -26,7 +26,7 @@ fn windy_truth() -> ModelParameters {
         drag_factor: 1.05,
         isa_dev_k: 8.0,
         wind: WindModel::BoundaryLayer(wind),
-        course_rad: 2.5,
+        course: Course::Fixed(2.5),
         ..ModelParameters::nominal()
     }
 }
@@ -116,7 +116,7 @@ fn a_drifted_flight_is_the_flight_of_the_drifted_truth() {
     let drift = FlightDrift { wind_scale: 1.0, wind_direction_rad: 0.3, isa_dev_k: 4.0 };
     let moved = ModelParameters {
         isa_dev_k: windy_truth().isa_dev_k + 4.0,
-        course_rad: windy_truth().course_rad - 0.3,
+        course: windy_truth().course.turned(-0.3),
         ..windy_truth()
     };
     let drifted = fly_drifted(windy_truth(), no_noise.clone(), &drift);

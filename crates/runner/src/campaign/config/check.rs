@@ -9,7 +9,7 @@ use super::{
 use anyhow::Result;
 use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
-use ilc_dynamics::ModelParameters;
+use ilc_dynamics::{Course, ModelParameters};
 use ilc_planner::AircraftTable;
 use ilc_tomlfile::{Source, one_of};
 use std::ops::Range;
@@ -272,7 +272,7 @@ impl Checker<'_> {
         let course_deg = self.number(
             &t.course_deg,
             "truth.course_deg",
-            nominal.course_rad / DEG_RAD,
+            nominal.course.at(0.0) / DEG_RAD,
             f64::is_finite,
             "a finite course in degrees",
         )?;
@@ -344,7 +344,7 @@ impl Checker<'_> {
             fuel_flow_factor,
             isa_dev_k,
             wind,
-            course_rad: course_deg * DEG_RAD,
+            course: Course::Fixed(course_deg * DEG_RAD),
         };
         Ok((truth, mass_offset_line, truth_aircraft, effects))
     }

@@ -4,6 +4,7 @@
 use super::*;
 use crate::testing::{line_starting, mutate, mutation, scratch};
 use ilc_atmosphere::wind::WindModel;
+use ilc_dynamics::Course;
 use proptest::prelude::*;
 
 fn fixtures() -> PathBuf {
@@ -64,7 +65,7 @@ fn the_default_campaign_loads_with_the_values_of_its_file() {
         [t.thrust_factor, t.drag_factor, t.mass_offset_kg, t.fuel_flow_factor, t.isa_dev_k],
         [0.97, 1.03, 1000.0, 1.03, 5.0]
     );
-    assert_eq!((t.course_rad, &t.wind), (0.0, &WindModel::default()));
+    assert_eq!((&t.course, &t.wind), (&Course::Fixed(0.0), &WindModel::default()));
     assert_eq!(config.noise.measurement_std, [0.3, 0.0005, 10.0, 5.0, 10.0]);
     assert_eq!(config.noise.gust_time_constant_s, 20.0);
     assert_eq!(config.learning.update.alpha, 0.001);
