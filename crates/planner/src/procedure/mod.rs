@@ -76,6 +76,8 @@ mod parse;
 
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 use ilc_atmosphere::isa::H_MAX_MODEL_M;
+use ilc_atmosphere::units::DEG_RAD;
+use ilc_dynamics::{Course, CourseError, RouteLeg};
 use std::sync::LazyLock;
 
 /// The WGS84 ellipsoid, built once: its series coefficients cost more than one geodesic.
@@ -303,6 +305,34 @@ impl Route {
                 max_m: f.max_alt_m,
             })
             .collect()
+    }
+
+    /// The route's course as the vertical-plane model takes it ([`ilc_dynamics::Course`]):
+    /// constant on each leg, stepping at each fix, on which a truth resolves its wind.
+    ///
+    /// A leg from the DER or a fix to the next fix holds the true course of its geodesic at
+    /// the leg's midpoint (`position_at`): the geodesic's azimuth changes along a leg (on
+    /// PINAR1U by 0.03-0.4 deg), and its middle is the constant closest to it over the leg.
+    /// Past the last fix the course is the last leg's arrival course, on which the route
+    /// continues; before the DER, the first leg's. The turns are the corners of the route
+    /// (no turn anticipation), so the along-track distance and the fixes' positions are
+    /// those of [`Route::fixes`].
+    ///
+    /// # Errors
+    /// [`ilc_dynamics::CourseError`] for a route whose fixes are not in increasing
+    /// along-track order or whose positions give no finite course; a parsed procedure's route
+    /// (legs of at least [`MIN_LEG_M`]) never has one.
+    pub fn course(&self) -> Result<Course, CourseError> {
+        let mut legs = Vec::with_capacity(self.fixes.len() + 1);
+        let mut start_m = 0.0;
+        for fix in &self.fixes {
+            let (_, course_deg) = self.position_at(start_m + 0.5 * fix.leg_m);
+            legs.push(RouteLeg { start_m, course_rad: course_deg * DEG_RAD });
+            start_m = fix.along_track_m;
+        }
+        let beyond_deg = self.fixes.last().map_or(self.departure_course_deg, |f| f.course_in_deg);
+        legs.push(RouteLeg { start_m, course_rad: beyond_deg * DEG_RAD });
+        Course::route(&legs)
     }
 
     /// The point `along_track_m` metres along the route from the DER and the true course

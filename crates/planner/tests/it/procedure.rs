@@ -228,6 +228,49 @@ fn pinar1u_legs_agree_with_vincenty_and_turn_as_published() {
 }
 
 #[test]
+fn the_route_course_holds_each_leg_and_steps_at_each_fix_by_its_turn() {
+    let route = pinar1u().route();
+    let course = route.course().expect("a parsed route");
+    let deg = |x: f64| course.at(x) / DEG_RAD;
+    let mut start = (route.departure_end, 0.0);
+    for (i, fix) in route.fixes.iter().enumerate() {
+        // The leg's course is the geodesic's azimuth at its middle, by Vincenty from the
+        // midpoint to the fix, over the whole leg: from its start to just before the fix.
+        let middle = start.1 + 0.5 * fix.leg_m;
+        let (_, azi_middle, _) =
+            vincenty_inverse(WGS84_A, WGS84_F, route.position_at(middle).0, fix.position());
+        for x in [start.1, middle, fix.along_track_m - 0.01] {
+            assert!(course_difference(deg(x), azi_middle) < 1e-6, "{}: {x} m", fix.name);
+        }
+        // Within the geodesic's change of azimuth over the leg (0.4 deg at most here) of
+        // the published departure and arrival courses.
+        let departure = if i == 0 {
+            route.departure_course_deg
+        } else {
+            route.fixes[i - 1].course_out_deg.expect("not the last fix")
+        };
+        assert!(course_difference(deg(middle), departure) < 0.5, "{}", fix.name);
+        assert!(course_difference(deg(middle), fix.course_in_deg) < 0.5, "{}", fix.name);
+        // At the fix the course steps by the turn there (published: left, left, right), to
+        // within the azimuth changes along the two legs.
+        if let Some(turn) = fix.turn_deg {
+            let step = deg(fix.along_track_m) - deg(fix.along_track_m - 0.01);
+            let step = (step + 180.0).rem_euclid(360.0) - 180.0;
+            assert!((step - turn).abs() < 0.5, "{}: step {step} deg, turn {turn} deg", fix.name);
+        }
+        start = (fix.position(), fix.along_track_m);
+    }
+    let signs: Vec<bool> = route.fixes[..3].iter().map(|f| f.turn_deg > Some(0.0)).collect();
+    assert_eq!(signs, [false, false, true]);
+    // Past the last fix, the arrival course the route continues on; before the DER, the
+    // first leg's.
+    let last = route.fixes.last().expect("four fixes");
+    assert_eq!(deg(last.along_track_m + 50_000.0), deg(last.along_track_m));
+    assert!(course_difference(deg(last.along_track_m), last.course_in_deg) < 1e-9);
+    assert_eq!(deg(-500.0), deg(0.0));
+}
+
+#[test]
 fn positions_along_the_track_lie_on_the_legs() {
     let route = pinar1u().route();
     assert!(distance_m(route.position_at(0.0).0, route.departure_end) < 1e-6);
