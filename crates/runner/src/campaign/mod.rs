@@ -67,13 +67,8 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         .with_context(|| format!("{}: cannot read the campaign", config_path.display()))?;
     let out =
         options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
-    let waypoints = match &config.procedure_file {
-        Some(path) => crate::procedure::load(path)?
-            .route()
-            .fixes
-            .iter()
-            .map(|f| (f.name.clone(), f.along_track_m))
-            .collect(),
+    let waypoints = match &config.route {
+        Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
         None => Vec::new(),
     };
     let reference = reference::of(&config.reference)?;
@@ -92,7 +87,8 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     let fingerprint = checkpoint::fingerprint(
         &[
             &config_text,
-            format!("{waypoints:?}{aircraft:?}{truth_aircraft:?}").as_bytes(),
+            format!("{waypoints:?}{:?}{aircraft:?}{truth_aircraft:?}", config.truth.course)
+                .as_bytes(),
             &checkpoint::this_build()?,
         ],
         &reference,

@@ -622,4 +622,27 @@ mod tests {
         // The noise floor's nominal aircraft is plain BADA.
         assert!(learner.nominal_truth.effects().is_none());
     }
+
+    #[test]
+    fn the_noise_floor_flies_the_wind_variation_on_the_truths_route() {
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let config = CampaignConfig::load(&campaigns.join("westerly.toml")).expect("loads");
+        let reference = super::super::reference::of(&config.reference).expect("reference");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
+        let learner =
+            Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
+        let (truth, floor) =
+            (&learner.truth.scenario().truth, &learner.nominal_truth.scenario().truth);
+        assert!(matches!(truth.course, ilc_dynamics::Course::Route(_)), "{:?}", truth.course);
+        assert_eq!((&floor.course, &floor.wind), (&truth.course, &truth.wind));
+        // Its aircraft is otherwise the nominal one.
+        assert_eq!(
+            ModelParameters {
+                course: truth.course.clone(),
+                wind: truth.wind.clone(),
+                ..ModelParameters::nominal()
+            },
+            *floor
+        );
+    }
 }

@@ -11,6 +11,7 @@ use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
 use ilc_dynamics::{Course, ModelParameters};
 use ilc_planner::AircraftTable;
+use ilc_planner::procedure::Route;
 use ilc_tomlfile::{Source, one_of};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -230,10 +231,13 @@ impl Checker<'_> {
 
     /// `[truth]`: the true aircraft's parameters, the line of `truth.mass_offset_kg` (of its
     /// table when it is absent), the `[truth.aircraft]`, if any, and the effects the nominal
-    /// model lacks.
+    /// model lacks. A wind is resolved on `truth.course_deg` where it is given, else on the
+    /// `route` of the campaign's procedure (with the span of the `procedure` key); with
+    /// neither it is an error.
     pub(super) fn truth(
         &self,
         raw: Field<RawTruth>,
+        route: Option<(&Route, Range<usize>)>,
     ) -> Result<(ModelParameters, usize, Option<AircraftChoice>, ilc_sim::TruthEffects)> {
         let (mut t, table) = section(raw);
         let truth_aircraft = match t.aircraft.take() {
@@ -269,13 +273,20 @@ impl Checker<'_> {
         // the key's, else its table's.
         let mass_offset_line =
             self.line(t.mass_offset_kg.as_ref().map(Spanned::span).or(table.clone()));
-        let course_deg = self.number(
-            &t.course_deg,
-            "truth.course_deg",
-            nominal.course.at(0.0) / DEG_RAD,
-            f64::is_finite,
-            "a finite course in degrees",
-        )?;
+        let course_deg = t
+            .course_deg
+            .as_ref()
+            .map(|_| {
+                // Present: the default is never read.
+                self.number(
+                    &t.course_deg,
+                    "truth.course_deg",
+                    f64::NAN,
+                    f64::is_finite,
+                    "a finite course in degrees",
+                )
+            })
+            .transpose()?;
         let wind = match &t.wind {
             Some(rows) if !rows.get_ref().is_empty() => {
                 let mut profile = Vec::with_capacity(rows.get_ref().len());
@@ -336,6 +347,29 @@ impl Checker<'_> {
             }
             _ => WindModel::default(),
         };
+        let course = match (course_deg, &t.wind) {
+            (Some(course_deg), _) => Course::Fixed(course_deg * DEG_RAD),
+            (None, _) if matches!(wind, WindModel::Calm(_)) => nominal.course.clone(),
+            (None, rows) => match route {
+                Some((route, span)) => route.course().map_err(|e| {
+                    self.fail(
+                        Some(span),
+                        "procedure",
+                        format!("its route gives no course to resolve truth.wind on: {e}"),
+                    )
+                })?,
+                None => {
+                    return Err(self.fail(
+                        rows.as_ref().map(Spanned::span),
+                        "truth.wind",
+                        "a wind is resolved on the route's course: expected a `procedure` \
+                         (the wind is resolved on its legs) or a `truth.course_deg` (one \
+                         course)"
+                            .into(),
+                    ));
+                }
+            },
+        };
         let effects = self.truth_effects(&t)?;
         let truth = ModelParameters {
             drag_factor,
@@ -344,7 +378,7 @@ impl Checker<'_> {
             fuel_flow_factor,
             isa_dev_k,
             wind,
-            course: Course::Fixed(course_deg * DEG_RAD),
+            course,
         };
         Ok((truth, mass_offset_line, truth_aircraft, effects))
     }

@@ -15,9 +15,11 @@ mod tests;
 use anyhow::{Context, Result};
 use check::{Checker, PathKind, section};
 use ilc_dynamics::ModelParameters;
+use ilc_planner::procedure::Route;
 use ilc_tomlfile::{FileError, Source};
 use schema::{DEFAULT_NOISE_FLOOR_FLIGHTS, Raw};
 use std::path::{Path, PathBuf};
+use toml::Spanned;
 
 /// The most flights a campaign (and its noise floor) may fly: a bound that catches a slip of
 /// the keyboard before it starts a campaign of years (each flight keeps a record in memory
@@ -70,13 +72,15 @@ pub struct CampaignConfig {
     pub flights: usize,
     /// Where the reference comes from.
     pub reference: ReferenceSource,
-    /// The procedure whose waypoints give the 4-D time errors, if any.
-    pub procedure_file: Option<PathBuf>,
+    /// The route of the procedure (`procedure`), if any: its fixes give the 4-D time errors
+    /// and its legs the course a wind is resolved on without `truth.course_deg`.
+    pub route: Option<Route>,
     /// A BADA 3 directory, or the bundled open A320.
     pub bada_dir: Option<PathBuf>,
     /// The aircraft code.
     pub aircraft_code: String,
-    /// The true aircraft's parameters: the repetitive disturbance.
+    /// The true aircraft's parameters: the repetitive disturbance. Its wind is resolved on
+    /// `truth.course_deg`, or without it on the procedure's route (`truth.course`).
     pub truth: ModelParameters,
     /// How the repetitive truth drifts between flights (`[drift]`).
     pub drift: ilc_sim::DriftSettings,
@@ -212,13 +216,18 @@ impl CampaignConfig {
             ));
         }
         let flights = checker.count(&raw.flights, "flights", 1, MAX_FLIGHTS)?;
-        let procedure_file = match &raw.procedure {
-            Some(p) => Some(checker.path(p, "procedure", PathKind::File)?),
+        let route = match &raw.procedure {
+            Some(p) => {
+                let path = checker.path(p, "procedure", PathKind::File)?;
+                Some(crate::procedure::load(&path)?.route())
+            }
             None => None,
         };
         let reference = checker.reference(&raw.reference)?;
         let (bada_dir, aircraft_code) = checker.aircraft(raw.aircraft, "aircraft")?;
-        let (truth, mass_offset_line, truth_aircraft, truth_effects) = checker.truth(raw.truth)?;
+        let procedure_span = raw.procedure.as_ref().map(Spanned::span).unwrap_or_default();
+        let (truth, mass_offset_line, truth_aircraft, truth_effects) =
+            checker.truth(raw.truth, route.as_ref().map(|r| (r, procedure_span)))?;
         let noise = checker.noise(raw.noise)?;
         let learning = checker.learning(raw.learning)?;
         let (noise_floor, _) = section(raw.noise_floor);
@@ -234,7 +243,7 @@ impl CampaignConfig {
             seed: raw.seed,
             flights,
             reference,
-            procedure_file,
+            route,
             bada_dir,
             aircraft_code,
             truth,

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::testing::{line_starting, mutate, mutation, scratch};
+use ilc_atmosphere::units::DEG_RAD;
 use ilc_atmosphere::wind::WindModel;
 use ilc_dynamics::Course;
 use proptest::prelude::*;
@@ -55,7 +56,8 @@ fn the_default_campaign_loads_with_the_values_of_its_file() {
     let config = result.expect("the default campaign loads");
     assert_eq!((config.name.as_str(), config.seed, config.flights), ("default", 2026, 10));
     assert_eq!(config.noise_floor_flights, 20);
-    assert_eq!(config.procedure_file, Some(fixtures().join("procedures/LEMD-PINAR1U.toml")),);
+    let pinar1u = crate::procedure::load(&fixtures().join("procedures/LEMD-PINAR1U.toml"));
+    assert_eq!(config.route, Some(pinar1u.expect("the procedure fixture").route()));
     assert_eq!(
         config.reference,
         ReferenceSource::File(fixtures().join("references/a320-pinar1u-margin.json"))
@@ -148,7 +150,7 @@ fn absent_keys_take_the_documented_defaults() {
     assert_eq!(config.noise_floor_flights, 5);
     assert_eq!((config.mode, config.on_failure), (FlightMode::Feedforward, FailurePolicy::Abort));
     assert_eq!(
-        (config.aircraft_code.as_str(), config.bada_dir, config.procedure_file),
+        (config.aircraft_code.as_str(), config.bada_dir, config.route),
         ("A320", None, None)
     );
     // No [truth] table: a mass outside the limits is reported at line 1.
@@ -287,9 +289,57 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ),
         "{ alt_m = 0.0 => truth.wind[0].from_deg: missing field `from_deg`",
     );
+    // A wind needs a course: the procedure's route or truth.course_deg.
+    let windy =
+        "isa_dev_k = 5.0\nwind = [\n  { alt_m = 0.0, speed_kt = 10.0, from_deg = 280.0 },\n]";
+    let without_procedure = edit("isa_dev_k = 5.0", windy).replacen(
+        &format!("procedure = \"{}/procedures/LEMD-PINAR1U.toml\"", fixtures().display()),
+        "",
+        1,
+    );
+    check(
+        &dir,
+        &without_procedure,
+        "wind = [ => truth.wind: a wind is resolved on the route's course: expected a \
+         `procedure` ... or a `truth.course_deg` (one course)",
+    );
     // Nothing but the campaign file was written.
     let entries: Vec<_> = std::fs::read_dir(&dir).expect("dir").collect();
     assert_eq!(entries.len(), 1, "{entries:?}");
+}
+
+#[test]
+fn a_wind_is_resolved_on_the_procedures_route_unless_course_deg_overrides_it() {
+    let dir = scratch("config-course");
+    let windy =
+        "isa_dev_k = 5.0\nwind = [\n  { alt_m = 0.0, speed_kt = 10.0, from_deg = 280.0 },\n]";
+    let text = default_text().replacen("isa_dev_k = 5.0", windy, 1);
+    let route = crate::procedure::load(&fixtures().join("procedures/LEMD-PINAR1U.toml"))
+        .expect("the procedure fixture")
+        .route();
+    let (_, result) = load_bytes(&dir, text.as_bytes());
+    let course = result.expect("a wind on the route").truth.course;
+    assert_eq!(course, route.course().expect("a parsed route"));
+    // On the legs of PINAR1U: between the fixes, within 0.5 deg of the course each leg
+    // leaves its fix on (the geodesic's azimuth turns by up to 0.4 deg along a leg).
+    let deg = |x: f64| course.at(x) / DEG_RAD;
+    let mut start_m = 0.0;
+    for (i, fix) in route.fixes.iter().enumerate() {
+        let out = if i == 0 {
+            route.departure_course_deg
+        } else {
+            route.fixes[i - 1].course_out_deg.expect("not last")
+        };
+        let middle = deg(0.5 * (start_m + fix.along_track_m));
+        assert!((middle - out).abs() < 0.5, "{}: {middle} deg against {out} deg", fix.name);
+        start_m = fix.along_track_m;
+    }
+    // truth.course_deg overrides the route: one course, the procedure still gives the fixes.
+    let fixed = text.replacen("isa_dev_k = 5.0", "isa_dev_k = 5.0\ncourse_deg = 75.0", 1);
+    let (_, result) = load_bytes(&dir, fixed.as_bytes());
+    let config = result.expect("a wind on one course");
+    assert_eq!(config.truth.course, Course::Fixed(75.0 * std::f64::consts::PI / 180.0));
+    assert_eq!(config.route, Some(route));
 }
 
 #[test]
