@@ -159,6 +159,49 @@ impl<const NZ: usize> Point<NZ> {
     }
 }
 
+/// The lifted model (Eqs. (9)-(11)) of the true aircraft `model` linearised about the
+/// flown `point`: the exact Jacobians of the step map with respect to the delivered input
+/// and, with a spool lag (`NZ = NX + 1`, `(mu, delta)` of [`SpoolLag`]), the lag's linear
+/// state `T_e` beside them; in reference mode closed by the feedback `gains`.
+fn truth_lifted<const NZ: usize>(
+    model: &ilc_sim::FlightModel,
+    disc: &ilc_dynamics::Discretization,
+    point: &Point<NZ>,
+    (mu, delta): (f64, f64),
+    gains: Option<&[Matrix<NU, NZ>]>,
+) -> Result<LiftedSystem> {
+    let n = point.applied.len();
+    let mut lin: Linearization<NZ, NU> = Linearization {
+        a: Vec::with_capacity(n),
+        b: Vec::with_capacity(n),
+        defect: vec![[0.0; NZ]; n],
+    };
+    for k in 0..n {
+        let (_, a5, b5) = discrete_jacobians(model, disc, &point.x[k], &point.applied[k], k);
+        let mut a = [[0.0; NZ]; NZ];
+        let mut b = [[0.0; NU]; NZ];
+        for i in 0..NX {
+            a[i][..NX].copy_from_slice(&a5[i]);
+            b[i] = b5[i];
+            // The engine starts established (`T_e(0) = T_c(0)`): at k = 0 the command is the
+            // thrust, and `T_e(1)` follows it alone.
+            if NZ > NX && k > 0 {
+                a[i][NX] = b5[i][THRUST] * mu;
+                b[i][THRUST] = b5[i][THRUST] * (1.0 - mu);
+            }
+        }
+        if NZ > NX {
+            (a[NX][NX], b[NX][THRUST]) = if k > 0 { (delta, 1.0 - delta) } else { (0.0, 1.0) };
+        }
+        lin.a.push(a);
+        lin.b.push(b);
+    }
+    Ok(match gains {
+        None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NZ), &[0.0; NZ])?,
+        Some(gains) => closed_loop(&lin, gains)?,
+    })
+}
+
 /// `values` with `extra` appended, as long as the augmented state `NZ`.
 fn augmented<const NZ: usize>(values: &[f64; NX], extra: f64) -> [f64; NZ] {
     std::array::from_fn(|i| if i < NX { values[i] } else { extra })
@@ -234,6 +277,21 @@ impl Learner<'_> {
         })
     }
 
+    /// Reference mode's feedback gains on the state `z`: on the aircraft's states, none on
+    /// the engine's `T_e`.
+    fn augmented_gains<const NZ: usize>(&self) -> Option<Vec<Matrix<NU, NZ>>> {
+        self.gains.as_ref().map(|gains| {
+            gains
+                .iter()
+                .map(|k| {
+                    std::array::from_fn(|r| {
+                        std::array::from_fn(|c| if c < NX { k[r][c] } else { 0.0 })
+                    })
+                })
+                .collect()
+        })
+    }
+
     /// The floor's decision for the repetitive truth drifted by `drift`, from `start`.
     fn floor_solve(
         &self,
@@ -268,17 +326,7 @@ impl Learner<'_> {
         let state_scale: [f64; NZ] = augmented(&learning.state_scale, thrust_scale);
         let state_cost =
             Scaling::new(n, &state_scale, &augmented::<NZ>(&learning.state_weight, 0.0), None)?;
-        // Reference mode: the feedback acts on the aircraft's states, not on T_e.
-        let gains: Option<Vec<Matrix<NU, NZ>>> = self.gains.as_ref().map(|gains| {
-            gains
-                .iter()
-                .map(|k| {
-                    std::array::from_fn(|r| {
-                        std::array::from_fn(|c| if c < NX { k[r][c] } else { 0.0 })
-                    })
-                })
-                .collect()
-        });
+        let gains = self.augmented_gains::<NZ>();
         let input_cost = match &gains {
             None => self.input_cost.clone(),
             Some(_) => Scaling::new(n, &state_scale, &[1.0; NZ], None)?,
@@ -329,41 +377,7 @@ impl Learner<'_> {
             }
             iterations += 1;
             let point = Point::<NZ>::of(&flight, lag);
-            // The lifted truth about the flown trajectory: exact Jacobians of the step map
-            // with respect to the delivered input, and the lag's linear state beside them.
-            let mut lin: Linearization<NZ, NU> = Linearization {
-                a: Vec::with_capacity(n),
-                b: Vec::with_capacity(n),
-                defect: vec![[0.0; NZ]; n],
-            };
-            for k in 0..n {
-                let (_, a5, b5) =
-                    discrete_jacobians(&model, &disc, &point.x[k], &point.applied[k], k);
-                let mut a = [[0.0; NZ]; NZ];
-                let mut b = [[0.0; NU]; NZ];
-                for i in 0..NX {
-                    a[i][..NX].copy_from_slice(&a5[i]);
-                    b[i] = b5[i];
-                    // The engine starts established (`T_e(0) = T_c(0)`): at k = 0 the
-                    // command is the thrust, and `T_e(1)` follows it alone.
-                    if NZ > NX && k > 0 {
-                        a[i][NX] = b5[i][THRUST] * mu;
-                        b[i][THRUST] = b5[i][THRUST] * (1.0 - mu);
-                    }
-                }
-                if NZ > NX {
-                    (a[NX][NX], b[NX][THRUST]) =
-                        if k > 0 { (delta, 1.0 - delta) } else { (0.0, 1.0) };
-                }
-                lin.a.push(a);
-                lin.b.push(b);
-            }
-            let lifted = match &gains {
-                None => {
-                    LiftedSystem::from_linearization(&lin, &OutputSelection::all(NZ), &[0.0; NZ])?
-                }
-                Some(gains) => closed_loop(&lin, gains)?,
-            };
+            let lifted = truth_lifted(&model, &disc, &point, (mu, delta), gains.as_deref())?;
             // The decision at the linearisation point: the commands the engine followed
             // (feedforward), or the reference flown (reference mode).
             let at_point = match &gains {
@@ -573,4 +587,123 @@ fn trust_region(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::config::CampaignConfig;
+    use std::path::Path;
+
+    /// Runs `test` on the learner of the campaign `file` of `fixtures/campaigns`.
+    fn with_learner(file: &str, test: impl FnOnce(&Learner<'_>)) {
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let config = CampaignConfig::load(&campaigns.join(file)).expect("loads");
+        let reference = crate::campaign::reference::of(&config.reference).expect("reference");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
+        let learner =
+            Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
+        test(&learner);
+    }
+
+    /// The largest error of the lifted truth's prediction of the noise-free flight under a
+    /// smooth decision change of `size` characteristic magnitudes, relative to the largest
+    /// change the nonlinear flight shows (both scaled by the states' magnitudes).
+    fn prediction_error<const NZ: usize>(learner: &Learner<'_>, size: f64) -> f64 {
+        let quiet = learner.truth.without_noise();
+        let drift = FlightDrift::NONE;
+        let model = quiet.repetitive_model(&drift);
+        let lag = quiet.spool_lag();
+        assert_eq!(NZ > NX, lag.is_some(), "the state has T_e exactly when the engine lags");
+        let lag_coefficients = lag.as_ref().map_or((0.0, 0.0), |l| (l.mean_decay(), l.decay()));
+        let (n, nd) = (learner.n, learner.nd);
+        let base = learner.fly(&quiet, &Col::zeros(n * nd), 0, &drift);
+        let point = Point::<NZ>::of(&base, lag.as_ref());
+        let gains = learner.augmented_gains::<NZ>();
+        let lifted = truth_lifted(
+            &model,
+            quiet.discretization(),
+            &point,
+            lag_coefficients,
+            gains.as_deref(),
+        )
+        .expect("finite Jacobians");
+        let scale = match learner.gains {
+            None => learner.config.learning.input_scale.to_vec(),
+            Some(_) => learner.config.learning.state_scale.to_vec(),
+        };
+        let change = Col::from_fn(n * nd, |r| {
+            size * scale[r % nd] * (0.07 * (r / nd) as f64 + (r % nd) as f64).sin()
+        });
+        let flown = learner.fly(&quiet, &change, 0, &drift);
+        assert!(is_complete(&flown, n));
+        let nd_z = lifted.nu();
+        let change_z = Col::from_fn(n * nd_z, |r| {
+            if r % nd_z < nd { change[(r / nd_z) * nd + r % nd_z] } else { 0.0 }
+        });
+        let predicted = lifted.apply_f(change_z.as_ref());
+        let state_scale = learner.config.learning.state_scale;
+        let (mut error, mut largest) = (0.0f64, 0.0f64);
+        for k in 1..=n {
+            for i in 0..NX {
+                let actual = (flown.states[k][i] - base.states[k][i]) / state_scale[i];
+                error = error.max((actual - predicted[(k - 1) * NZ + i] / state_scale[i]).abs());
+                largest = largest.max(actual.abs());
+            }
+        }
+        error / largest
+    }
+
+    /// The lifted truth about a flight predicts the nonlinear flight under a change to first
+    /// order: the error relative to the response shrinks in proportion to the change (a
+    /// quarter of the change, a quarter of the relative error; measured 0.026 -> 0.0064 with
+    /// the spool lag, 0.00058 -> 0.00014 through the controller), so the Jacobians are exact,
+    /// the spool lag's state and the engine's established start included. A wrong Jacobian
+    /// leaves an error of first order, which does not shrink.
+    fn check_second_order<const NZ: usize>(learner: &Learner<'_>) {
+        let (large, small) =
+            (prediction_error::<NZ>(learner, 0.2), prediction_error::<NZ>(learner, 0.05));
+        assert!(large < 0.05, "relative error {large} of the prediction");
+        // Second order: the relative error falls with the change (by 4 for a quarter);
+        // a first-order model error would keep it.
+        assert!(
+            small < 0.35 * large,
+            "relative error {small} at a quarter of the change, {large} at the change"
+        );
+    }
+
+    #[test]
+    fn the_lifted_truth_with_a_spool_lag_predicts_its_flights_to_second_order() {
+        with_learner("spool-lag.toml", check_second_order::<{ NX + 1 }>);
+    }
+
+    #[test]
+    fn the_lifted_truth_through_the_tracking_controller_predicts_its_flights_to_second_order() {
+        with_learner("reference.toml", |learner| {
+            assert!(learner.gains.is_some(), "reference mode");
+            check_second_order::<NX>(learner);
+        });
+    }
+
+    #[test]
+    fn a_thrust_deficit_within_the_planned_margin_is_made_up_exactly() {
+        // The default truth: 3 % less thrust, 3 % more drag, 1 t heavier, ISA+5, in calm air,
+        // planned with a 15 % thrust margin. Without noise, some input flies the plan.
+        with_learner("default.toml", |learner| {
+            let quiet = learner.truth.without_noise();
+            let start = Col::zeros(learner.n * learner.nd);
+            let plan = learner.fly(&quiet, &start, 0, &FlightDrift::NONE);
+            let plan_error = learner
+                .state_cost
+                .weighted_error(lifted_deviation(&plan.states, &learner.reference.states).as_ref());
+            let solve = learner.floor_solve(&quiet, &FlightDrift::NONE, start).expect("solves");
+            assert!(solve.converged, "{}", solve.status);
+            assert!(solve.iterations <= 10, "{} iterations", solve.iterations);
+            assert!(
+                solve.noise_free_weighted_error < 1e-5 * plan_error,
+                "e_w {} of the floor's decision against {plan_error} of the plan's",
+                solve.noise_free_weighted_error
+            );
+        });
+    }
 }
