@@ -1,6 +1,7 @@
 //! `cargo xtask regress`: every campaign of `fixtures/campaigns` that has an expected curve in
 //! `fixtures/curves/<scenario>.json` is run, and its per-flight e_w and final altitude error
-//! must lie within the curve's band. `cargo xtask fixtures` writes the curves. A failed flight
+//! must lie within the curve's band, and so must the noise floor and the achievable floor
+//! (per flight), which must have converged. `cargo xtask fixtures` writes the curves. A failed flight
 //! (one that stopped early) fails its scenario, and the default campaign's criteria fail when
 //! a flight failed in any seed of their Monte Carlo: the bands leave failed flights out, so
 //! the failures are counted (`monte_carlo.flights[].failed`) and reported beside the means.
@@ -11,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 12] = [
+pub const SCENARIOS: [&str; 13] = [
     "default",
     "l1",
     "linf",
@@ -24,6 +25,7 @@ pub const SCENARIOS: [&str; 12] = [
     "spool-lag",
     "mach-lapse",
     "drag-rise",
+    "westerly",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
@@ -84,6 +86,7 @@ fn curve(scenario: &str, summary: &Value) -> Value {
                         "j": f["j"],
                         "weighted_error": f["weighted_error"],
                         "final_alt_error_m": f["final_alt_error_m"],
+                        "achievable_floor": f["achievable_floor"],
                     })
                 })
                 .collect()
@@ -95,6 +98,7 @@ fn curve(scenario: &str, summary: &Value) -> Value {
                       deterministic in its seed, the band absorbs last-digit differences of \
                       linear algebra and libm between machines",
         "noise_floor": summary["noise_floor"],
+        "achievable_floor": summary["achievable_floor"],
         "flights": flights,
     })
 }
@@ -134,8 +138,33 @@ pub fn run(root: &Path) -> Result<()> {
         let expected: Value = serde_json::from_str(&text)?;
         let summary = run_campaign(root, scenario)?;
         let got = curve(scenario, &summary);
-        let mut rows =
-            vec![("noise floor".to_string(), &expected["noise_floor"], &got["noise_floor"])];
+        let mut rows = vec![
+            ("noise floor".to_string(), &expected["noise_floor"], &got["noise_floor"]),
+            (
+                "achievable floor".to_string(),
+                &expected["achievable_floor"],
+                &got["achievable_floor"],
+            ),
+        ];
+        // A floor that did not converge judges nothing: it fails its scenario.
+        if summary["achievable_floor_converged"].as_bool() != Some(true) {
+            let solves = summary["achievable_floor_solves"].as_array().map(Vec::as_slice);
+            let why: Vec<String> = solves
+                .unwrap_or_default()
+                .iter()
+                .filter(|s| s["converged"].as_bool() != Some(true))
+                .map(|s| {
+                    format!(
+                        "flights {}: {} after {} iterations",
+                        s["flights"], s["status"], s["iterations"]
+                    )
+                })
+                .collect();
+            failures.push(format!(
+                "{scenario}: the achievable floor did not converge ({})",
+                why.join("; ")
+            ));
+        }
         let (e, g) = (expected["flights"].as_array(), got["flights"].as_array());
         let (Some(e), Some(g)) = (e, g) else { bail!("{}: no flights", path.display()) };
         if e.len() != g.len() {
@@ -151,10 +180,22 @@ pub fn run(root: &Path) -> Result<()> {
             ));
         }
         for (a, b) in e.iter().zip(g) {
-            for key in ["weighted_error", "final_alt_error_m"] {
+            for key in ["weighted_error", "final_alt_error_m", "achievable_floor"] {
                 rows.push((format!("{} {key}", a["j"]), &a[key], &b[key]));
             }
         }
+        // Reported: each flight's e_w against both floors.
+        let ratios: Vec<String> = summary_flights
+            .iter()
+            .map(|f| {
+                let ratio = |key: &str| f[key].as_f64().map_or("-".into(), |r| format!("{r:.2}"));
+                format!("{}/{}", ratio("e_w_over_noise_floor"), ratio("e_w_over_achievable_floor"))
+            })
+            .collect();
+        println!(
+            "{scenario}: e_w / noise floor / achievable floor per flight: {}",
+            ratios.join(" ")
+        );
         for (what, a, b) in rows {
             let (Some(a), Some(b)) = (a.as_f64(), b.as_f64()) else {
                 failures.push(format!("{scenario} {what}: not a number ({a} / {b})"));
@@ -199,12 +240,18 @@ fn paper_criteria(root: &Path) -> Result<Vec<String>> {
     let summary = run_seeds(root, "default", CRITERIA_SEEDS)?;
     let mc = &summary["monte_carlo"];
     let floor = mc["noise_floor"]["mean"].as_f64().context("no Monte Carlo noise floor")?;
+    let achievable =
+        mc["achievable_floor"]["mean"].as_f64().context("no Monte Carlo achievable floor")?;
     let flights = mc["flights"].as_array().context("no Monte Carlo flights")?;
     let mut failures = Vec::new();
     println!(
         "criteria: default over {CRITERIA_SEEDS} seeds, mean noise floor {floor:.3}; \
-         mean e_w / floor must be <= {CRITERIA_FACTOR} from flight {CRITERIA_FLIGHT}"
+         mean e_w / floor must be <= {CRITERIA_FACTOR} from flight {CRITERIA_FLIGHT} (reported \
+         beside: the ratio to the mean achievable floor {achievable:.3})"
     );
+    if mc["achievable_floor_converged"].as_bool() != Some(true) {
+        failures.push("criteria: the default campaign's achievable floor did not converge".into());
+    }
     let first_high = flights
         .first()
         .and_then(|f| f["final_alt_error_m"]["p90"].as_f64())
@@ -227,9 +274,11 @@ fn paper_criteria(root: &Path) -> Result<Vec<String>> {
         let ratio = mean / floor;
         let checked = j >= CRITERIA_FLIGHT;
         let ok = !checked || ratio <= CRITERIA_FACTOR;
+        let to_achievable = mean / achievable;
         println!(
-            "criteria: flight {j:>3} mean e_w {mean:>10.3} = {ratio:>6.3} x floor, failed in \
-             {failed} of {CRITERIA_SEEDS}, over V_MO/M_MO in {overspeed}{}{}",
+            "criteria: flight {j:>3} mean e_w {mean:>10.3} = {ratio:>6.3} x floor \
+             ({to_achievable:>6.3} x achievable), failed in {failed} of {CRITERIA_SEEDS}, over \
+             V_MO/M_MO in {overspeed}{}{}",
             if ok { "" } else { "  ABOVE" },
             if failed == 0 { "" } else { "  FAILED" }
         );
