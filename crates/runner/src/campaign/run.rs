@@ -22,6 +22,9 @@ use ilc_update::envelope::envelope_constraints;
 use ilc_update::{InputUpdate, next_reference, next_reference_at_gate};
 use std::time::Instant;
 
+mod achievable;
+pub use achievable::{AchievableFloor, FloorSolve};
+
 /// The scalars one flight gave: what a campaign keeps of every flight (and checkpoints).
 #[derive(Clone, Debug)]
 pub struct FlightSummary {
@@ -168,6 +171,8 @@ pub struct CampaignResult {
     pub noise_floor: f64,
     /// e_w of each noise-floor flight.
     pub noise_floor_flights: Vec<f64>,
+    /// The achievable floor: the e_w of the best decision for the true aircraft itself.
+    pub achievable_floor: AchievableFloor,
     /// The reference.
     pub reference: Reference,
     /// Waypoints (name, along-track m) the time errors refer to.
@@ -221,6 +226,9 @@ pub struct Learner<'a> {
     /// The update built by [`Learner::new`] to check the program, handed to the first
     /// campaign that starts (every campaign's update is a fresh one of the same program).
     first_update: std::sync::Mutex<Option<InputUpdate>>,
+    /// The achievable floor's decision when the truth does not drift: solved once, by the
+    /// first campaign that needs it, for all of them.
+    floor_without_drift: std::sync::OnceLock<Result<std::sync::Arc<FloorSolve>, String>>,
 }
 
 /// The update at an aircraft's gate, as its flight's record reports it.
@@ -327,7 +335,7 @@ impl<'a> Learner<'a> {
             Scenario {
                 truth: ModelParameters {
                     wind: config.truth.wind.clone(),
-                    course_rad: config.truth.course_rad,
+                    course: config.truth.course.clone(),
                     ..ModelParameters::nominal()
                 },
                 noise: config.noise.clone(),
@@ -363,6 +371,7 @@ impl<'a> Learner<'a> {
             decision_desired,
             planned_times,
             first_update: std::sync::Mutex::new(Some(update)),
+            floor_without_drift: std::sync::OnceLock::new(),
         })
     }
 
@@ -424,9 +433,9 @@ impl<'a> Learner<'a> {
     }
 
     /// Runs one campaign with the campaign seed `seed`; `progress` advances by one per
-    /// flight (the noise-floor flights included). Each flight `j`: at its gate, the update
-    /// for its measured initial deviation gives its decision and reference; it flies; its
-    /// measurement updates the Kalman estimate.
+    /// flight (the noise-floor and achievable-floor flights included). Each flight `j`: at its
+    /// gate, the update for its measured initial deviation gives its decision and reference;
+    /// it flies; its measurement updates the Kalman estimate.
     ///
     /// `resume` continues from the state after a flight (flights `1..=j` are not flown
     /// again). After every flight `after_flight` gets the flight's summary, its trajectory
@@ -461,6 +470,7 @@ impl<'a> Learner<'a> {
             progress.inc(1);
         }
         let (noise_floor, noise_floor_flights) = self.noise_floor(seed, progress);
+        let achievable_floor = self.achievable_floor(seed, progress)?;
         Ok(CampaignResult {
             flights: campaign
                 .records
@@ -469,6 +479,7 @@ impl<'a> Learner<'a> {
                 .collect(),
             noise_floor,
             noise_floor_flights,
+            achievable_floor,
             reference: self.reference.clone(),
             waypoints: self.waypoints.clone(),
         })
@@ -686,13 +697,13 @@ impl<'a> Learner<'a> {
                 })
             })
             .collect();
-        let mean = if flights.is_empty() {
-            f64::NAN
-        } else {
-            flights.iter().sum::<f64>() / flights.len() as f64
-        };
-        (mean, flights)
+        (mean_of(&flights), flights)
     }
+}
+
+/// The mean of `values` (NaN for none): of the floors' flights.
+pub fn mean_of(values: &[f64]) -> f64 {
+    if values.is_empty() { f64::NAN } else { values.iter().sum::<f64>() / values.len() as f64 }
 }
 
 #[cfg(test)]
@@ -809,5 +820,28 @@ mod tests {
         assert!(with_twice / with_d0 > 3.0, "{with_twice} after {with_d0}");
         let ratio = without_twice / without_d0;
         assert!((1.7..2.3).contains(&ratio), "{without_twice} after {without_d0}");
+    }
+
+    #[test]
+    fn the_noise_floor_flies_the_wind_variation_on_the_truths_route() {
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let config = CampaignConfig::load(&campaigns.join("westerly.toml")).expect("loads");
+        let reference = super::super::reference::of(&config.reference).expect("reference");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
+        let learner =
+            Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
+        let (truth, floor) =
+            (&learner.truth.scenario().truth, &learner.nominal_truth.scenario().truth);
+        assert!(matches!(truth.course, ilc_dynamics::Course::Route(_)), "{:?}", truth.course);
+        assert_eq!((&floor.course, &floor.wind), (&truth.course, &truth.wind));
+        // Its aircraft is otherwise the nominal one.
+        assert_eq!(
+            ModelParameters {
+                course: truth.course.clone(),
+                wind: truth.wind.clone(),
+                ..ModelParameters::nominal()
+            },
+            *floor
+        );
     }
 }
