@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 13] = [
+pub const SCENARIOS: [&str; 15] = [
     "default",
     "l1",
     "linf",
@@ -26,6 +26,8 @@ pub const SCENARIOS: [&str; 13] = [
     "mach-lapse",
     "drag-rise",
     "westerly",
+    "gate-variation",
+    "realistic",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
