@@ -75,6 +75,23 @@ pub struct MonteCarlo {
     pub achievable_floor: Band,
     /// Whether the achievable floor converged in every campaign.
     pub achievable_floor_converged: bool,
+    /// The achievable floor's solves that did not converge, in any campaign.
+    pub achievable_floor_not_converged: Vec<UnconvergedFloor>,
+}
+
+/// An achievable floor's solve that did not converge, in one campaign of a Monte Carlo run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct UnconvergedFloor {
+    /// The campaign (0-based, as its checkpoints count them).
+    pub campaign: usize,
+    /// The flight whose truth it solved for (with drift), or none: every flight's.
+    pub flight: Option<usize>,
+    /// Why it stopped.
+    pub status: String,
+    /// Its Gauss-Newton iterations.
+    pub iterations: usize,
+    /// The relative change of e_w at its last step.
+    pub last_change: f64,
 }
 
 impl MonteCarlo {
@@ -106,6 +123,22 @@ impl MonteCarlo {
             noise_floor: band(&|r| r.noise_floor),
             achievable_floor: band(&|r| r.achievable_floor.mean),
             achievable_floor_converged: runs.iter().all(|r| r.achievable_floor.converged()),
+            achievable_floor_not_converged: runs
+                .iter()
+                .enumerate()
+                .flat_map(|(campaign, r)| {
+                    let per_flight = r.achievable_floor.solves.len() > 1;
+                    r.achievable_floor.solves.iter().enumerate().filter(|(_, s)| !s.converged).map(
+                        move |(i, s)| UnconvergedFloor {
+                            campaign,
+                            flight: per_flight.then_some(i + 1),
+                            status: s.status.clone(),
+                            iterations: s.iterations,
+                            last_change: s.last_change,
+                        },
+                    )
+                })
+                .collect(),
         }
     }
 }
