@@ -188,7 +188,7 @@ fn table(
         if floor.converged() { "" } else { " (NOT CONVERGED)" },
     );
     for f in result.flights.iter().map(|f| &f.summary) {
-        let achievable = floor.per_flight.get(f.j - 1).copied().unwrap_or(f64::NAN);
+        let achievable = floor.of_flight(f.j);
         let _ = writeln!(
             table,
             " {:>6}  {:>8.3}  {:>9.2}  {:>8.2}  {:>15.1}  {:>7.1}  {}{}",

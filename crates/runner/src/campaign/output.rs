@@ -33,8 +33,7 @@ pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
     }
     out.push_str(",stopped,failed\n");
     for f in result.flights.iter().map(|f| &f.summary) {
-        let achievable =
-            result.achievable_floor.per_flight.get(f.j - 1).copied().unwrap_or(f64::NAN);
+        let achievable = result.achievable_floor.of_flight(f.j);
         let _ = write!(
             out,
             "{},{},{},{achievable},{},{},{}",
@@ -168,7 +167,7 @@ pub fn summary_json(
         .iter()
         .map(|f| {
             let f = &f.summary;
-            let achievable = floor.per_flight.get(f.j - 1).copied().unwrap_or(f64::NAN);
+            let achievable = floor.of_flight(f.j);
             json!({
                 "j": f.j,
                 "weighted_error": f.weighted_error,

@@ -115,9 +115,7 @@ impl MonteCarlo {
                             r.flights[i].summary.envelope_events.iter().any(|e| e.is_overspeed())
                         })
                         .count(),
-                    achievable_floor: band(&|r| {
-                        r.achievable_floor.per_flight.get(i).copied().unwrap_or(f64::NAN)
-                    }),
+                    achievable_floor: band(&|r| r.achievable_floor.of_flight(i + 1)),
                 })
                 .collect(),
             noise_floor: band(&|r| r.noise_floor),

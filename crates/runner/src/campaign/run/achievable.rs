@@ -122,6 +122,12 @@ impl AchievableFloor {
         }
     }
 
+    /// The achievable floor of flight `j` (from 1); NaN for a flight the campaign does not
+    /// have.
+    pub fn of_flight(&self, j: usize) -> f64 {
+        j.checked_sub(1).and_then(|i| self.per_flight.get(i)).copied().unwrap_or(f64::NAN)
+    }
+
     /// Whether every solve converged.
     pub fn converged(&self) -> bool {
         self.solves.iter().all(|s| s.converged)
