@@ -389,6 +389,20 @@ fn campaign_learns_and_writes_its_outputs_and_keeps_them_unless_forced() {
     assert!(flights[0]["final_alt_error_m"].as_f64().expect("alt") < -1000.0);
     assert!(e[2] < 0.1 * e[0] && e[3] < 0.1 * e[0], "{e:?}");
     assert!(e[3] < 3.0 * floor, "{e:?} against {floor}");
+    // The achievable floor: converged, the true aircraft under the same noise (its 3 % thrust
+    // deficit made up), so near the noise floor; each flight's ratios to both floors.
+    let achievable = summary["achievable_floor"].as_f64().expect("achievable floor");
+    assert_eq!(
+        summary["achievable_floor_converged"], true,
+        "{}",
+        summary["achievable_floor_solves"]
+    );
+    assert!((0.5 * floor..2.0 * floor).contains(&achievable), "{achievable} against {floor}");
+    for f in flights {
+        let e_w = f["weighted_error"].as_f64().expect("e_w");
+        assert_eq!(f["e_w_over_noise_floor"].as_f64(), Some(e_w / floor));
+        assert_eq!(f["e_w_over_achievable_floor"].as_f64(), Some(e_w / achievable));
+    }
     // The first aircraft flies the plan; each later one the update solved at its gate.
     assert_eq!(flights[0]["update_status"], "none: the first flight flies the plan");
     for f in flights {
