@@ -403,7 +403,7 @@ impl Learner<'_> {
                 point.z[k][i] - planned[k][i] - response[r]
             });
             let constraints = self.floor_constraints(
-                &model.truth().clone(),
+                model.truth(),
                 &point,
                 gains.as_deref(),
                 &at_point,
