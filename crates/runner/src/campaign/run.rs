@@ -3,7 +3,7 @@
 //! followed by the Kalman update of the disturbance estimate (Eqs. (13)-(14)); and the noise
 //! floor.
 
-use super::config::{CampaignConfig, FailurePolicy, FlightMode, InitialDeviation};
+use super::config::{CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, MeasuredInput};
 use anyhow::{Context, Result, bail};
 use faer::Col;
 use ilc_dynamics::linearize::{Matrix, linearize_along};
@@ -607,7 +607,15 @@ impl<'a> Learner<'a> {
             }
             // Eq. (13) with the flight's own free response removed (Eq. (10)'s d0 of its
             // measured initial deviation), so that it does not enter the estimate.
-            let u = campaign.decision.as_ref();
+            // The input the measurement removes: the decision, or what the true aircraft
+            // applied (`learning.measured_input`, feedforward only).
+            let applied = match self.config.learning.measured_input {
+                MeasuredInput::Commanded => None,
+                MeasuredInput::Applied => Some(Col::from_fn(n * NU, |r| {
+                    flight.applied_inputs[r / NU][r % NU] - reference.inputs[r / NU][r % NU]
+                })),
+            };
+            let u = applied.as_ref().unwrap_or(&campaign.decision).as_ref();
             let z = match self.config.learning.initial_deviation {
                 InitialDeviation::Ignored => input_free_measurement(lifted, u, y.as_ref())?,
                 InitialDeviation::Measured => {

@@ -4,7 +4,7 @@
 use super::schema::*;
 use super::{
     AircraftChoice, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy, FlightMode,
-    InitialDeviation, Learning, ReferenceSource,
+    InitialDeviation, Learning, MeasuredInput, ReferenceSource,
 };
 use anyhow::Result;
 use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
@@ -571,10 +571,33 @@ impl Checker<'_> {
     }
 
     /// `[learning]`; `gate_varies` (some `noise.initial_state_std` is not zero) sets the
-    /// default of `learning.initial_deviation`.
-    pub(super) fn learning(&self, raw: Field<RawLearning>, gate_varies: bool) -> Result<Learning> {
+    /// default of `learning.initial_deviation`; in `reference_mode` the measured input must
+    /// be the commanded one.
+    pub(super) fn learning(
+        &self,
+        raw: Field<RawLearning>,
+        gate_varies: bool,
+        reference_mode: bool,
+    ) -> Result<Learning> {
         let (l, _) = section(raw);
         use ilc_update::{Difference, Formulation, Norm};
+        let measured_input = self.choice(
+            &l.measured_input,
+            "learning.measured_input",
+            MeasuredInput::Commanded,
+            &[("commanded", MeasuredInput::Commanded), ("applied", MeasuredInput::Applied)],
+        )?;
+        if let (MeasuredInput::Applied, true, Some(given)) =
+            (measured_input, reference_mode, &l.measured_input)
+        {
+            return Err(self.fail(
+                Some(given.span()),
+                "learning.measured_input",
+                "\"applied\": expected \"commanded\" in reference mode (flight.mode = \
+                 \"reference\"), whose decision is the reference, not the input"
+                    .to_string(),
+            ));
+        }
         let initial_deviation = self.choice(
             &l.initial_deviation,
             "learning.initial_deviation",
@@ -665,6 +688,7 @@ impl Checker<'_> {
         Ok(Learning {
             omega_schedule,
             initial_deviation,
+            measured_input,
             update: ilc_update::UpdateSettings {
                 norm,
                 alpha,

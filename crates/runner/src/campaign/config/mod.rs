@@ -76,6 +76,21 @@ pub enum InitialDeviation {
     Ignored,
 }
 
+/// Which input the Kalman measurement of a flight removes with the lifted model
+/// (`learning.measured_input`): `z = y - (G F + H) u` (Eq. (14)) with `u` one of these.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeasuredInput {
+    /// `commanded` (the default): the decision the flight was given, `u~_j`. What the true
+    /// engine made of it (its clamp, its spool lag) enters the disturbance estimate.
+    Commanded,
+    /// `applied`: the input the true aircraft applied, as its engine and wing report it (the
+    /// command after the engine's limits and spool lag, in the nominal thrust model's
+    /// terms, before the true thrust factor): the clamp and the lag stay out of the
+    /// estimate, the thrust factor and the lapse stay in. Feedforward only: in reference mode
+    /// the decision is the reference, and the applied input answers the state.
+    Applied,
+}
+
 /// A validated campaign (SI).
 #[derive(Clone, Debug)]
 pub struct CampaignConfig {
@@ -177,6 +192,8 @@ pub struct Learning {
     pub omega_schedule: ilc_estimation::OmegaSchedule,
     /// Which initial deviation the learner uses (`learning.initial_deviation`).
     pub initial_deviation: InitialDeviation,
+    /// Which input the Kalman measurement removes (`learning.measured_input`).
+    pub measured_input: MeasuredInput,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.
@@ -247,13 +264,14 @@ impl CampaignConfig {
             checker.truth(raw.truth, route.as_ref().map(|r| (r, procedure_span)))?;
         let noise = checker.noise(raw.noise)?;
         let gate_varies = noise.initial_state_std.iter().any(|std| *std != 0.0);
-        let learning = checker.learning(raw.learning, gate_varies)?;
+        let (mode, on_failure) = checker.flight(raw.flight)?;
+        let reference_mode = matches!(mode, FlightMode::Reference { .. });
+        let learning = checker.learning(raw.learning, gate_varies, reference_mode)?;
         let (noise_floor, _) = section(raw.noise_floor);
         let noise_floor_flights = match &noise_floor.flights {
             Some(n) => checker.count(n, "noise_floor.flights", 1, MAX_FLIGHTS)?,
             None => DEFAULT_NOISE_FLOOR_FLIGHTS,
         };
-        let (mode, on_failure) = checker.flight(raw.flight)?;
         let hard_limits = checker.hard_limits(raw.hard_limits)?;
         let drift = checker.drift(raw.drift)?;
         Ok(Self {

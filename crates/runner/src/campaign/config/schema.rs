@@ -133,6 +133,7 @@ pub(super) struct RawLearning {
     pub(super) omega_schedule_ratio: Field<f64>,
     pub(super) omega_schedule_floor: Field<f64>,
     pub(super) initial_deviation: Field<String>,
+    pub(super) measured_input: Field<String>,
 }
 
 /// The learning defaults (`docs/campaigns.md`).
