@@ -687,25 +687,39 @@ impl<'a> Learner<'a> {
     /// subtracted: the floor is the error the nominal aircraft flying its plan sees, free
     /// response of its gate deviation included.
     fn noise_floor(&self, seed: u64, progress: &indicatif::ProgressBar) -> (f64, Vec<f64>) {
-        let (reference, n) = (&self.reference, self.n);
-        let flights: Vec<f64> = (0..self.config.noise_floor_flights)
+        let zero = Col::<f64>::zeros(self.n * self.nd);
+        let flights = self.floor_flights(
+            &self.nominal_truth,
+            &zero,
+            seed ^ 0x6e6f_6973_6566_6c72,
+            &FlightDrift::NONE,
+            progress,
+        );
+        (mean_of(&flights), flights)
+    }
+
+    /// The e_w of each of `noise_floor.flights` flights of `sim` flying `decision` with the
+    /// repetitive truth drifted by `drift`, on the seeds `flight_seed(salt, i)`, `i = 1..`
+    /// (flights that stop early are left out): the flights of either floor.
+    fn floor_flights(
+        &self,
+        sim: &Simulator,
+        decision: &Col<f64>,
+        salt: u64,
+        drift: &FlightDrift,
+        progress: &indicatif::ProgressBar,
+    ) -> Vec<f64> {
+        (0..self.config.noise_floor_flights)
             .filter_map(|i| {
-                let zero = Col::<f64>::zeros(n * self.nd);
-                let flight = self.fly(
-                    &self.nominal_truth,
-                    &zero,
-                    flight_seed(seed ^ 0x6e6f_6973_6566_6c72, i + 1),
-                    &FlightDrift::NONE,
-                );
+                let flight = self.fly(sim, decision, flight_seed(salt, i + 1), drift);
                 progress.inc(1);
-                is_complete(&flight, n).then(|| {
+                is_complete(&flight, self.n).then(|| {
                     self.state_cost.weighted_error(
-                        lifted_deviation(&flight.measured, &reference.states).as_ref(),
+                        lifted_deviation(&flight.measured, &self.reference.states).as_ref(),
                     )
                 })
             })
-            .collect();
-        (mean_of(&flights), flights)
+            .collect()
     }
 }
 

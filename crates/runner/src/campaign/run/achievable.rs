@@ -45,8 +45,7 @@ use ilc_dynamics::{OutputSelection, VerticalModel};
 use ilc_envelope::EnvelopeSettings;
 use ilc_lifted::{LiftedSystem, Scaling, closed_loop};
 use ilc_sim::{
-    Flight, FlightDrift, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB, flight_seed,
-    splitmix64,
+    Flight, FlightDrift, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB, splitmix64,
 };
 use ilc_update::envelope::envelope_constraints;
 use ilc_update::{ConstraintSet, InputUpdate, LinearConstraint, Var};
@@ -260,17 +259,7 @@ impl Learner<'_> {
         let mut noisy = Vec::with_capacity(solves.len());
         for (s, (solve, drift)) in solves.iter().zip(&drifts).enumerate() {
             let salt = splitmix64(seed ^ FLOOR_SEED_SALT ^ s as u64);
-            let e_w: Vec<f64> = (0..self.config.noise_floor_flights)
-                .filter_map(|i| {
-                    let flight =
-                        self.fly(&self.truth, &solve.decision, flight_seed(salt, i + 1), drift);
-                    progress.inc(1);
-                    is_complete(&flight, self.n).then(|| {
-                        let y = lifted_deviation(&flight.measured, &self.reference.states);
-                        self.state_cost.weighted_error(y.as_ref())
-                    })
-                })
-                .collect();
+            let e_w = self.floor_flights(&self.truth, &solve.decision, salt, drift, progress);
             floors.push(super::mean_of(&e_w));
             noisy.push(e_w);
         }
