@@ -231,13 +231,10 @@ impl Simulator {
 
         // The flight's atmosphere, then its own generators for gusts and measurements.
         let mut atmosphere_rng = source_rng(seed, Source::Atmosphere);
-        let conditions = FlightConditions {
-            isa_dev_k: (self.truth.params.isa_dev_k + drift.isa_dev_k)
-                + noise.isa_dev_std_k * standard_normal(&mut atmosphere_rng),
-            wind_scale: drift.wind_scale
-                * (if self.wind_variation_only { 0.0 } else { 1.0 }
-                    + noise.wind_scale_std * standard_normal(&mut atmosphere_rng)),
-        };
+        // The temperature's draw first, then the wind's (the order the generator gives them).
+        let isa_dev_draw_k = noise.isa_dev_std_k * standard_normal(&mut atmosphere_rng);
+        let wind_scale_draw = noise.wind_scale_std * standard_normal(&mut atmosphere_rng);
+        let conditions = self.conditions(drift, isa_dev_draw_k, wind_scale_draw);
         let mut model = self.flight_model(&conditions, drift);
         let mut gust_rng = source_rng(seed, Source::Gust);
         let mut gust = GaussMarkov::new(
@@ -336,12 +333,24 @@ impl Simulator {
     /// exact Jacobians ([`ilc_dynamics::linearize`]) are the true aircraft's. The spool lag
     /// acts between samples and is not in it ([`SpoolLag`]).
     pub fn repetitive_model(&self, drift: &FlightDrift) -> FlightModel {
-        let wind_scale = if self.wind_variation_only { 0.0 } else { 1.0 };
-        let conditions = FlightConditions {
-            isa_dev_k: self.truth.params.isa_dev_k + drift.isa_dev_k,
-            wind_scale: drift.wind_scale * wind_scale,
-        };
-        self.flight_model(&conditions, drift)
+        self.flight_model(&self.conditions(drift, 0.0, 0.0), drift)
+    }
+
+    /// A flight's atmosphere: the scenario's temperature deviation and wind drifted by
+    /// `drift`, with the flight's own draws (`isa_dev_draw_k`, K, and the relative wind-speed
+    /// variation `wind_scale_draw`) on top; the wind's repetitive part is left out with
+    /// [`Simulator::with_wind_variation_only`].
+    fn conditions(
+        &self,
+        drift: &FlightDrift,
+        isa_dev_draw_k: f64,
+        wind_scale_draw: f64,
+    ) -> FlightConditions {
+        let repetitive_wind = if self.wind_variation_only { 0.0 } else { 1.0 };
+        FlightConditions {
+            isa_dev_k: (self.truth.params.isa_dev_k + drift.isa_dev_k) + isa_dev_draw_k,
+            wind_scale: drift.wind_scale * (repetitive_wind + wind_scale_draw),
+        }
     }
 
     /// The same simulator without its non-repetitive noise ([`NoiseSettings::none`]): no
