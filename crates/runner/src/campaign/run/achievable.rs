@@ -133,34 +133,34 @@ impl AchievableFloor {
     }
 }
 
-/// A flown trajectory as the point of a linearisation: states, the thrust the engine
-/// delivered and the commands it followed, and the state `z` (with the engine's thrust
-/// `T_e` when `NZ = NX + 1`).
-struct Point<const NZ: usize> {
-    x: Vec<[f64; NX]>,
+/// A flown trajectory as the point of a linearisation: the flight (its states `x` and the
+/// inputs it applied: the thrust the engine delivered), the commands the engine followed,
+/// and the state `z` (with the engine's thrust `T_e` when `NZ = NX + 1`).
+struct Point<'a, const NZ: usize> {
+    x: &'a [[f64; NX]],
+    applied: &'a [[f64; NU]],
     z: Vec<[f64; NZ]>,
-    applied: Vec<[f64; NU]>,
     commands: Vec<[f64; NU]>,
 }
 
-impl<const NZ: usize> Point<NZ> {
-    fn of(flight: &Flight, lag: Option<&SpoolLag>) -> Self {
-        let applied = flight.applied_inputs.clone();
+impl<'a, const NZ: usize> Point<'a, NZ> {
+    fn of(flight: &'a Flight, lag: Option<&SpoolLag>) -> Self {
+        let (x, applied) = (flight.states.as_slice(), flight.applied_inputs.as_slice());
         let thrust: Vec<f64> = applied.iter().map(|u| u[THRUST]).collect();
         let (commanded, engine) = match lag {
             Some(lag) => lag.invert(&thrust),
             None => {
-                (thrust.clone(), thrust.iter().copied().chain(thrust.last().copied()).collect())
+                let engine = thrust.iter().copied().chain(thrust.last().copied()).collect();
+                (thrust, engine)
             }
         };
-        let commands = applied.iter().zip(&commanded).map(|(u, &t)| [t, u[1]]).collect::<Vec<_>>();
-        let x = flight.states.clone();
+        let commands = applied.iter().zip(&commanded).map(|(u, &t)| [t, u[1]]).collect();
         let z = x
             .iter()
             .zip(&engine)
             .map(|(x, &t)| std::array::from_fn(|i| if i < NX { x[i] } else { t }))
             .collect();
-        Self { x, z, applied, commands }
+        Self { x, applied, z, commands }
     }
 }
 
@@ -171,7 +171,7 @@ impl<const NZ: usize> Point<NZ> {
 fn truth_lifted<const NZ: usize>(
     model: &ilc_sim::FlightModel,
     disc: &ilc_dynamics::Discretization,
-    point: &Point<NZ>,
+    point: &Point<'_, NZ>,
     (mu, delta): (f64, f64),
     gains: Option<&[Matrix<NU, NZ>]>,
 ) -> Result<LiftedSystem> {
@@ -499,7 +499,7 @@ impl Learner<'_> {
     fn floor_constraints<const NZ: usize>(
         &self,
         truth: &VerticalModel,
-        point: &Point<NZ>,
+        point: &Point<'_, NZ>,
         gains: Option<&[Matrix<NU, NZ>]>,
         at_point: &Col<f64>,
         planned: &[[f64; NZ]],
@@ -507,9 +507,9 @@ impl Learner<'_> {
     ) -> Result<ConstraintSet> {
         let (n, dt) = (self.n, self.reference.dt_s);
         let settings = EnvelopeSettings::default();
-        let delivered = envelope_constraints(truth, dt, &point.x, &point.applied, &settings)?;
+        let delivered = envelope_constraints(truth, dt, point.x, point.applied, &settings)?;
         let commanded = lagged
-            .then(|| envelope_constraints(truth, dt, &point.x, &point.commands, &settings))
+            .then(|| envelope_constraints(truth, dt, point.x, &point.commands, &settings))
             .transpose()?;
         let mut about_point = ConstraintSet::new(n, NZ, NU);
         for (r, row) in delivered.rows().iter().enumerate() {
