@@ -87,14 +87,19 @@ mod tests {
     use super::*;
     use faer::Mat;
 
-    #[test]
-    fn scalar_case_by_hand() {
-        // x~(k+1) = 0.5 x~(k) + u~(k), y = 2 x + 3 u, two samples.
+    /// `x~(k+1) = 0.5 x~(k) + u~(k)`, `y = 2 x + 3 u`, two samples.
+    fn scalar_case() -> LiftedSystem {
         let a = vec![Mat::from_fn(1, 1, |_, _| 0.5); 2];
         let b = vec![Mat::from_fn(1, 1, |_, _| 1.0); 2];
         let c = Mat::from_fn(1, 1, |_, _| 2.0);
         let d = Mat::from_fn(1, 1, |_, _| 3.0);
-        let lifted = LiftedSystem::new(a, b, c, d, Col::zeros(1).as_ref()).expect("valid");
+        LiftedSystem::new(a, b, c, d, Col::zeros(1).as_ref()).expect("valid")
+    }
+
+    #[test]
+    fn scalar_case_by_hand() {
+        // x~(k+1) = 0.5 x~(k) + u~(k), y = 2 x + 3 u, two samples.
+        let lifted = scalar_case();
         let u = Col::from_fn(2, |k| [1.0, -1.0][k]);
         let y = Col::from_fn(2, |k| [10.0, 20.0][k]);
         let z = input_free_measurement(&lifted, u.as_ref(), y.as_ref()).expect("sizes match");
@@ -111,11 +116,7 @@ mod tests {
     fn the_initial_deviation_by_hand() {
         // The scalar case above flown from x~0 = 4: d0 = [0.5 * 4, 0.25 * 4] = [2, 1], and G
         // d0 = [4, 2] comes off the measurement.
-        let a = vec![Mat::from_fn(1, 1, |_, _| 0.5); 2];
-        let b = vec![Mat::from_fn(1, 1, |_, _| 1.0); 2];
-        let c = Mat::from_fn(1, 1, |_, _| 2.0);
-        let d = Mat::from_fn(1, 1, |_, _| 3.0);
-        let lifted = LiftedSystem::new(a, b, c, d, Col::zeros(1).as_ref()).expect("valid");
+        let lifted = scalar_case();
         let u = Col::from_fn(2, |k| [1.0, -1.0][k]);
         let y = Col::from_fn(2, |k| [10.0, 20.0][k]);
         let x0 = Col::from_fn(1, |_| 4.0);
