@@ -455,17 +455,16 @@ mod tests {
         ));
     }
 
+    /// A 1/7 power law of 12 m/s at 10 m above a ground at 600 m, constant above 3000 m,
+    /// from 300 degrees.
+    fn power_law_wind() -> BoundaryLayerWind {
+        let law = BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 };
+        BoundaryLayerWind::new(law, 12.0, 10.0, 600.0, 3000.0, deg(300.0)).expect("valid")
+    }
+
     #[test]
     fn gradients_match_dual_number_derivatives() {
-        let power = BoundaryLayerWind::new(
-            BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 },
-            12.0,
-            10.0,
-            600.0,
-            3000.0,
-            deg(300.0),
-        )
-        .expect("valid");
+        let power = power_law_wind();
         let log = BoundaryLayerWind::new(
             BoundaryLayerLaw::Logarithmic { roughness_m: 0.1 },
             12.0,
@@ -541,15 +540,7 @@ mod tests {
             ProfileRow { alt_m: 0.0, speed_m_s: 5.0, from_direction_rad: deg(250.0) },
             ProfileRow { alt_m: 2000.0, speed_m_s: 25.0, from_direction_rad: deg(290.0) },
         ];
-        let power = BoundaryLayerWind::new(
-            BoundaryLayerLaw::PowerLaw { exponent: 1.0 / 7.0 },
-            12.0,
-            10.0,
-            600.0,
-            3000.0,
-            deg(300.0),
-        )
-        .expect("valid");
+        let power = power_law_wind();
         let models = [
             WindModel::Profile(WindProfile::new(&rows).expect("valid")),
             WindModel::BoundaryLayer(power),
