@@ -3,13 +3,16 @@
 //! `ilc perf` evaluates the BADA 3 performance model at points from a CSV file; `ilc procedure`
 //! prints the legs of a SID procedure file; `ilc plan` plans the fuel-optimal climb of a
 //! planner configuration and writes its reference; `ilc campaign` runs the learning campaigns
-//! of a campaign file (`docs/campaigns.md`).
+//! of a campaign file (`docs/campaigns.md`); `ilc sweep` runs a grid of campaigns over the
+//! values of campaign keys, on one machine or in shards, and `ilc merge` combines the shards
+//! (`docs/sweeps.md`, `docs/cluster.md`).
 
 mod campaign;
 mod output;
 mod perf;
 mod plan;
 mod procedure;
+mod sweep;
 #[cfg(test)]
 mod testing;
 
@@ -90,6 +93,52 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a sweep (TOML): a base campaign file and a `[sweep]` table of campaign keys and
+    /// their values; every point of their grid runs the same seeds. Writes sweep.csv,
+    /// sweep.json and sweep.svg under --out (default `target/sweeps/<name>`); with --shard,
+    /// one part's results, which `ilc merge` combines.
+    Sweep {
+        /// The sweep file, e.g. fixtures/sweeps/thrust-wind.toml.
+        config: PathBuf,
+        /// The output directory (a shard writes into its `shard-I-of-N` directory in it).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only part I of N of the (point, seed) campaigns, dealt round-robin (I from 0,
+        /// like a Slurm array's task index), and write its results to OUT/shard-I-of-N.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Write the Slurm scripts of a job array of N shards, their merge and a submit
+        /// script into --out instead of running (docs/cluster.md).
+        #[arg(long, value_name = "N")]
+        slurm_script: Option<usize>,
+        /// Replace the outputs of an earlier run (or start an interrupted one over).
+        #[arg(long)]
+        force: bool,
+        /// Continue the interrupted run whose checkpoints are in the output directory.
+        #[arg(long)]
+        resume: bool,
+        /// Leave the update wall times out of the outputs, which are then the same bytes on
+        /// every run, sharded or not.
+        #[arg(long)]
+        no_timings: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Combine the shards of a sweep (their directories, or the --out that holds them) into
+    /// the outputs of a run on one machine.
+    Merge {
+        /// The shard directories (`shard-I-of-N`), or a directory holding them.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write sweep.csv, sweep.json and sweep.svg (default: the shards' common
+        /// parent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace existing outputs.
+        #[arg(long)]
+        force: bool,
+    },
     /// Plan the fuel-optimal continuous climb of a planner configuration (TOML) and write
     /// DIR/reference.csv, DIR/reference.json and DIR/plan.json.
     Plan {
@@ -121,6 +170,22 @@ fn run() -> Result<()> {
             let options =
                 campaign::Options { out, force, resume, seeds, quiet, timings: !no_timings };
             output::write_stdout(campaign::campaign(&config, &options)?.as_bytes())
+        }
+        Command::Sweep { config, out, shard, slurm_script, force, resume, no_timings, quiet } => {
+            let shard = shard.as_deref().map(sweep::shard::Shard::parse).transpose()?;
+            let options = sweep::Options {
+                out,
+                shard,
+                slurm_script,
+                force,
+                resume,
+                quiet,
+                timings: !no_timings,
+            };
+            output::write_stdout(sweep::sweep(&config, &options)?.as_bytes())
+        }
+        Command::Merge { dirs, out, force } => {
+            output::write_stdout(sweep::merge(&dirs, out, force)?.as_bytes())
         }
         Command::Plan { config, out, force } => {
             output::write_stdout(plan::write(&config, &out, force)?.as_bytes())

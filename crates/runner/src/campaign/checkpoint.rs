@@ -45,6 +45,12 @@ fn records_path(out: &Path, i: usize) -> PathBuf {
     dir(out).join(format!("records_{i}.jsonl"))
 }
 
+/// The result of campaign `i` once it has finished, where a run keeps one until all its
+/// campaigns have (a sweep's shard: [`save_result`]).
+pub fn result_path(out: &Path, i: usize) -> PathBuf {
+    dir(out).join(format!("result_{i}.json"))
+}
+
 /// Whether `out` holds the checkpoints of a run that has not finished.
 pub fn started(out: &Path) -> bool {
     run_path(out).exists()
@@ -149,8 +155,10 @@ pub fn clear(out: &Path) -> Result<()> {
                 .and_then(|rest| rest.strip_suffix(suffix))
                 .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()))
         };
-        let ours =
-            name == "run.json" || numbered("campaign_", ".json") || numbered("records_", ".jsonl");
+        let ours = name == "run.json"
+            || numbered("campaign_", ".json")
+            || numbered("records_", ".jsonl")
+            || numbered("result_", ".json");
         if ours {
             output::remove_if_present(&entry.path())?;
         }
@@ -158,34 +166,41 @@ pub fn clear(out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Removes what a killed run left of a checkpoint it was writing.
-pub fn remove_temporaries(out: &Path, campaigns: usize) -> Result<()> {
-    let mut names: Vec<String> = (0..campaigns)
-        .flat_map(|i| [format!("campaign_{i}.json"), format!("records_{i}.jsonl")])
+/// Removes what a killed run left of a checkpoint it was writing, for the campaigns of
+/// indices `campaigns`.
+pub fn remove_temporaries(out: &Path, campaigns: impl IntoIterator<Item = usize>) -> Result<()> {
+    let mut names: Vec<String> = campaigns
+        .into_iter()
+        .flat_map(|i| {
+            [format!("campaign_{i}.json"), format!("records_{i}.jsonl"), format!("result_{i}.json")]
+        })
         .collect();
     names.push("run.json".into());
     output::remove_stale_temporaries(&dir(out), &names)
 }
 
-/// Removes the checkpoints of a finished run (files this module wrote, and the directory if
-/// that leaves it empty).
-pub fn finish(out: &Path, campaigns: usize) -> Result<()> {
+/// Removes the checkpoints of a finished run, of the campaigns of indices `campaigns` (files
+/// this module wrote, and the directory if that leaves it empty).
+pub fn finish(out: &Path, campaigns: impl IntoIterator<Item = usize>) -> Result<()> {
     // run.json first: without it nothing is left to resume, whatever a kill spares.
     output::remove_if_present(&run_path(out))?;
-    for i in 0..campaigns {
+    for i in campaigns {
         output::remove_if_present(&state_path(out, i))?;
         output::remove_if_present(&records_path(out, i))?;
+        output::remove_if_present(&result_path(out, i))?;
     }
     // Only an empty directory is removed: anything else in it is not ours.
     let _ = std::fs::remove_dir(dir(out));
     Ok(())
 }
 
-fn bits(values: &[f64]) -> Value {
+/// Numbers as the bits of their `f64`, so that they read back bit for bit.
+pub fn bits(values: &[f64]) -> Value {
     Value::Array(values.iter().map(|v| json!(v.to_bits())).collect())
 }
 
-fn record_json(r: &FlightSummary) -> Value {
+/// A flight's record, every number as its bits.
+pub fn record_json(r: &FlightSummary) -> Value {
     json!({
         "j": r.j,
         "weighted_error": r.weighted_error.to_bits(),
@@ -220,9 +235,34 @@ fn checksum(body: &Value) -> Result<String> {
 
 /// A JSON value with the checksum of its compact form, as one line.
 fn sealed(body: Value) -> Result<String> {
+    seal(FORMAT, body)
+}
+
+/// `body` with its format tag and the checksum of its compact form, as one line: a file that
+/// [`unseal_as`] reads back only unchanged.
+pub fn seal(format: &str, body: Value) -> Result<String> {
     Ok(serde_json::to_string(
-        &json!({"format": FORMAT, "checksum": checksum(&body)?, "body": body}),
+        &json!({"format": format, "checksum": checksum(&body)?, "body": body}),
     )?)
+}
+
+/// Keeps the result of campaign `i`, which has finished, until the run is done
+/// ([`load_result`], [`finish`]).
+pub fn save_result(out: &Path, i: usize, body: Value) -> Result<()> {
+    output::write_new_file(&result_path(out, i), sealed(body)?.as_bytes(), true)
+}
+
+/// The result of campaign `i` if it finished before the run was interrupted.
+pub fn load_result(out: &Path, i: usize) -> Result<Option<Value>> {
+    let path = result_path(out, i);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            let file = path.display().to_string();
+            Ok(Some(unseal(&Reader { file: &file }, &text, "(document)")?))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("reading {}", path.display())),
+    }
 }
 
 /// Checkpoints campaign `i` after its latest flight: appends that flight's record to the
@@ -255,24 +295,29 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
 }
 
 /// Reads a checkpoint's JSON values back, naming the file and the key that is wrong.
-struct Reader<'a> {
-    file: &'a str,
+pub struct Reader<'a> {
+    /// The file, for errors.
+    pub file: &'a str,
 }
 
 impl Reader<'_> {
-    fn bad(&self, key: &str) -> anyhow::Error {
+    /// The error of a value that is not what the file should hold at `key`.
+    pub fn bad(&self, key: &str) -> anyhow::Error {
         anyhow::anyhow!("{}: {key}: not what a checkpoint holds (a damaged file?)", self.file)
     }
 
-    fn u64(&self, v: &Value, key: &str) -> Result<u64> {
+    /// A non-negative integer.
+    pub fn u64(&self, v: &Value, key: &str) -> Result<u64> {
         v.as_u64().ok_or_else(|| self.bad(key))
     }
 
-    fn f64(&self, v: &Value, key: &str) -> Result<f64> {
+    /// A number stored as its bits.
+    pub fn f64(&self, v: &Value, key: &str) -> Result<f64> {
         Ok(f64::from_bits(self.u64(v, key)?))
     }
 
-    fn floats(&self, v: &Value, key: &str) -> Result<Vec<f64>> {
+    /// Numbers stored as their bits.
+    pub fn floats(&self, v: &Value, key: &str) -> Result<Vec<f64>> {
         v.as_array().ok_or_else(|| self.bad(key))?.iter().map(|x| self.f64(x, key)).collect()
     }
 
@@ -281,11 +326,13 @@ impl Reader<'_> {
         values.try_into().map_err(|_| self.bad(key))
     }
 
-    fn string(&self, v: &Value, key: &str) -> Result<String> {
+    /// A string.
+    pub fn string(&self, v: &Value, key: &str) -> Result<String> {
         v.as_str().map(str::to_owned).ok_or_else(|| self.bad(key))
     }
 
-    fn index(&self, v: &Value, key: &str) -> Result<usize> {
+    /// An index or count.
+    pub fn index(&self, v: &Value, key: &str) -> Result<usize> {
         usize::try_from(self.u64(v, key)?).map_err(|_| self.bad(key))
     }
 
@@ -307,7 +354,8 @@ impl Reader<'_> {
             .collect()
     }
 
-    fn record(&self, v: &Value) -> Result<FlightSummary> {
+    /// A flight's record ([`record_json`]).
+    pub fn record(&self, v: &Value) -> Result<FlightSummary> {
         let waypoint_time_errors_s = v["waypoint_time_errors_s"]
             .as_array()
             .ok_or_else(|| self.bad("waypoint_time_errors_s"))?
@@ -348,8 +396,14 @@ impl Reader<'_> {
 
 /// The body of a sealed JSON text, if its format and checksum are right.
 fn unseal(r: &Reader<'_>, text: &str, what: &str) -> Result<Value> {
+    unseal_as(r, FORMAT, text, what)
+}
+
+/// The body of a text [`seal`]ed with `format`, if its format and checksum are right; an
+/// error names `what` of the reader's file.
+pub fn unseal_as(r: &Reader<'_>, format: &str, text: &str, what: &str) -> Result<Value> {
     let sealed: Value = serde_json::from_str(text).map_err(|_| r.bad(what))?;
-    if sealed["format"] != FORMAT {
+    if sealed["format"] != format {
         return Err(r.bad(&format!("{what}: format")));
     }
     let body = sealed["body"].clone();

@@ -27,6 +27,71 @@ pub fn campaign_seed(seed: u64, i: usize) -> u64 {
     seed.wrapping_add(i as u64)
 }
 
+/// A campaign's inputs, loaded and checked: its validated file, the learner's and the true
+/// aircraft, the reference and the waypoints of its procedure.
+pub struct Setup {
+    /// The campaign.
+    pub config: CampaignConfig,
+    /// The learner's model aircraft (and the noise floor's).
+    pub aircraft: ilc_bada::Aircraft,
+    /// The aircraft the truth flies (`[truth.aircraft]`, else the same).
+    pub truth_aircraft: ilc_bada::Aircraft,
+    /// The planned reference.
+    pub reference: ilc_planner::Reference,
+    /// The procedure's fixes (name, along-track m).
+    pub waypoints: Vec<(String, f64)>,
+}
+
+impl Setup {
+    /// Loads the aircraft of `config` (the file `file`, for errors) and checks the true
+    /// aircraft's mass on `reference`.
+    pub fn new(
+        config: CampaignConfig,
+        reference: ilc_planner::Reference,
+        file: &Path,
+    ) -> Result<Self> {
+        let waypoints = match &config.route {
+            Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
+            None => Vec::new(),
+        };
+        let aircraft =
+            crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
+                .with_context(|| {
+                    format!("{}: aircraft.code = {:?}", file.display(), config.aircraft_code)
+                })?;
+        let truth_aircraft = match &config.truth_aircraft {
+            Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
+                .with_context(|| {
+                    format!("{}: truth.aircraft.code = {:?}", file.display(), choice.code)
+                })?,
+            None => aircraft.clone(),
+        };
+        config.validate_mass(&truth_aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
+        Ok(Self { config, aircraft, truth_aircraft, reference, waypoints })
+    }
+
+    /// What the outputs depend on beside the campaign file's bytes and the reference, as
+    /// text for a run's fingerprint: the procedure's waypoints, the truth's course and both
+    /// aircraft.
+    pub fn described(&self) -> String {
+        format!(
+            "{:?}{:?}{:?}{:?}",
+            self.waypoints, self.config.truth.course, self.aircraft, self.truth_aircraft
+        )
+    }
+
+    /// The learner every campaign of this setup shares (which checks the update's program).
+    pub fn learner(&self) -> Result<run::Learner<'_>> {
+        run::Learner::new(
+            &self.config,
+            self.waypoints.clone(),
+            &self.aircraft,
+            &self.truth_aircraft,
+            self.reference.clone(),
+        )
+    }
+}
+
 /// How `ilc campaign` runs and writes.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -67,40 +132,20 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         .with_context(|| format!("{}: cannot read the campaign", config_path.display()))?;
     let out =
         options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
-    let waypoints = match &config.route {
-        Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
-        None => Vec::new(),
-    };
     let reference = reference::of(&config.reference)?;
-    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
-        .with_context(|| {
-            format!("{}: aircraft.code = {:?}", config_path.display(), config.aircraft_code)
-        })?;
-    let truth_aircraft = match &config.truth_aircraft {
-        Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
-            .with_context(|| {
-                format!("{}: truth.aircraft.code = {:?}", config_path.display(), choice.code)
-            })?,
-        None => aircraft.clone(),
-    };
-    config.validate_mass(&truth_aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
+    let setup = Setup::new(config, reference, config_path)?;
+    let (config, reference) = (&setup.config, &setup.reference);
     let fingerprint = checkpoint::fingerprint(
-        &[
-            &config_text,
-            format!("{waypoints:?}{:?}{aircraft:?}{truth_aircraft:?}", config.truth.course)
-                .as_bytes(),
-            &checkpoint::this_build()?,
-        ],
-        &reference,
+        &[&config_text, setup.described().as_bytes(), &checkpoint::this_build()?],
+        reference,
         seeds,
         timings,
     );
     // Everything every campaign shares, checked before the output directory is touched.
-    let learner =
-        run::Learner::new(&config, waypoints, &aircraft, &truth_aircraft, reference.clone())?;
+    let learner = setup.learner()?;
 
     // The output directory: a new run, a replaced one, or a resumed one.
-    let files = outdir::files(&config, seeds);
+    let files = outdir::files(config, seeds);
     outdir::prepare(&out, &files, &fingerprint, options, config.flights)?;
 
     // The achievable floor flies its own `noise_floor.flights` flights: once, or once per
@@ -130,7 +175,7 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
             let mut after_flight =
                 |flight: &FlightSummary, trajectory: &Trajectory, state: &run::CampaignState| {
                     if i == 0 {
-                        let csv = output::trajectory_csv(&reference, trajectory);
+                        let csv = output::trajectory_csv(reference, trajectory);
                         let path = outdir::trajectory_path(&out, flight.j);
                         crate::output::write_new_file(&path, csv.as_bytes(), true)?;
                     }
@@ -163,10 +208,10 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     }
     plots::write(&out, &result, monte_carlo.as_ref(), true)?;
     // The summary last: its presence marks a complete campaign.
-    let summary = output::summary_json(&config, &result, monte_carlo.as_ref(), timings)?;
+    let summary = output::summary_json(config, &result, monte_carlo.as_ref(), timings)?;
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
-    checkpoint::finish(&out, seeds)?;
-    Ok(table(&config, &result, monte_carlo.as_ref(), timings, &out))
+    checkpoint::finish(&out, 0..seeds)?;
+    Ok(table(config, &result, monte_carlo.as_ref(), timings, &out))
 }
 
 /// The console table: per flight e_w, its ratio to the noise floor, the final altitude

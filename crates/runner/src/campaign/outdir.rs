@@ -108,6 +108,6 @@ pub fn prepare(
     output::remove_stale_temporaries(out, &top)?;
     let flights: Vec<String> = (1..=flights).map(|j| format!("flight_{j}.csv")).collect();
     output::remove_stale_temporaries(&out.join("trajectories"), &flights)?;
-    checkpoint::remove_temporaries(out, seeds)?;
+    checkpoint::remove_temporaries(out, 0..seeds)?;
     Ok(())
 }

@@ -34,7 +34,7 @@ const NOISE_FLOOR: &str = "noise floor";
 const ACHIEVABLE_FLOOR: &str = "achievable floor";
 
 /// Font family the plots use; [`register_font`] binds it to DejaVu Sans.
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// Canvas of a one-panel figure, px.
 const SIZE_ONE_PANEL: (u32, u32) = (1100, 700);
 /// Canvas of a two-panel figure, px.
@@ -47,7 +47,7 @@ const LABELLED_OF_MANY: usize = 7;
 /// Dash and gap of dashed lines, px.
 const DASH_PX: (u32, u32) = (9, 6);
 
-type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 /// The figures of every campaign.
 pub const FIGURES: [&str; 4] =
@@ -97,7 +97,7 @@ pub fn write(
 
 /// Registers DejaVu Sans as the `sans-serif` family once per process; without a registered
 /// font plotters' ab_glyph text layout fails.
-fn register_font() -> Result<()> {
+pub(crate) fn register_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let registered = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
@@ -109,7 +109,10 @@ fn register_font() -> Result<()> {
 }
 
 /// Renders one figure of `size` px into an SVG string.
-fn render(size: (u32, u32), draw: impl FnOnce(&Area<'_>) -> Result<()>) -> Result<String> {
+pub(crate) fn render(
+    size: (u32, u32),
+    draw: impl FnOnce(&Area<'_>) -> Result<()>,
+) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -121,7 +124,7 @@ fn render(size: (u32, u32), draw: impl FnOnce(&Area<'_>) -> Result<()>) -> Resul
 }
 
 /// A figure title above the panels; returns the area below it.
-fn titled<'a>(root: &Area<'a>, title: &str) -> Result<Area<'a>> {
+pub(crate) fn titled<'a>(root: &Area<'a>, title: &str) -> Result<Area<'a>> {
     Ok(root.titled(title, (FONT, 26))?)
 }
 
@@ -228,7 +231,7 @@ fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Axis tick labels with about three significant digits and no float noise.
-fn tick_label(value: f64) -> String {
+pub(crate) fn tick_label(value: f64) -> String {
     let magnitude = value.abs();
     if value == 0.0 {
         "0".into()

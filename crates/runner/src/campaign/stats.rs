@@ -1,7 +1,7 @@
 //! Monte Carlo statistics over independent campaigns: the mean and the 10 % and 90 %
 //! quantiles of each per-flight metric.
 
-use super::run::CampaignResult;
+use super::run::{AchievableFloor, CampaignResult, FlightRecord};
 
 /// Mean and 10/90 % band of one metric at one flight.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -94,11 +94,39 @@ pub struct UnconvergedFloor {
     pub last_change: f64,
 }
 
+/// What the bands of one campaign are made of: its flights and its two floors.
+#[derive(Clone, Copy)]
+pub struct Run<'a> {
+    /// The campaign's flights.
+    pub flights: &'a [FlightRecord],
+    /// Its noise floor.
+    pub noise_floor: f64,
+    /// Its achievable floor.
+    pub achievable_floor: &'a AchievableFloor,
+}
+
+impl<'a> From<&'a CampaignResult> for Run<'a> {
+    fn from(r: &'a CampaignResult) -> Self {
+        Self {
+            flights: &r.flights,
+            noise_floor: r.noise_floor,
+            achievable_floor: &r.achievable_floor,
+        }
+    }
+}
+
 impl MonteCarlo {
     /// The bands of `runs` (each a campaign with the same number of flights).
     pub fn of(runs: &[CampaignResult]) -> Self {
+        Self::of_runs(&runs.iter().map(Run::from).collect::<Vec<_>>())
+    }
+
+    /// The bands of `runs` (each a campaign with the same number of flights), from their
+    /// flights and floors alone (a sweep's points, whose campaigns are kept without their
+    /// references).
+    pub fn of_runs(runs: &[Run<'_>]) -> Self {
         let flights = runs.first().map_or(0, |r| r.flights.len());
-        let band = |f: &dyn Fn(&CampaignResult) -> f64| Band::of(runs.iter().map(f));
+        let band = |f: &dyn Fn(&Run<'_>) -> f64| Band::of(runs.iter().map(f));
         Self {
             seeds: runs.len(),
             flights: (0..flights)

@@ -1,13 +1,14 @@
 //! End-to-end tests of the `ilc` binary: `ilc perf`, `ilc procedure`, `ilc plan` and
 //! `ilc campaign` with their outputs and errors (`cli`), the campaign file's errors
-//! (`config_errors`), failed flights (`faults`) and interrupted, resumed and replaced runs
-//! (`resume`).
+//! (`config_errors`), failed flights (`faults`), interrupted, resumed and replaced runs
+//! (`resume`), and sweeps in shards and their merge (`sweep`).
 
 mod cli;
 mod common;
 mod config_errors;
 mod faults;
 mod resume;
+mod sweep;
 // The binary's own test support (scratch directories, line numbers), written once for its
 // unit tests and these; the file-mutation helpers in it serve the unit tests only.
 #[allow(dead_code)]

@@ -347,6 +347,14 @@ impl Checker<'_> {
             }
             _ => WindModel::default(),
         };
+        let wind_scale = self.number(
+            &t.wind_scale,
+            "truth.wind_scale",
+            1.0,
+            finite_nonnegative,
+            "a finite factor >= 0 on the wind profile",
+        )?;
+        let wind = if wind_scale == 1.0 { wind } else { wind.scaled(wind_scale) };
         let course = match (course_deg, &t.wind) {
             (Some(course_deg), _) => Course::Fixed(course_deg * DEG_RAD),
             (None, _) if matches!(wind, WindModel::Calm(_)) => nominal.course.clone(),

@@ -230,7 +230,7 @@ impl CampaignConfig {
 
     /// Parses and validates a campaign's text; `file` names it in errors and `base` is the
     /// directory its relative paths start from (the files they name must exist).
-    fn from_text(file: &str, base: &Path, text: &str) -> Result<Self> {
+    pub(crate) fn from_text(file: &str, base: &Path, text: &str) -> Result<Self> {
         let source = Source { file, text };
         let raw: Raw = toml::from_str(text).map_err(|e| source.toml_error(&e))?;
         let checker = Checker { source, base };

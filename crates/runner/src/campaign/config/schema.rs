@@ -94,6 +94,8 @@ pub(super) struct RawTruth {
     pub(super) isa_dev_k: Field<f64>,
     pub(super) course_deg: Field<f64>,
     pub(super) wind: Field<Vec<Spanned<RawWindRow>>>,
+    /// A factor on every wind vector of `wind` (so that a sweep can vary the wind speed).
+    pub(super) wind_scale: Field<f64>,
     /// The effects the nominal model lacks (ilc-sim's `TruthEffects`); absent is off.
     pub(super) thrust_mach_lapse: Field<f64>,
     pub(super) drag_rise_mach: Field<f64>,

@@ -180,6 +180,7 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("[noise]", "[noise", "[noise => TOML syntax:"),
         // Unknown keys, with the valid ones listed.
         ("flights = 10", "flights = 10\nflightz = 3", "flightz => flightz: unknown field `flightz` ... `flights` ... `procedure` ... `noise_floor`"),
+        ("isa_dev_k = 5.0", "isa_dev_k = 5.0\nwind_scale = -0.5", "wind_scale => truth.wind_scale: -0.5: expected a finite factor >= 0 on the wind profile"),
         ("[noise]", "[noise]\ngust_std = 0.1", "gust_std => noise.gust_std: unknown field `gust_std` ... `gust_accel_std_m_s2` ... `wind_scale_std`"),
         ("[noise_floor]", "[noise_flor]", "[noise_flor] => noise_flor: unknown field `noise_flor` ... `noise_floor`"),
         // Wrong types.
@@ -353,6 +354,25 @@ fn a_wind_is_resolved_on_the_procedures_route_unless_course_deg_overrides_it() {
     let config = result.expect("a wind on one course");
     assert_eq!(config.truth.course, Course::Fixed(75.0 * std::f64::consts::PI / 180.0));
     assert_eq!(config.route, Some(route));
+}
+
+#[test]
+fn truth_wind_scale_multiplies_the_wind_profile() {
+    let dir = scratch("config-wind-scale");
+    let windy = |speed_kt: f64, scale: &str| {
+        let rows = format!(
+            "isa_dev_k = 5.0\n{scale}wind = [\n  {{ alt_m = 0.0, speed_kt = {speed_kt}, from_deg = 280.0 }},\n  \
+             {{ alt_m = 9000.0, speed_kt = {}, from_deg = 250.0 }},\n]",
+            3.0 * speed_kt
+        );
+        let text = default_text().replacen("isa_dev_k = 5.0", &rows, 1);
+        load_bytes(&dir, text.as_bytes()).1.expect("a wind").truth.wind
+    };
+    // Twice the wind of 12.5 kt rows is the wind of 25 kt rows (a factor of 2 is exact).
+    assert_eq!(windy(12.5, "wind_scale = 2.0\n"), windy(25.0, ""));
+    assert_ne!(windy(12.5, ""), windy(25.0, ""));
+    // A factor of 0 is calm.
+    assert_eq!(windy(12.5, "wind_scale = 0.0\n"), WindModel::default());
 }
 
 #[test]
