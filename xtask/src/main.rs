@@ -1,11 +1,12 @@
 //! Project automation: `cargo xtask ci | tidy | fit-aircraft | fixtures | regress | pybada |
-//! bench | run-campaign`.
+//! bench | run-campaign | slurm-test`.
 
 mod bench;
 mod fit;
 mod fixtures;
 mod pybada;
 mod regress;
+mod slurm;
 mod tidy;
 
 use anyhow::{Context, Result, bail};
@@ -68,6 +69,8 @@ enum Task {
         #[arg(long, default_value_t = 1)]
         seeds: usize,
     },
+    /// Run a tiny `ilc sweep` as a job array on a one-node Slurm cluster on localhost.
+    SlurmTest,
 }
 
 /// The names of the xtask tasks, from the command line's own definition.
@@ -122,6 +125,7 @@ fn main() -> Result<()> {
         Task::Regress => regress::run(&workspace_root()),
         Task::Pybada => pybada::run_check(&workspace_root()),
         Task::Tidy => tidy::run(&workspace_root(), &tasks()),
+        Task::SlurmTest => slurm::run(&workspace_root()),
         Task::Bench { args } if args.first().is_some_and(|a| a == "update") => {
             bench::update(&workspace_root(), &args[1..])
         }
