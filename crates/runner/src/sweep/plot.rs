@@ -15,8 +15,9 @@ pub const FIGURE: &str = "sweep.svg";
 const SIZE_HEAT_MAP: (u32, u32) = (1100, 800);
 /// Width of the figure of panels, px, and the height of each panel.
 const PANEL_SIZE: (u32, u32) = (1100, 420);
-/// The ratio at which the heat map's colour is darkest.
-const DARKEST_RATIO: f64 = 3.0;
+/// The ratio at which the heat map's colour is darkest: the scale runs linearly from the
+/// floor (1) through the convergence criterion (1.2) to here.
+const DARKEST_RATIO: f64 = 1.5;
 
 /// The last flight's mean e_w over its achievable floor, at point `p`.
 fn ratio(p: &PointResult) -> f64 {
@@ -26,13 +27,19 @@ fn ratio(p: &PointResult) -> f64 {
         .map_or(f64::NAN, |f| f.weighted_error.mean / f.achievable_floor.mean)
 }
 
+/// Where `ratio` lies on the heat map's scale, from 0 (at or below the floor) to 1 (at
+/// [`DARKEST_RATIO`] and above).
+fn shade(ratio: f64) -> f64 {
+    ((ratio - 1.0) / (DARKEST_RATIO - 1.0)).clamp(0.0, 1.0)
+}
+
 /// The heat map's colour of `ratio`: white at 1 (the floor) to dark red at
-/// [`DARKEST_RATIO`] and above, on a log scale; grey where there is no number.
+/// [`DARKEST_RATIO`] and above; grey where there is no number.
 fn heat(ratio: f64) -> RGBColor {
     if !ratio.is_finite() {
         return RGBColor(200, 200, 200);
     }
-    let t = (ratio.max(1.0).ln() / DARKEST_RATIO.ln()).clamp(0.0, 1.0);
+    let t = shade(ratio);
     let mix = |a: f64, b: f64| (a + t * (b - a)).round() as u8;
     RGBColor(mix(255.0, 165.0), mix(255.0, 15.0), mix(255.0, 21.0))
 }
@@ -70,7 +77,8 @@ fn heat_map(area: &Area<'_>, header: &Header, points: &[PointResult]) -> Result<
         .margin(20)
         .x_label_area_size(60)
         .y_label_area_size(110)
-        .build_cartesian_2d((0..nx).into_segmented(), (0..ny).into_segmented())?;
+        // A segmented range holds its end too: `0..n - 1` is n cells.
+        .build_cartesian_2d((0..nx - 1).into_segmented(), (0..ny - 1).into_segmented())?;
     let label = |values: &[serde_json::Value], v: &SegmentValue<i32>| match v {
         SegmentValue::CenterOf(i) => {
             usize::try_from(*i).ok().and_then(|i| values.get(i)).map(cell).unwrap_or_default()
@@ -101,7 +109,7 @@ fn heat_map(area: &Area<'_>, header: &Header, points: &[PointResult]) -> Result<
         )))?;
         let from =
             p.converged_from_flight.map_or("never".to_string(), |j| format!("from flight {j}"));
-        let colour = if r.is_finite() && r > 2.0 { WHITE } else { BLACK };
+        let colour = if r.is_finite() && shade(r) > 0.6 { WHITE } else { BLACK };
         let centre = (SegmentValue::CenterOf(i), SegmentValue::CenterOf(j));
         let style = |size| {
             TextStyle::from((FONT, size).into_font()).color(&colour).pos(
@@ -145,7 +153,7 @@ fn key_panel(area: &Area<'_>, header: &Header, points: &[PointResult], k: usize)
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d((0..n).into_segmented(), 0.0..high)?;
+        .build_cartesian_2d((0..n - 1).into_segmented(), 0.0..high)?;
     chart
         .configure_mesh()
         .x_labels(key.values.len() + 1)
