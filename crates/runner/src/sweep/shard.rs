@@ -59,6 +59,17 @@ impl Shard {
     }
 }
 
+/// The value index of each key at point `p` of a sweep whose keys have `lengths` values: the
+/// points run through the values like nested loops in the keys' order, the last key fastest.
+pub fn point_indices(lengths: &[usize], mut p: usize) -> Vec<usize> {
+    let mut indices = vec![0; lengths.len()];
+    for (i, &n) in lengths.iter().enumerate().rev() {
+        indices[i] = p % n;
+        p /= n;
+    }
+    indices
+}
+
 /// One swept key and its values, as the outputs show them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeaderKey {
@@ -92,14 +103,9 @@ impl Header {
         self.keys.iter().map(|k| k.values.len()).product()
     }
 
-    /// The value indices of point `p` (as [`super::file::SweepFile::indices`]).
-    pub fn indices(&self, mut p: usize) -> Vec<usize> {
-        let mut indices = vec![0; self.keys.len()];
-        for (i, key) in self.keys.iter().enumerate().rev() {
-            indices[i] = p % key.values.len();
-            p /= key.values.len();
-        }
-        indices
+    /// The value indices of point `p` ([`point_indices`]).
+    pub fn indices(&self, p: usize) -> Vec<usize> {
+        point_indices(&self.keys.iter().map(|k| k.values.len()).collect::<Vec<_>>(), p)
     }
 
     fn to_json(&self) -> Value {

@@ -228,13 +228,11 @@ impl SweepFile {
 
     /// The value indices of point `p`: the points run through the keys' values like nested
     /// loops in the file's order, the last key fastest.
-    pub fn indices(&self, mut p: usize) -> Vec<usize> {
-        let mut indices = vec![0; self.keys.len()];
-        for (i, key) in self.keys.iter().enumerate().rev() {
-            indices[i] = p % key.values.len();
-            p /= key.values.len();
-        }
-        indices
+    pub fn indices(&self, p: usize) -> Vec<usize> {
+        super::shard::point_indices(
+            &self.keys.iter().map(|k| k.values.len()).collect::<Vec<_>>(),
+            p,
+        )
     }
 
     /// Point `p` as `key = value, ...`.
