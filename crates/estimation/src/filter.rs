@@ -492,6 +492,44 @@ impl KalmanFilter {
         Ok(())
     }
 
+    /// Adds `variance` (`N n_x`, state units squared, finite and >= 0) to the diagonal of the
+    /// covariance before the next flight's update: process noise beyond `Omega` that the
+    /// caller knows of for this flight alone, e.g. the uncertainty of the model's response to
+    /// the change of input since the last measured flight (the disturbance `d = x - F u` of a
+    /// model whose `F` is off moves when `u` does). On error the filter is unchanged.
+    ///
+    /// # Errors
+    /// A negative or non-finite entry.
+    ///
+    /// # Panics
+    /// If `variance` is not `N n_x` long.
+    #[track_caller]
+    pub fn add_process_noise(&mut self, variance: ColRef<'_, f64>) -> Result<(), EstimationError> {
+        let nx = self.nx;
+        check_len("variance", self.n * nx, variance.nrows());
+        check_finite("process noise variance", variance.iter().copied())?;
+        if let Some(i) = variance.iter().position(|v| *v < 0.0) {
+            return Err(EstimationError::Value {
+                what: format!("process noise variance[{i}]"),
+                value: variance[i],
+                expected: "a variance >= 0",
+            });
+        }
+        match &mut self.form {
+            Form::Block(block) => {
+                for (i, v) in variance.iter().enumerate() {
+                    block.p[(i % nx, i)] += v;
+                }
+            }
+            Form::Dense(dense) => {
+                for (i, v) in variance.iter().enumerate() {
+                    dense.p[(i, i)] += v;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// A flight that gave no measurement (it stopped early): the time update of Eq. (14)
     /// alone, `P_j = P_{j-1} + Omega_{j-1}` and `d^_j = d^_{j-1}`, so that the disturbance's
     /// drift over the flight is not forgotten and [`KalmanFilter::flights`] keeps counting

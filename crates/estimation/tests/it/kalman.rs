@@ -434,3 +434,28 @@ fn a_skipped_flight_is_the_time_update_alone() {
         }
     }
 }
+
+#[test]
+fn added_process_noise_enters_the_next_prior_once() {
+    // Flight 1 with extra variance q: P^- = P0 + Omega + q (the hand formula with omega + q);
+    // flight 2 without: back to Omega alone.
+    let (p0, om, m, d0, q) = (2.0, 0.5, 1.5, 0.3, 4.0);
+    for mut filter in both_paths(1.0, &scalar(p0, om, m, OmegaSchedule::Constant), d0) {
+        filter.add_process_noise(one(q).as_ref()).expect("a variance");
+        filter.update(one(1.7).as_ref()).expect("PD");
+        let (_, d1, p1) = scalar_flight(1.0, p0, om + q, m, d0, 1.7);
+        assert_relative_eq!(filter.estimate()[0], d1, max_relative = 1e-14);
+        assert_relative_eq!(filter.variance()[0], p1, max_relative = 1e-14);
+        filter.update(one(-0.4).as_ref()).expect("PD");
+        let (_, d2, p2) = scalar_flight(1.0, p1, om, m, d1, -0.4);
+        assert_relative_eq!(filter.estimate()[0], d2, max_relative = 1e-14);
+        assert_relative_eq!(filter.variance()[0], p2, max_relative = 1e-14);
+        // A negative or non-finite variance is refused and leaves the filter as it was.
+        let before = filter.state();
+        for bad in [-1.0, f64::NAN] {
+            let e = filter.add_process_noise(one(bad).as_ref()).expect_err("refused");
+            assert!(e.to_string().contains("process noise variance[0]"), "{e}");
+        }
+        assert_eq!(filter.state(), before);
+    }
+}

@@ -597,6 +597,19 @@ impl<'a> Learner<'a> {
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
         if complete {
+            // The disturbance `x - F u` of a model whose response `F` is off moves with the
+            // input: what the estimate learned at the last measured flight's decision is
+            // uncertain by `epsilon F du` at this one's (`learning.model_error`).
+            let epsilon = self.config.learning.model_error;
+            if epsilon > 0.0 {
+                let change = &campaign.decision - &campaign.last_good;
+                let moved = lifted.apply_f(change.as_ref());
+                let variance = Col::from_fn(moved.nrows(), |i| (epsilon * moved[i]).powi(2));
+                campaign
+                    .kalman
+                    .add_process_noise(variance.as_ref())
+                    .with_context(|| format!("the model error's process noise of flight {j}"))?;
+            }
             campaign.last_good = campaign.decision.clone();
             let y = lifted_deviation(&flight.measured, &reference.states);
             weighted_error = self.state_cost.weighted_error(y.as_ref());

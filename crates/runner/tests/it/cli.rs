@@ -712,3 +712,44 @@ fn trajectory_table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         lines.map(|l| l.split(',').map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
     (header, rows)
 }
+
+#[test]
+fn the_model_errors_process_noise_lets_a_noise_free_campaign_converge_sooner() {
+    // The default campaign without its non-repetitive noise: the learner's fixed point is
+    // reached in flights, not in the slow 1/j of a filter that averages disturbances the
+    // model saw at very different inputs (`learning.model_error`).
+    let dir = scratch("cli-model-error");
+    let quiet = default_campaign(3, 1);
+    let start = quiet.find("[noise]\n").expect("a [noise] table");
+    let end = start + quiet[start..].find("\n\n").expect("the table's end");
+    let quiet = format!("{}[noise]{}", &quiet[..start], &quiet[end..]);
+    let e_w = |extra: &str, name: &str| -> Vec<f64> {
+        let path = dir.join(format!("{name}.toml"));
+        write(&path, &quiet.replacen("alpha = 0.001", &format!("alpha = 0.001{extra}"), 1));
+        let out_dir = dir.join(name);
+        let out = ilc(&[
+            "campaign",
+            path.to_str().expect("utf-8"),
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+            "--quiet",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
+        )
+        .expect("JSON");
+        summary["flights"]
+            .as_array()
+            .expect("flights")
+            .iter()
+            .map(|f| f["weighted_error"].as_f64().expect("e_w"))
+            .collect()
+    };
+    let (without, with) = (e_w("", "without"), e_w("\nmodel_error = 0.1", "with"));
+    // Flights 1 and 2 are the same: the first measured flight flew the plan, so the decision
+    // had not changed before it.
+    assert_eq!(without[..2], with[..2]);
+    // Measured: 53.2 without and 33.0 with on the third flight.
+    assert!(with[2] < 0.75 * without[2], "{without:?} against {with:?}");
+}

@@ -693,10 +693,18 @@ impl Checker<'_> {
                 ));
             }
         };
+        let model_error = self.number(
+            &l.model_error,
+            "learning.model_error",
+            0.0,
+            |v| (0.0..=1.0).contains(&v),
+            "a relative error in [0, 1]",
+        )?;
         Ok(Learning {
             omega_schedule,
             initial_deviation,
             measured_input,
+            model_error,
             update: ilc_update::UpdateSettings {
                 norm,
                 alpha,

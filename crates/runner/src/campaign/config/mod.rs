@@ -194,6 +194,12 @@ pub struct Learning {
     pub initial_deviation: InitialDeviation,
     /// Which input the Kalman measurement removes (`learning.measured_input`).
     pub measured_input: MeasuredInput,
+    /// The relative error `epsilon` of the lifted model's response to a change of the
+    /// decision (`learning.model_error`): before a flight's Kalman update the covariance of
+    /// each entry of the disturbance grows by `(epsilon (F du)_i)^2`, `du` the change of the
+    /// decision since the last measured flight, so that an estimate made at other inputs
+    /// is trusted less (0: off).
+    pub model_error: f64,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.

@@ -136,6 +136,7 @@ pub(super) struct RawLearning {
     pub(super) omega_schedule_floor: Field<f64>,
     pub(super) initial_deviation: Field<String>,
     pub(super) measured_input: Field<String>,
+    pub(super) model_error: Field<f64>,
 }
 
 /// The learning defaults (`docs/campaigns.md`).
