@@ -25,6 +25,9 @@ use shard::{Header, HeaderKey, Identity, PairResult, Shard, ShardFile};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
+/// The most (point, seed) campaigns a sweep may have.
+pub const MAX_CAMPAIGNS: usize = 10_000_000;
+
 /// The outputs of a whole sweep, in its output directory.
 pub const OUTPUTS: [&str; 3] = ["sweep.csv", "sweep.json", plot::FIGURE];
 
@@ -61,7 +64,7 @@ struct Loaded {
 /// Loads `path` and every point's campaign: each checked as a campaign file (an error about
 /// a swept value at its line in the sweep file), its aircraft loaded and the true mass
 /// checked; the base campaign's reference is planned once for all.
-fn load(path: &Path, timings: bool) -> Result<Loaded> {
+fn load(path: &Path) -> Result<Loaded> {
     let sweep = SweepFile::load(path)?;
     let base = CampaignConfig::load(&sweep.campaign)?;
     let base_text = std::fs::read_to_string(&sweep.campaign)
@@ -77,15 +80,16 @@ fn load(path: &Path, timings: bool) -> Result<Loaded> {
     let sweep_text =
         std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     let described: String = setups.iter().map(Setup::described).collect();
+    // Without the options: shards that differ in them are told apart by `Identity`.
     let sweep_fingerprint = checkpoint::fingerprint(
         &[&sweep_text, base_text.as_bytes(), described.as_bytes()],
         &reference,
         sweep.seeds,
-        timings,
+        false,
     );
     let header = Header {
         name: sweep.name.clone(),
-        campaign: sweep.campaign.display().to_string(),
+        campaign: sweep.campaign_as_written.clone(),
         seed: base.seed,
         seeds: sweep.seeds,
         flights: base.flights,
@@ -112,31 +116,50 @@ pub fn sweep(path: &Path, options: &Options) -> Result<String> {
     if options.slurm_script.is_some() && options.shard.is_some() {
         bail!("--slurm-script writes the scripts of every shard: pass it without --shard");
     }
-    let loaded = load(path, options.timings)?;
+    let loaded = load(path)?;
     let out = options
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("target/sweeps").join(&loaded.sweep.name));
+    let seeds = loaded.sweep.seeds;
+    let campaigns = loaded.setups.len() * seeds;
+    if campaigns > MAX_CAMPAIGNS {
+        bail!(
+            "{}: {} points x {seeds} seeds = {campaigns} campaigns: expected at most \
+             {MAX_CAMPAIGNS}",
+            loaded.sweep.file,
+            loaded.setups.len()
+        );
+    }
+    let shard = options.shard.unwrap_or(Shard::ALL);
+    if shard.count > campaigns {
+        bail!(
+            "--shard {}/{}: more shards than the sweep's {campaigns} campaigns; expected N at \
+             most {campaigns}",
+            shard.index,
+            shard.count
+        );
+    }
+    let pairs: Vec<usize> = (0..campaigns).filter(|&p| shard.has(p)).collect();
+    let mut touched = vec![false; loaded.setups.len()];
+    for &pair in &pairs {
+        touched[pair / seeds] = true;
+    }
+    // Every point's learner is built (which checks its update's program) before anything is
+    // written, so that no shard fails on a point another shard could not have flown either;
+    // only the learners of the points this run flies are kept.
+    let mut learners = Vec::with_capacity(loaded.setups.len());
+    for (p, setup) in loaded.setups.iter().enumerate() {
+        let learner = setup.learner().map_err(|e| loaded.sweep.point_error(p, e))?;
+        learners.push(touched[p].then_some(learner));
+    }
     if let Some(shards) = options.slurm_script {
         return slurm::write(path, &out, shards, &loaded.header, options);
     }
-    let shard = options.shard.unwrap_or(Shard::ALL);
     let (dir, files): (PathBuf, &[&str]) = match options.shard {
         Some(shard) => (shard.dir(&out), &[shard::FILE]),
         None => (out.clone(), &OUTPUTS),
     };
-    let seeds = loaded.sweep.seeds;
-    let pairs: Vec<usize> = (0..loaded.setups.len() * seeds).filter(|&p| shard.has(p)).collect();
-    // The learners of the points this shard flies, each checked before anything is written.
-    let mut learners = Vec::with_capacity(loaded.setups.len());
-    for (p, setup) in loaded.setups.iter().enumerate() {
-        let touched = pairs.iter().any(|&pair| pair / seeds == p);
-        learners.push(
-            touched
-                .then(|| setup.learner().map_err(|e| loaded.sweep.point_error(p, e)))
-                .transpose()?,
-        );
-    }
     let fingerprint = checkpoint::fingerprint(
         &[
             loaded.sweep_fingerprint.as_bytes(),
@@ -259,11 +282,19 @@ fn prepare(
 ) -> Result<()> {
     if options.resume {
         checkpoint::check(dir, fingerprint)?;
+        // An interrupted run has not written its outputs: what is there is another run's.
+        if let Some(existing) = files.iter().map(|f| dir.join(f)).find(|p| p.exists()) {
+            bail!(
+                "{} exists beside the interrupted run's checkpoints, which would replace it: \
+                 move it away, or start over with --force",
+                existing.display()
+            );
+        }
     } else {
         if !options.force {
             if checkpoint::started(dir) {
                 bail!(
-                    "{} holds an interrupted sweep: pass --resume to continue it or --force to \
+                    "{} holds an interrupted run: pass --resume to continue it or --force to \
                      start over",
                     dir.display()
                 );

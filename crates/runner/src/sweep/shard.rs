@@ -169,14 +169,12 @@ pub struct PairResult {
     pub decisions: Vec<String>,
 }
 
-/// The FNV-1a fingerprint of a decision's bits.
+/// The FNV-1a fingerprint of a decision's bits (64 bits: two decisions that differ in any
+/// bit differ in it but for a chance of 2^-64).
 fn decision_fingerprint(decision: &Col<f64>) -> String {
-    let h = decision.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, v| {
-        v.to_bits()
-            .to_le_bytes()
-            .iter()
-            .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
-    });
+    let h = decision
+        .iter()
+        .fold(checkpoint::FNV_OFFSET, |h, v| checkpoint::fnv1a(h, &v.to_bits().to_le_bytes()));
     format!("{h:016x}")
 }
 

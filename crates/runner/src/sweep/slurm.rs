@@ -86,7 +86,11 @@ set -euo pipefail
 export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"
 shard_dir={out_q}/\"shard-${{SLURM_ARRAY_TASK_ID}}-of-{shards}\"
 # A task that runs again (requeued, or resubmitted after a failure) continues its own
-# checkpoints; a finished shard is not run over.
+# checkpoints; a finished shard is not run over, and the task succeeds.
+if [ -e \"$shard_dir/shard.json\" ] && [ ! -e \"$shard_dir/checkpoint/run.json\" ]; then
+  echo \"shard ${{SLURM_ARRAY_TASK_ID}}/{shards} has finished: $shard_dir/shard.json\"
+  exit 0
+fi
 resume=
 if [ -e \"$shard_dir/checkpoint/run.json\" ]; then
   resume=--resume

@@ -99,15 +99,20 @@ fn three_shards_merged_are_the_bytes_of_the_run_on_one_machine() {
     assert!(floors.iter().all(|f| *f == floors[0]), "{floors:?}");
     assert!(points.iter().all(|p| p["monte_carlo"]["flights"][0]["update_ms"].is_null()));
 
-    // Each point is the campaign it names: point 1 (thrust 0.97, drag 1.03) against
-    // `ilc campaign` of that file with the same seeds.
-    let campaign = dir.join("point1.toml");
+    // Each point is the campaign it names: point 2 (thrust 1.0, drag 1.0) against
+    // `ilc campaign` of the base file edited by hand, with the same seeds.
+    let campaign = dir.join("point2.toml");
     let text = default_campaign(3, 3);
+    let edited = text.replacen("thrust_factor = 0.97", "thrust_factor = 1.0", 1).replacen(
+        "drag_factor = 1.03",
+        "drag_factor = 1.0",
+        1,
+    );
     assert!(
-        text.contains("thrust_factor = 0.97") && text.contains("drag_factor = 1.03"),
+        edited != text && edited.contains("thrust_factor = 1.0\ndrag_factor = 1.0"),
         "the default truth moved"
     );
-    write(&campaign, &text);
+    write(&campaign, &edited);
     let out = ilc_on(
         2,
         &[
@@ -116,20 +121,81 @@ fn three_shards_merged_are_the_bytes_of_the_run_on_one_machine() {
             "--seeds",
             "2",
             "--out",
-            s(&dir.join("point1")),
+            s(&dir.join("point2")),
             "--no-timings",
             "--quiet",
         ],
     );
     assert!(out.status.success(), "{}", stderr(&out));
-    let alone = json(&dir.join("point1/summary.json"));
+    let alone = json(&dir.join("point2/summary.json"));
     assert_eq!(
-        points[1]["values"],
-        serde_json::json!({"truth.thrust_factor": 0.97, "truth.drag_factor": 1.03})
+        points[2]["values"],
+        serde_json::json!({"truth.thrust_factor": 1.0, "truth.drag_factor": 1.0})
     );
     for key in ["flights", "noise_floor", "achievable_floor"] {
-        assert_eq!(points[1]["monte_carlo"][key], alone["monte_carlo"][key], "{key}");
+        assert_eq!(points[2]["monte_carlo"][key], alone["monte_carlo"][key], "{key}");
     }
+    // The points differ by their truth: no two have the same last flight.
+    let last: Vec<f64> = points
+        .iter()
+        .map(|p| p["monte_carlo"]["flights"][2]["weighted_error"]["mean"].as_f64().expect("e_w"))
+        .collect();
+    for i in 0..4 {
+        for j in i + 1..4 {
+            assert_ne!(last[i], last[j], "points {i} and {j}: {last:?}");
+        }
+    }
+}
+
+#[test]
+fn shards_run_from_other_directories_merge_but_shards_with_other_options_do_not() {
+    let dir = scratch("sweep-paths");
+    let sweep = sweep_file(&dir, 2, 2, "\"truth.thrust_factor\" = [0.97, 1.0]");
+    let (single, cluster) = (dir.join("single"), dir.join("cluster"));
+    let out = ilc_on(1, &["sweep", s(&sweep), "--out", s(&single), "--no-timings", "--quiet"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // Shard 0 named relative to its working directory, shard 1 by its absolute path.
+    let relative = Command::new(env!("CARGO_BIN_EXE_ilc"))
+        .current_dir(&dir)
+        .args([
+            "sweep",
+            "sweep.toml",
+            "--shard",
+            "0/2",
+            "--out",
+            "cluster",
+            "--no-timings",
+            "--quiet",
+        ])
+        .output()
+        .expect("runs");
+    assert!(relative.status.success(), "{}", stderr(&relative));
+    let out = ilc_on(
+        1,
+        &["sweep", s(&sweep), "--shard", "1/2", "--out", s(&cluster), "--no-timings", "--quiet"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = ilc_on(1, &["merge", s(&cluster)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for file in ["sweep.csv", "sweep.json", "sweep.svg"] {
+        assert!(
+            std::fs::read(single.join(file)).expect(file)
+                == std::fs::read(cluster.join(file)).expect(file),
+            "{file}"
+        );
+    }
+    // Shard 1 again with update timings: the merge names the option.
+    let timed = dir.join("timed");
+    for (shard, timings) in [("0/2", false), ("1/2", true)] {
+        let mut args = vec!["sweep", s(&sweep), "--shard", shard, "--out", s(&timed), "--quiet"];
+        if !timings {
+            args.push("--no-timings");
+        }
+        let out = ilc_on(1, &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let out = ilc_on(1, &["merge", s(&timed)]);
+    assert!(!out.status.success() && stderr(&out).contains("--no-timings"), "{}", stderr(&out));
 }
 
 /// Starts `args` and kills it (SIGKILL) once `out` holds `results` finished campaigns;
@@ -284,4 +350,35 @@ fn slurm_scripts_run_an_array_of_shards_and_then_their_merge() {
     assert!(status.success());
     let again = ilc_on(1, &args);
     assert!(!again.status.success() && stderr(&again).contains("--force"), "{}", stderr(&again));
+
+    // The scripts run as Slurm would run them, task by task, then the merge: the bytes of
+    // the run on one machine.
+    let task = |script: &str, i: usize| {
+        Command::new("bash")
+            .arg(out_dir.join(script))
+            .env("SLURM_ARRAY_TASK_ID", i.to_string())
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .output()
+            .expect("bash")
+    };
+    for i in 0..3 {
+        let out = task("sweep.sbatch", i);
+        assert!(out.status.success(), "task {i}: {}", stderr(&out));
+    }
+    // A task run again after its shard finished says so and succeeds.
+    let out = task("sweep.sbatch", 1);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("shard 1/3 has finished"));
+    let out = task("merge.sbatch", 0);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let single = dir.join("single");
+    let out = ilc_on(1, &["sweep", s(&sweep), "--out", s(&single), "--no-timings", "--quiet"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for file in ["sweep.csv", "sweep.json", "sweep.svg"] {
+        assert!(
+            std::fs::read(single.join(file)).expect(file)
+                == std::fs::read(out_dir.join(file)).expect(file),
+            "{file}"
+        );
+    }
 }

@@ -354,6 +354,16 @@ impl Checker<'_> {
             finite_nonnegative,
             "a finite factor >= 0 on the wind profile",
         )?;
+        if let (Some(scale), WindModel::Calm(_)) = (&t.wind_scale, &wind) {
+            return Err(self.fail(
+                Some(scale.span()),
+                "truth.wind_scale",
+                format!(
+                    "{}: there is no truth.wind to scale; expected a truth.wind profile with it",
+                    scale.get_ref()
+                ),
+            ));
+        }
         let wind = if wind_scale == 1.0 { wind } else { wind.scaled(wind_scale) };
         let course = match (course_deg, &t.wind) {
             (Some(course_deg), _) => Course::Fixed(course_deg * DEG_RAD),

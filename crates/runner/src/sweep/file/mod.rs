@@ -60,8 +60,11 @@ pub struct SweepFile {
     pub file: String,
     /// The sweep's name (`name`, else the file's stem): the default output directory's.
     pub name: String,
-    /// The base campaign file (`campaign`), relative to the sweep file.
+    /// The base campaign file (`campaign`), its path from the working directory.
     pub campaign: PathBuf,
+    /// The base campaign file as the sweep file names it (for the outputs, which do not
+    /// depend on where the sweep was started from).
+    pub campaign_as_written: String,
     /// The seeds of every point.
     pub seeds: usize,
     /// The swept keys, in the file's order.
@@ -81,15 +84,33 @@ pub fn shown(value: &toml::Value) -> String {
 }
 
 /// Whether `value` is what a numeric or enumerated key holds: a number, a name, a boolean,
-/// or an array of numbers (`learning.state_scale`).
+/// an array of numbers (`learning.state_scale`) or of names (`hard_limits.off`).
 fn is_scalar_or_numbers(value: &toml::Value) -> bool {
     use toml::Value;
+    let number = |v: &Value| matches!(v, Value::Integer(_) | Value::Float(_));
     match value {
         Value::Integer(_) | Value::Float(_) | Value::String(_) | Value::Boolean(_) => true,
-        Value::Array(items) => {
-            items.iter().all(|v| matches!(v, Value::Integer(_) | Value::Float(_)))
-        }
+        Value::Array(items) => items.iter().all(number) || items.iter().all(Value::is_str),
         Value::Datetime(_) | Value::Table(_) => false,
+    }
+}
+
+/// Whether two values are the same value: numbers by their value (`1` and `1.0` are one).
+fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
+    use toml::Value;
+    let number = |v: &Value| match v {
+        Value::Integer(i) => Some(*i as f64),
+        Value::Float(f) => Some(*f),
+        _ => None,
+    };
+    match (a, b) {
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same_value(x, y))
+        }
+        _ => match (number(a), number(b)) {
+            (Some(x), Some(y)) => x == y,
+            _ => a == b,
+        },
     }
 }
 
@@ -187,13 +208,13 @@ impl SweepFile {
                         value_span,
                         &format!("{at}[{i}]"),
                         format!(
-                            "{}: expected a number, a name, a boolean or an array of numbers \
-                             (a key of tables is swept by its keys)",
+                            "{}: expected a number, a name, a boolean, or an array of numbers or \
+                             of names (a key of tables is swept by its keys)",
                             shown(&value)
                         ),
                     ));
                 }
-                if let Some(first) = swept.values.iter().position(|v| *v == value) {
+                if let Some(first) = swept.values.iter().position(|v| same_value(v, &value)) {
                     return Err(fail(
                         value_span,
                         &format!("{at}[{i}]"),
@@ -218,7 +239,16 @@ impl SweepFile {
             )
             .into());
         }
-        Ok(Self { file: file.to_owned(), name, campaign, seeds, keys, sweep_line })
+        let campaign_as_written = raw.campaign.into_inner();
+        Ok(Self {
+            file: file.to_owned(),
+            name,
+            campaign,
+            campaign_as_written,
+            seeds,
+            keys,
+            sweep_line,
+        })
     }
 
     /// The number of points: the product of the lists' lengths.

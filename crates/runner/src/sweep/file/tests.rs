@@ -49,6 +49,7 @@ fn the_points_run_through_the_values_like_nested_loops_last_key_fastest() {
     let config = sweep.point(&base, 3).expect("point 3");
     let original = CampaignConfig::load(&default_campaign()).expect("the base loads");
     assert_eq!(config.truth.thrust_factor, 0.97);
+    assert_eq!(sweep.point(&base, 4).expect("point 4").truth.thrust_factor, 1.0);
     assert_eq!(config.learning.update.norm, ilc_update::Norm::L1);
     assert_eq!(config.truth.drag_factor, original.truth.drag_factor);
     assert_eq!(config.seed, original.seed);
@@ -56,11 +57,14 @@ fn the_points_run_through_the_values_like_nested_loops_last_key_fastest() {
     // A key the base lacks is added, its table made when the base has none.
     let sweep = load_all(
         &dir,
-        &sweep_text("\"truth.wind_scale\" = [0.0, 2.0]\n\"drift.isa_dev_std_k\" = [0.5]"),
+        &sweep_text(
+            "\"truth.spool_time_constant_s\" = [0.0, 2.0]\n\"drift.isa_dev_std_k\" = [0.5]",
+        ),
     )
     .expect("keys the base lacks");
     let config = sweep.point(&base, 1).expect("point 1");
     assert_eq!(config.drift.isa_dev_std_k, 0.5);
+    assert_eq!(config.truth_effects.spool_time_constant_s, 2.0);
 }
 
 #[test]
@@ -87,9 +91,12 @@ fn every_bad_sweep_is_reported_at_its_file_line_and_key() {
         ("\"stream.mass_kg\" = [1.0]", "\"stream", "sweep.\"stream.mass_kg\": not a key a sweep can vary: `stream`: a [stream] table"),
         ("\"truth.\" = [1.0]", "\"truth.\"", "sweep.\"truth.\": not a key a sweep can vary: an empty part"),
         // Values a numeric or enumerated key cannot hold, and lists that are no lists of values.
+        ("\"truth.wind_scale\" = [0.0, 2.0]", "\"truth", "sweep.\"truth.wind_scale\"[0]: 0: there is no truth.wind to scale"),
         ("\"truth.thrust_factor\" = []", "\"truth", "sweep.\"truth.thrust_factor\": an empty list: expected at least one value"),
         ("\"truth.thrust_factor\" = [1.0, 0.97, 1.0]", "\"truth", "sweep.\"truth.thrust_factor\"[2]: 1.0: the same value as sweep.\"truth.thrust_factor\"[0]"),
-        ("\"truth.wind\" = [[{ alt_m = 0.0, speed_kt = 10.0, from_deg = 270.0 }]]", "\"truth", "sweep.\"truth.wind\"[0]: [{ alt_m = 0.0, from_deg = 270.0, speed_kt = 10.0 }]: expected a number, a name, a boolean or an array of numbers"),
+        ("\"truth.isa_dev_k\" = [1, 1.0]", "\"truth", "sweep.\"truth.isa_dev_k\"[1]: 1.0: the same value as sweep.\"truth.isa_dev_k\"[0]"),
+        ("\"hard_limits.off\" = [[\"stall\"], [1.0, \"x\"]]", "\"hard", "sweep.\"hard_limits.off\"[1]: [1.0, \"x\"]: expected"),
+        ("\"truth.wind\" = [[{ alt_m = 0.0, speed_kt = 10.0, from_deg = 270.0 }]]", "\"truth", "sweep.\"truth.wind\"[0]: [{ alt_m = 0.0, from_deg = 270.0, speed_kt = 10.0 }]: expected a number, a name, a boolean, or an array of numbers or of names"),
         ("\"truth\" = [1.0]", "\"truth\"", "sweep.\"truth\"[0]: `truth` is a table of the base campaign; sweep its keys instead"),
         ("\"truth.thrust_factor.x\" = [1.0]", "\"truth", "sweep.\"truth.thrust_factor.x\"[0]: `truth.thrust_factor` is 0.97 in the base campaign, not a table"),
         ("\"truth.thrust_factor\" = 0.97", "\"truth", "sweep.truth.thrust_factor: invalid type: floating point `0.97`, expected a sequence"),
