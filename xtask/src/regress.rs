@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 15] = [
+pub const SCENARIOS: [&str; 16] = [
     "default",
     "l1",
     "linf",
@@ -28,6 +28,7 @@ pub const SCENARIOS: [&str; 15] = [
     "westerly",
     "gate-variation",
     "realistic",
+    "cold-heavy",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
