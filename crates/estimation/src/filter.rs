@@ -530,6 +530,26 @@ impl KalmanFilter {
         Ok(())
     }
 
+    /// Moves the estimate by `delta` (`N n_x`, finite), the covariance unchanged: the
+    /// estimate carried across a change of the model it is the disturbance of. When the
+    /// model's response `F` becomes `F'`, `delta = (F - F') u` keeps the prediction
+    /// `F u + d^` at the input `u` of the last measured flight.
+    ///
+    /// # Errors
+    /// A non-finite entry; the filter is then unchanged.
+    ///
+    /// # Panics
+    /// If `delta` is not `N n_x` long.
+    #[track_caller]
+    pub fn shift_estimate(&mut self, delta: ColRef<'_, f64>) -> Result<(), EstimationError> {
+        check_len("delta", self.n * self.nx, delta.nrows());
+        check_finite("estimate shift", delta.iter().copied())?;
+        for (d, v) in self.d_hat.iter_mut().zip(delta.iter()) {
+            *d += v;
+        }
+        Ok(())
+    }
+
     /// A flight that gave no measurement (it stopped early): the time update of Eq. (14)
     /// alone, `P_j = P_{j-1} + Omega_{j-1}` and `d^_j = d^_{j-1}`, so that the disturbance's
     /// drift over the flight is not forgotten and [`KalmanFilter::flights`] keeps counting

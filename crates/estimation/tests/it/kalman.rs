@@ -459,3 +459,17 @@ fn added_process_noise_enters_the_next_prior_once() {
         assert_eq!(filter.state(), before);
     }
 }
+
+#[test]
+fn a_shifted_estimate_moves_by_the_shift_and_keeps_its_covariance() {
+    for mut filter in both_paths(1.0, &scalar(2.0, 0.5, 1.5, OmegaSchedule::Constant), 0.3) {
+        filter.update(one(1.7).as_ref()).expect("PD");
+        let (d, p) = (filter.estimate()[0], filter.variance()[0]);
+        filter.shift_estimate(one(-0.25).as_ref()).expect("finite");
+        assert_eq!(filter.estimate()[0], d - 0.25);
+        assert_eq!(filter.variance()[0], p);
+        let e = filter.shift_estimate(one(f64::INFINITY).as_ref()).expect_err("refused");
+        assert!(e.to_string().contains("estimate shift[0]"), "{e}");
+        assert_eq!(filter.estimate()[0], d - 0.25);
+    }
+}

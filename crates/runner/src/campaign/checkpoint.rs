@@ -12,7 +12,7 @@
 //! stored as the bits of its `f64` (`u64`), so that a resumed campaign continues bit for
 //! bit, NaN included, and every state and record carries a checksum of its content.
 
-use super::run::{CampaignState, EventRecord, FlightSummary};
+use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary};
 use crate::output;
 use anyhow::{Context, Result, bail};
 use ilc_dynamics::vertical::NX;
@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-3";
+const FORMAT: &str = "ilc-campaign-checkpoint-4";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -224,6 +224,7 @@ pub fn record_json(r: &FlightSummary) -> Value {
         "stopped": r.stopped,
         "failed": r.failed,
         "has_handed_reference": r.has_handed_reference,
+        "thrust_effectiveness": r.thrust_effectiveness.map(f64::to_bits),
     })
 }
 
@@ -290,6 +291,13 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "estimate": bits(&state.kalman.estimate),
             "covariance": bits(&state.kalman.covariance),
         },
+        "effectiveness": state.effectiveness.as_ref().map(|e| json!({
+            "kappa": e.kappa.to_bits(),
+            "numerator": e.numerator.to_bits(),
+            "denominator": e.denominator.to_bits(),
+            "previous_measurement": bits(&e.previous_measurement),
+            "previous_input": bits(&e.previous_input),
+        })),
     });
     output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
 }
@@ -390,6 +398,10 @@ impl Reader<'_> {
             has_handed_reference: v["has_handed_reference"]
                 .as_bool()
                 .ok_or_else(|| self.bad("has_handed_reference"))?,
+            thrust_effectiveness: match &v["thrust_effectiveness"] {
+                Value::Null => None,
+                other => Some(self.f64(other, "thrust_effectiveness")?),
+            },
         })
     }
 }
@@ -472,6 +484,17 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
             estimate: r.floats(&k["estimate"], "kalman.estimate")?,
             covariance: r.floats(&k["covariance"], "kalman.covariance")?,
         },
+        effectiveness: match &json["effectiveness"] {
+            Value::Null => None,
+            e => Some(EffectivenessState {
+                kappa: r.f64(&e["kappa"], "effectiveness.kappa")?,
+                numerator: r.f64(&e["numerator"], "effectiveness.numerator")?,
+                denominator: r.f64(&e["denominator"], "effectiveness.denominator")?,
+                previous_measurement: r
+                    .floats(&e["previous_measurement"], "effectiveness.previous_measurement")?,
+                previous_input: r.floats(&e["previous_input"], "effectiveness.previous_input")?,
+            }),
+        },
     }))
 }
 
@@ -511,6 +534,7 @@ mod tests {
             stopped: (j == 2).then(|| "flight stopped at sample 3".into()),
             failed: j == 2,
             has_handed_reference: j != 2,
+            thrust_effectiveness: (j == 3).then_some(0.953_109_815_863_843),
         }
     }
 
@@ -524,6 +548,13 @@ mod tests {
                 estimate: vec![1.0 / 3.0, 2.0 / 3.0],
                 covariance: vec![0.1, 0.2, 0.2, 0.7],
             },
+            effectiveness: Some(EffectivenessState {
+                kappa: 0.9535,
+                numerator: -1.25e3,
+                denominator: 2.5e4 / 3.0,
+                previous_measurement: vec![1.0, -f64::MIN_POSITIVE],
+                previous_input: vec![3.0e3, 1e-3],
+            }),
         }
     }
 
@@ -545,12 +576,17 @@ mod tests {
         assert_eq!(bits(&loaded.decision), bits(&saved.decision));
         assert_eq!(bits(&loaded.last_good_decision), bits(&saved.last_good_decision));
         assert_eq!(loaded.kalman, saved.kalman);
+        assert_eq!(loaded.effectiveness, saved.effectiveness);
         assert_eq!(loaded.records.len(), 3);
         for (a, b) in loaded.records.iter().zip(&saved.records) {
             assert_eq!(record_json(a), record_json(b));
             assert_eq!(a.weighted_error.to_bits(), b.weighted_error.to_bits());
             assert_eq!(a.stopped, b.stopped);
             assert_eq!(a.waypoint_time_errors_s, b.waypoint_time_errors_s);
+            assert_eq!(
+                a.thrust_effectiveness.map(f64::to_bits),
+                b.thrust_effectiveness.map(f64::to_bits)
+            );
         }
         assert_eq!(flights(&out, 1), Some(3));
         // A record appended after the last state (a kill between the two writes) is cut off.

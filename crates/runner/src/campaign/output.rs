@@ -185,6 +185,7 @@ pub fn summary_json(
                 "envelope_events": f.envelope_events,
                 "stopped": f.stopped,
                 "failed": f.failed,
+                "thrust_effectiveness": f.thrust_effectiveness,
             })
         })
         .collect();

@@ -799,6 +799,7 @@ mod tests {
             stopped: None,
             failed: false,
             has_handed_reference: true,
+            thrust_effectiveness: None,
         };
         let trajectory = Trajectory {
             measured: true_states.clone(),

@@ -3,11 +3,13 @@
 //! followed by the Kalman update of the disturbance estimate (Eqs. (13)-(14)); and the noise
 //! floor.
 
-use super::config::{CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, MeasuredInput};
+use super::config::{
+    CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, MeasuredInput, ThrustEffectiveness,
+};
 use anyhow::{Context, Result, bail};
 use faer::Col;
 use ilc_dynamics::linearize::{Matrix, linearize_along};
-use ilc_dynamics::vertical::{H, M, NU, NX, X};
+use ilc_dynamics::vertical::{H, M, NU, NX, THRUST, X};
 use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
 use ilc_envelope::EnvelopeSettings;
 use ilc_estimation::{
@@ -24,6 +26,10 @@ use std::time::Instant;
 
 mod achievable;
 pub use achievable::{AchievableFloor, FloorSolve};
+
+/// The range an identified thrust effectiveness is kept in: a fit outside it says more about
+/// the flights than about the engine.
+const KAPPA_RANGE: (f64, f64) = (0.5, 1.5);
 
 /// The scalars one flight gave: what a campaign keeps of every flight (and checkpoints).
 #[derive(Clone, Debug)]
@@ -63,6 +69,9 @@ pub struct FlightSummary {
     pub failed: bool,
     /// Whether the update at this aircraft's gate gave it a reference (Eq. (19)).
     pub has_handed_reference: bool,
+    /// The thrust effectiveness `kappa` the learner's model takes after this flight
+    /// (`learning.thrust_effectiveness = "identified"`), or `None`.
+    pub thrust_effectiveness: Option<f64>,
 }
 
 /// One envelope event of a true flight, as the outputs give it: a run of consecutive samples
@@ -160,6 +169,28 @@ pub struct CampaignState {
     pub last_good_decision: Vec<f64>,
     /// The Kalman filter's learned state.
     pub kalman: ilc_estimation::FilterState,
+    /// The identification of the thrust effectiveness, when the campaign identifies it.
+    pub effectiveness: Option<EffectivenessState>,
+}
+
+/// The identification of the thrust effectiveness `kappa` (`learning.thrust_effectiveness =
+/// "identified"`): the least-squares fit of `dz ~ (kappa - 1) F dT` over the pairs of
+/// consecutive measured flights, `dz` the change of the flight's input-free measurement (by
+/// the nominal model) and `dT` its change of thrust input, weighted by the Kalman
+/// measurement covariance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EffectivenessState {
+    /// The factor the learner's model takes now.
+    pub kappa: f64,
+    /// The fit's sum of `(F dT)^T W dz`.
+    pub numerator: f64,
+    /// The fit's sum of `(F dT)^T W (F dT)`.
+    pub denominator: f64,
+    /// The last measured flight's input-free measurement by the nominal model (`N n_x`;
+    /// empty before the first).
+    pub previous_measurement: Vec<f64>,
+    /// The last measured flight's input deviation (`N n_u`; empty before the first).
+    pub previous_input: Vec<f64>,
 }
 
 /// A finished campaign.
@@ -209,6 +240,9 @@ pub struct Learner<'a> {
     /// Decision entries per sample: `n_u` (feedforward) or `n_x` (reference mode).
     nd: usize,
     lifted: LiftedSystem,
+    /// The learner's model aircraft, which the model of an identified thrust effectiveness
+    /// is made from.
+    aircraft: ilc_bada::Aircraft,
     /// The tracking controller's gains `K(k)` in reference mode.
     gains: Option<Vec<Matrix<NU, NX>>>,
     state_cost: Scaling,
@@ -253,6 +287,18 @@ struct Campaign {
     /// The decision of the last flight that completed.
     last_good: Col<f64>,
     records: Vec<FlightSummary>,
+    /// With an identified thrust effectiveness: its identification and the lifted model it
+    /// gives (the campaign's own; else every campaign uses the learner's).
+    identified: Option<(EffectivenessState, LiftedSystem)>,
+}
+
+/// The lifted model of a campaign: its own with an identified thrust effectiveness, else the
+/// learner's.
+fn model<'c>(
+    identified: &'c Option<(EffectivenessState, LiftedSystem)>,
+    base: &'c LiftedSystem,
+) -> &'c LiftedSystem {
+    identified.as_ref().map_or(base, |(_, lifted)| lifted)
 }
 
 impl<'a> Learner<'a> {
@@ -360,6 +406,7 @@ impl<'a> Learner<'a> {
             n,
             nd,
             lifted,
+            aircraft: aircraft.clone(),
             gains,
             state_cost,
             input_cost,
@@ -375,10 +422,78 @@ impl<'a> Learner<'a> {
         })
     }
 
+    /// The learner's model with the thrust it produces for a command times `kappa`
+    /// (ilc-dynamics' `thrust_factor`; feedforward), linearised along the reference: its
+    /// lifted model, and the input update on it with the envelope rows of Eq. (22) of that
+    /// model (its forces, so its accelerations, at the commanded thrust), the program
+    /// otherwise the learner's.
+    fn model_with_effectiveness(&self, kappa: f64) -> Result<(LiftedSystem, InputUpdate)> {
+        let reference = &self.reference;
+        let model = VerticalModel::new(
+            self.aircraft.clone(),
+            ModelParameters { thrust_factor: kappa, ..ModelParameters::nominal() },
+        );
+        let disc = Discretization::new(reference.dt_s);
+        let lin = linearize_along(&model, &disc, &reference.states, &reference.inputs)?;
+        let lifted = LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?;
+        let constraints = envelope_constraints(
+            &model,
+            reference.dt_s,
+            &reference.states,
+            &reference.inputs,
+            &EnvelopeSettings::default(),
+        )?;
+        let update = InputUpdate::new(
+            &lifted,
+            constraints,
+            &self.state_cost,
+            &self.input_cost,
+            &self.config.learning.update,
+        )?;
+        Ok((lifted, update))
+    }
+
+    /// One flight of the identification of the thrust effectiveness: the flight's input-free
+    /// measurement by the nominal model `nominal` and its input `u` join the fit with the
+    /// last measured flight's (the change of the measurement regressed on the nominal
+    /// model's response to the change of thrust, weighted by the Kalman measurement
+    /// covariance); returns the fit's `kappa`, if the flights so far determine one.
+    fn identify(
+        &self,
+        state: &mut EffectivenessState,
+        nominal: faer::ColRef<'_, f64>,
+        u: faer::ColRef<'_, f64>,
+    ) -> Option<f64> {
+        if state.previous_measurement.len() != nominal.nrows()
+            || state.previous_input.len() != u.nrows()
+        {
+            return None;
+        }
+        let thrust_change = Col::from_fn(u.nrows(), |r| {
+            if r % NU == THRUST { u[r] - state.previous_input[r] } else { 0.0 }
+        });
+        let response = self.lifted.apply_f(thrust_change.as_ref());
+        let std = &self.config.learning.kalman_measurement_std;
+        for r in 0..response.nrows() {
+            let weight = 1.0 / (std[r % NX] * std[r % NX]);
+            let change = nominal[r] - state.previous_measurement[r];
+            state.numerator += response[r] * weight * change;
+            state.denominator += response[r] * weight * response[r];
+        }
+        (state.denominator > 0.0).then(|| {
+            (1.0 + state.numerator / state.denominator).clamp(KAPPA_RANGE.0, KAPPA_RANGE.1)
+        })
+    }
+
     /// The reference handed to an aircraft that flies the decision `decision` from the
     /// initial deviation `x0` (as the learner uses it; samples `0..=N`, see
     /// [`Trajectory::handed_reference`]).
-    fn handed_reference(&self, decision: &Col<f64>, x0: &Col<f64>) -> Result<Vec<[f64; NX]>> {
+    fn handed_reference(
+        &self,
+        lifted: &LiftedSystem,
+        decision: &Col<f64>,
+        x0: &Col<f64>,
+    ) -> Result<Vec<[f64; NX]>> {
         let (reference, n) = (&self.reference, self.n);
         if self.gains.is_some() {
             // Reference mode: the decision is r~, and the tracker follows x* + r~.
@@ -394,7 +509,7 @@ impl<'a> Learner<'a> {
             InitialDeviation::Ignored => (
                 reference.states[0],
                 next_reference(
-                    &self.lifted,
+                    lifted,
                     decision.as_ref(),
                     self.x_desired.as_ref(),
                     self.decision_desired.as_ref(),
@@ -404,7 +519,7 @@ impl<'a> Learner<'a> {
             InitialDeviation::Measured => (
                 std::array::from_fn(|i| reference.states[0][i] + x0[i]),
                 next_reference_at_gate(
-                    &self.lifted,
+                    lifted,
                     x0.as_ref(),
                     decision.as_ref(),
                     self.x_desired.as_ref(),
@@ -463,6 +578,7 @@ impl<'a> Learner<'a> {
                 decision: to_vec(&campaign.decision),
                 last_good_decision: to_vec(&campaign.last_good),
                 kalman: campaign.kalman.state(),
+                effectiveness: campaign.identified.as_ref().map(|(s, _)| s.clone()),
             };
             let summary = state.records.last().context("the flight just recorded")?;
             after_flight(summary, &trajectory, &state)?;
@@ -488,6 +604,7 @@ impl<'a> Learner<'a> {
     /// A campaign before its first flight, or continued from `resume`.
     fn start(&self, resume: Option<CampaignState>) -> Result<Campaign> {
         let (n, nd, lifted) = (self.n, self.nd, &self.lifted);
+        let effectiveness = resume.as_ref().and_then(|s| s.effectiveness.clone());
         let taken = self.first_update.lock().ok().and_then(|mut first| first.take());
         let update = match taken {
             Some(update) => update,
@@ -507,7 +624,22 @@ impl<'a> Learner<'a> {
             decision: zero.clone(),
             last_good: zero,
             records: Vec::with_capacity(self.config.flights),
+            identified: None,
         };
+        if self.config.learning.thrust_effectiveness == ThrustEffectiveness::Identified {
+            let state = effectiveness.unwrap_or(EffectivenessState {
+                kappa: 1.0,
+                numerator: 0.0,
+                denominator: 0.0,
+                previous_measurement: Vec::new(),
+                previous_input: Vec::new(),
+            });
+            let (model, update) = self.model_with_effectiveness(state.kappa)?;
+            if state.kappa != 1.0 {
+                campaign.update = update;
+            }
+            campaign.identified = Some((state, model));
+        }
         if let Some(state) = resume {
             let len = n * nd;
             if state.decision.len() != len || state.last_good_decision.len() != len {
@@ -571,7 +703,8 @@ impl<'a> Learner<'a> {
                 // A failed update keeps the previous input (and says so in the status).
                 if let Some(solution) = outcome.solution {
                     campaign.decision = solution.input;
-                    handed = Some(self.handed_reference(&campaign.decision, x0)?);
+                    let lifted = model(&campaign.identified, &self.lifted);
+                    handed = Some(self.handed_reference(lifted, &campaign.decision, x0)?);
                 }
                 outcome.status.name().to_string()
             }
@@ -597,19 +730,9 @@ impl<'a> Learner<'a> {
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
         if complete {
-            // The disturbance `x - F u` of a model whose response `F` is off moves with the
-            // input: what the estimate learned at the last measured flight's decision is
-            // uncertain by `epsilon F du` at this one's (`learning.model_error`).
-            let epsilon = self.config.learning.model_error;
-            if epsilon > 0.0 {
-                let change = &campaign.decision - &campaign.last_good;
-                let moved = lifted.apply_f(change.as_ref());
-                let variance = Col::from_fn(moved.nrows(), |i| (epsilon * moved[i]).powi(2));
-                campaign
-                    .kalman
-                    .add_process_noise(variance.as_ref())
-                    .with_context(|| format!("the model error's process noise of flight {j}"))?;
-            }
+            // The change of the decision since the last measured flight, whose input the
+            // estimate last saw.
+            let change = &campaign.decision - &campaign.last_good;
             campaign.last_good = campaign.decision.clone();
             let y = lifted_deviation(&flight.measured, &reference.states);
             weighted_error = self.state_cost.weighted_error(y.as_ref());
@@ -629,12 +752,48 @@ impl<'a> Learner<'a> {
                 })),
             };
             let u = applied.as_ref().unwrap_or(&campaign.decision).as_ref();
-            let z = match self.config.learning.initial_deviation {
-                InitialDeviation::Ignored => input_free_measurement(lifted, u, y.as_ref())?,
-                InitialDeviation::Measured => {
-                    disturbance_measurement(lifted, x0.as_ref(), u, y.as_ref())?
-                }
+            let measure = |lifted: &LiftedSystem| -> Result<Col<f64>> {
+                Ok(match self.config.learning.initial_deviation {
+                    InitialDeviation::Ignored => input_free_measurement(lifted, u, y.as_ref())?,
+                    InitialDeviation::Measured => {
+                        disturbance_measurement(lifted, x0.as_ref(), u, y.as_ref())?
+                    }
+                })
             };
+            if let Some((state, model)) = &mut campaign.identified {
+                let nominal = measure(lifted)?;
+                if let Some(kappa) = self.identify(state, nominal.as_ref(), u)
+                    && kappa != state.kappa
+                {
+                    // The estimate carried to the new model: the prediction at the last
+                    // measured flight's input stays what it was.
+                    let (next, update) = self.model_with_effectiveness(kappa)?;
+                    let last = Col::from_fn(n * NU, |r| state.previous_input[r]);
+                    let shift = model.apply_f(last.as_ref()) - next.apply_f(last.as_ref());
+                    campaign
+                        .kalman
+                        .shift_estimate(shift.as_ref())
+                        .with_context(|| format!("the model change after flight {j}"))?;
+                    campaign.update = update;
+                    (*model, state.kappa) = (next, kappa);
+                }
+                state.previous_measurement = nominal.iter().copied().collect();
+                state.previous_input = u.iter().copied().collect();
+            }
+            let lifted = model(&campaign.identified, lifted);
+            // The disturbance `x - F u` of a model whose response `F` is off moves with the
+            // input: what the estimate learned at the last measured flight's decision is
+            // uncertain by `epsilon F du` at this one's (`learning.model_error`).
+            let epsilon = self.config.learning.model_error;
+            if epsilon > 0.0 {
+                let moved = lifted.apply_f(change.as_ref());
+                let variance = Col::from_fn(moved.nrows(), |i| (epsilon * moved[i]).powi(2));
+                campaign
+                    .kalman
+                    .add_process_noise(variance.as_ref())
+                    .with_context(|| format!("the model error's process noise of flight {j}"))?;
+            }
+            let z = measure(lifted)?;
             campaign
                 .kalman
                 .update(z.as_ref())
@@ -684,6 +843,7 @@ impl<'a> Learner<'a> {
             stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
             failed: !complete,
             has_handed_reference: at_gate.handed.is_some(),
+            thrust_effectiveness: campaign.identified.as_ref().map(|(state, _)| state.kappa),
         };
         let trajectory = Trajectory {
             true_states: flight.states,

@@ -203,6 +203,7 @@ mod tests {
                 stopped: None,
                 failed,
                 has_handed_reference: !failed,
+                thrust_effectiveness: None,
             },
             trajectory: None,
         };

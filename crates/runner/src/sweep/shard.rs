@@ -524,6 +524,7 @@ mod tests {
             stopped: None,
             failed: false,
             has_handed_reference: false,
+            thrust_effectiveness: None,
         };
         let mut achievable_floor = AchievableFloor::constant(2.0 * floor, 1);
         achievable_floor.solves = vec![Arc::new(FloorSolve {

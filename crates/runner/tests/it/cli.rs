@@ -753,3 +753,55 @@ fn the_model_errors_process_noise_lets_a_noise_free_campaign_converge_sooner() {
     // Measured: 53.2 without and 33.0 with on the third flight.
     assert!(with[2] < 0.75 * without[2], "{without:?} against {with:?}");
 }
+
+#[test]
+fn an_identified_thrust_effectiveness_lets_a_noise_free_campaign_pass_the_models_fixed_point() {
+    // The default campaign without its noise stalls near e_w = 30 with the nominal model:
+    // its envelope rows (the accelerations from the model's forces) bind where the true
+    // aircraft, short of thrust, is not at its limit. With the thrust effectiveness
+    // identified from flights 1 and 2 the model, its rows and its update are the true
+    // aircraft's as far as its thrust goes.
+    let dir = scratch("cli-effectiveness");
+    let quiet = default_campaign(4, 1);
+    let start = quiet.find("[noise]\n").expect("a [noise] table");
+    let end = start + quiet[start..].find("\n\n").expect("the table's end");
+    let quiet = format!("{}[noise]{}", &quiet[..start], &quiet[end..]);
+    let run = |extra: &str, name: &str| -> Vec<serde_json::Value> {
+        let path = dir.join(format!("{name}.toml"));
+        write(&path, &quiet.replacen("alpha = 0.001", &format!("alpha = 0.001{extra}"), 1));
+        let out_dir = dir.join(name);
+        let out = ilc(&[
+            "campaign",
+            path.to_str().expect("utf-8"),
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+            "--quiet",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
+        )
+        .expect("JSON");
+        summary["flights"].as_array().expect("flights").clone()
+    };
+    let e_w = |flights: &[serde_json::Value]| -> Vec<f64> {
+        flights.iter().map(|f| f["weighted_error"].as_f64().expect("e_w")).collect()
+    };
+    let (model, identified) =
+        (run("", "model"), run("\nthrust_effectiveness = \"identified\"", "identified"));
+    let (without, with) = (e_w(&model), e_w(&identified));
+    // Flights 1 and 2 are the same: the fit needs two measured flights.
+    assert_eq!(without[..2], with[..2]);
+    // Measured: 53.2 and 41.8 with the model, 6.9 and 4.6 identified.
+    assert!(
+        with[2] < 0.2 * without[2] && with[3] < 0.2 * without[3],
+        "{without:?} against {with:?}"
+    );
+    // The effectiveness: none with the model; from flight 2 on below one (the true engine
+    // gives 3 % less thrust than the model at 5 K warmer: measured 0.953).
+    assert!(model.iter().all(|f| f["thrust_effectiveness"].is_null()));
+    let kappa: Vec<f64> =
+        identified.iter().map(|f| f["thrust_effectiveness"].as_f64().expect("kappa")).collect();
+    assert_eq!(kappa[0], 1.0);
+    assert!(kappa[1..].iter().all(|k| (0.9..0.97).contains(k)), "{kappa:?}");
+}

@@ -14,16 +14,20 @@ fn ilc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_ilc"))
 }
 
-/// The default campaign with `flights` flights and three noise-floor flights, and a gate
-/// state that varies, so that each aircraft's update at its gate (after a resume too) uses
-/// its own measured initial deviation.
+/// The default campaign with `flights` flights and three noise-floor flights, a gate state
+/// that varies, so that each aircraft's update at its gate (after a resume too) uses its own
+/// measured initial deviation, and an identified thrust effectiveness, whose identification
+/// and model a resumed campaign continues.
 fn campaign_file(dir: &Path, flights: usize) -> PathBuf {
     let path = dir.join("campaign.toml");
-    let text = default_campaign(flights, 3).replace(
-        "wind_scale_std = 0.05",
-        "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, 300.0, 30.0, 300.0]",
-    );
+    let text = default_campaign(flights, 3)
+        .replace(
+            "wind_scale_std = 0.05",
+            "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, 300.0, 30.0, 300.0]",
+        )
+        .replace("alpha = 0.001", "alpha = 0.001\nthrust_effectiveness = \"identified\"");
     assert!(text.contains("initial_state_std"), "the default campaign's noise table moved");
+    assert!(text.contains("thrust_effectiveness"), "the default campaign's learning table moved");
     std::fs::write(&path, text).expect("write the campaign");
     path
 }

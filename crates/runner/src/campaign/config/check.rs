@@ -4,7 +4,7 @@
 use super::schema::*;
 use super::{
     AircraftChoice, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy, FlightMode,
-    InitialDeviation, Learning, MeasuredInput, ReferenceSource,
+    InitialDeviation, Learning, MeasuredInput, ReferenceSource, ThrustEffectiveness,
 };
 use anyhow::Result;
 use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
@@ -710,7 +710,28 @@ impl Checker<'_> {
             |v| (0.0..=1.0).contains(&v),
             "a relative error in [0, 1]",
         )?;
+        let thrust_effectiveness = self.choice(
+            &l.thrust_effectiveness,
+            "learning.thrust_effectiveness",
+            ThrustEffectiveness::Model,
+            &[
+                ("model", ThrustEffectiveness::Model),
+                ("identified", ThrustEffectiveness::Identified),
+            ],
+        )?;
+        if let (ThrustEffectiveness::Identified, true, Some(given)) =
+            (thrust_effectiveness, reference_mode, &l.thrust_effectiveness)
+        {
+            return Err(self.fail(
+                Some(given.span()),
+                "learning.thrust_effectiveness",
+                "\"identified\": expected \"model\" in reference mode (flight.mode = \
+                 \"reference\"): the decision is the reference, not the thrust"
+                    .into(),
+            ));
+        }
         Ok(Learning {
+            thrust_effectiveness,
             omega_schedule,
             initial_deviation,
             measured_input,

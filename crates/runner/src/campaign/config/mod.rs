@@ -91,6 +91,20 @@ pub enum MeasuredInput {
     Applied,
 }
 
+/// What the learner's lifted model takes for the effect of a thrust command
+/// (`learning.thrust_effectiveness`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ThrustEffectiveness {
+    /// `model` (the default): the nominal model's, along the reference.
+    Model,
+    /// `identified`: the nominal model's times a factor `kappa` identified from the flights:
+    /// the change of the measured disturbance between consecutive measured flights regressed
+    /// on the model's response to their change of thrust. The repetitive disturbance cancels
+    /// in the change; what stays is the part of the true response to the input that the
+    /// model lacks. Feedforward only.
+    Identified,
+}
+
 /// A validated campaign (SI).
 #[derive(Clone, Debug)]
 pub struct CampaignConfig {
@@ -200,6 +214,8 @@ pub struct Learning {
     /// decision since the last measured flight, so that an estimate made at other inputs
     /// is trusted less (0: off).
     pub model_error: f64,
+    /// What the lifted model takes for the thrust's effect (`learning.thrust_effectiveness`).
+    pub thrust_effectiveness: ThrustEffectiveness,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.

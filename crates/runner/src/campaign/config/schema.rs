@@ -137,6 +137,7 @@ pub(super) struct RawLearning {
     pub(super) initial_deviation: Field<String>,
     pub(super) measured_input: Field<String>,
     pub(super) model_error: Field<f64>,
+    pub(super) thrust_effectiveness: Field<String>,
 }
 
 /// The learning defaults (`docs/campaigns.md`).

@@ -226,6 +226,7 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("wind_scale_std = 0.05", "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005]", "initial_state_std => noise.initial_state_std: invalid length 2"),
         ("alpha = 0.001", "alpha = 0.001\ninitial_deviation = \"true\"", "initial_deviation => learning.initial_deviation: \"true\": expected \"measured\" or \"ignored\""),
         ("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"flown\"", "measured_input => learning.measured_input: \"flown\": expected \"commanded\" or \"applied\""),
+        ("alpha = 0.001", "alpha = 0.001\nthrust_effectiveness = \"measured\"", "thrust_effectiveness => learning.thrust_effectiveness: \"measured\": expected \"model\" or \"identified\""),
         ("alpha = 0.001", "alpha = 0.001\nmodel_error = 1.5", "model_error => learning.model_error: 1.5: expected a relative error in [0, 1]"),
         ("[noise]", "[truth.aircraft]\ncod = \"A320\"\n\n[noise]", "cod = => truth.aircraft.cod: unknown field `cod` ... `bada_dir` ... `code`"),
         // Keys that belong together or are required.
@@ -266,6 +267,15 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
             edit("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"applied\"")
         ),
         "measured_input => learning.measured_input: \"applied\": expected \"commanded\" in reference mode",
+    );
+    // So is the thrust effectiveness.
+    check(
+        &dir,
+        &format!(
+            "{}\n[flight]\nmode = \"reference\"\n",
+            edit("alpha = 0.001", "alpha = 0.001\nthrust_effectiveness = \"identified\"")
+        ),
+        "thrust_effectiveness => learning.thrust_effectiveness: \"identified\": expected \"model\" in reference mode",
     );
     check(
         &dir,
