@@ -16,6 +16,17 @@ fn check(seed: u64, n: usize, nx: usize, ny: usize, identity_c: bool) {
     assert_eq!(block.measurement_len(), n * ny);
     assert_eq!(dense.measurement_len(), n * ny);
     for flight in 1..=5 {
+        // From the second flight, a flight's own process noise and a shift of the estimate,
+        // the same on both paths.
+        if flight > 1 {
+            // `uniform` is in [-1, 1): its square is a variance.
+            let variance = Col::from_fn(n * nx, |_| rng.uniform().powi(2));
+            let shift = Col::from_fn(n * nx, |_| 0.5 * rng.uniform());
+            for filter in [&mut block, &mut dense] {
+                filter.add_process_noise(variance.as_ref()).expect("a variance");
+                filter.shift_estimate(shift.as_ref()).expect("finite");
+            }
+        }
         let z = Col::from_fn(n * ny, |_| 3.0 * rng.uniform());
         block.update(z.as_ref()).expect("PD");
         dense.update(z.as_ref()).expect("PD");

@@ -135,7 +135,8 @@ pub struct Trajectory {
     /// Inputs applied by the engine and wing, `0..N`.
     pub applied_inputs: Vec<[f64; NU]>,
     /// The reference handed to this aircraft at its gate, samples `0..=N`, if the update
-    /// there succeeded: in feedforward the nominal model's prediction under its input, `x_N`
+    /// there succeeded: in feedforward the learner's model's prediction under its input (the
+    /// nominal model's, or with an identified thrust effectiveness the campaign's), `x_N`
     /// of Eq. (19) with the free response of its initial deviation (`x_N(0) = x*(0) + x~0`,
     /// `x~0` as the learner uses it, see `learning.initial_deviation`); in reference mode
     /// what its tracking controller follows, `x*(k) + r~(k)` for `k = 0..N-1`, and no value
@@ -453,6 +454,34 @@ impl<'a> Learner<'a> {
         Ok((lifted, update))
     }
 
+    /// Checks a resumed identification: a factor in [`KAPPA_RANGE`], finite sums (the
+    /// second >= 0), and the last measured flight's measurement and input both absent or of
+    /// the campaign's sizes.
+    fn check_effectiveness(&self, state: &EffectivenessState) -> Result<()> {
+        let sizes = (state.previous_measurement.len(), state.previous_input.len());
+        let ok = state.kappa.is_finite()
+            && (KAPPA_RANGE.0..=KAPPA_RANGE.1).contains(&state.kappa)
+            && state.numerator.is_finite()
+            && state.denominator.is_finite()
+            && state.denominator >= 0.0
+            && (sizes == (0, 0) || sizes == (self.n * NX, self.n * NU))
+            && state
+                .previous_measurement
+                .iter()
+                .chain(&state.previous_input)
+                .all(|v| v.is_finite());
+        if !ok {
+            bail!(
+                "the checkpoint's identification of the thrust effectiveness is not one this \
+                 campaign made (kappa {}, sums {} and {}, sizes {sizes:?}; a damaged checkpoint?)",
+                state.kappa,
+                state.numerator,
+                state.denominator
+            );
+        }
+        Ok(())
+    }
+
     /// One flight of the identification of the thrust effectiveness: the flight's input-free
     /// measurement by the nominal model `nominal` and its input `u` join the fit with the
     /// last measured flight's (the change of the measurement regressed on the nominal
@@ -464,9 +493,8 @@ impl<'a> Learner<'a> {
         nominal: faer::ColRef<'_, f64>,
         u: faer::ColRef<'_, f64>,
     ) -> Option<f64> {
-        if state.previous_measurement.len() != nominal.nrows()
-            || state.previous_input.len() != u.nrows()
-        {
+        // The first measured flight has nothing to pair with.
+        if state.previous_measurement.is_empty() {
             return None;
         }
         let thrust_change = Col::from_fn(u.nrows(), |r| {
@@ -503,7 +531,8 @@ impl<'a> Learner<'a> {
             handed.push([f64::NAN; NX]);
             return Ok(handed);
         }
-        // Feedforward: Eq. (19), the nominal model's prediction under u* + u~, from the gate
+        // Feedforward: Eq. (19), the learner's model's prediction under u* + u~ (`lifted`: the
+        // nominal model's, or the campaign's with an identified thrust effectiveness), from the gate
         // (d0 of Eq. (19) kept).
         let (start, predicted) = match self.config.learning.initial_deviation {
             InitialDeviation::Ignored => (
@@ -605,6 +634,7 @@ impl<'a> Learner<'a> {
     fn start(&self, resume: Option<CampaignState>) -> Result<Campaign> {
         let (n, nd, lifted) = (self.n, self.nd, &self.lifted);
         let effectiveness = resume.as_ref().and_then(|s| s.effectiveness.clone());
+        let resumed_flights = resume.as_ref().map_or(0, |s| s.records.len());
         let taken = self.first_update.lock().ok().and_then(|mut first| first.take());
         let update = match taken {
             Some(update) => update,
@@ -626,14 +656,33 @@ impl<'a> Learner<'a> {
             records: Vec::with_capacity(self.config.flights),
             identified: None,
         };
-        if self.config.learning.thrust_effectiveness == ThrustEffectiveness::Identified {
-            let state = effectiveness.unwrap_or(EffectivenessState {
-                kappa: 1.0,
-                numerator: 0.0,
-                denominator: 0.0,
-                previous_measurement: Vec::new(),
-                previous_input: Vec::new(),
-            });
+        let identifies =
+            self.config.learning.thrust_effectiveness == ThrustEffectiveness::Identified;
+        if !identifies && effectiveness.is_some() {
+            bail!(
+                "the checkpoint identifies the thrust effectiveness, which this campaign does \
+                 not (learning.thrust_effectiveness = \"model\")"
+            );
+        }
+        if identifies {
+            let state = match effectiveness {
+                Some(state) => {
+                    self.check_effectiveness(&state)?;
+                    state
+                }
+                None if resumed_flights > 0 => bail!(
+                    "the checkpoint has no identification of the thrust effectiveness, which \
+                     learning.thrust_effectiveness = \"identified\" needs (a damaged \
+                     checkpoint?)"
+                ),
+                None => EffectivenessState {
+                    kappa: 1.0,
+                    numerator: 0.0,
+                    denominator: 0.0,
+                    previous_measurement: Vec::new(),
+                    previous_input: Vec::new(),
+                },
+            };
             let (model, update) = self.model_with_effectiveness(state.kappa)?;
             if state.kappa != 1.0 {
                 campaign.update = update;
@@ -730,8 +779,7 @@ impl<'a> Learner<'a> {
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
         if complete {
-            // The change of the decision since the last measured flight, whose input the
-            // estimate last saw.
+            // The change of the decision (the command) since the last measured flight.
             let change = &campaign.decision - &campaign.last_good;
             campaign.last_good = campaign.decision.clone();
             let y = lifted_deviation(&flight.measured, &reference.states);

@@ -14,20 +14,24 @@ fn ilc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_ilc"))
 }
 
-/// The default campaign with `flights` flights and three noise-floor flights, a gate state
-/// that varies, so that each aircraft's update at its gate (after a resume too) uses its own
-/// measured initial deviation, and an identified thrust effectiveness, whose identification
-/// and model a resumed campaign continues.
+/// The default campaign with `flights` flights and three noise-floor flights, and a gate
+/// state that varies, so that each aircraft's update at its gate (after a resume too) uses
+/// its own measured initial deviation.
 fn campaign_file(dir: &Path, flights: usize) -> PathBuf {
+    campaign_file_with(dir, flights, "")
+}
+
+/// [`campaign_file`] with `learning` added to its `[learning]` table.
+fn campaign_file_with(dir: &Path, flights: usize, learning: &str) -> PathBuf {
     let path = dir.join("campaign.toml");
     let text = default_campaign(flights, 3)
         .replace(
             "wind_scale_std = 0.05",
             "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, 300.0, 30.0, 300.0]",
         )
-        .replace("alpha = 0.001", "alpha = 0.001\nthrust_effectiveness = \"identified\"");
+        .replace("alpha = 0.001", &format!("alpha = 0.001{learning}"));
     assert!(text.contains("initial_state_std"), "the default campaign's noise table moved");
-    assert!(text.contains("thrust_effectiveness"), "the default campaign's learning table moved");
+    assert!(text.contains(learning), "the default campaign's learning table moved");
     std::fs::write(&path, text).expect("write the campaign");
     path
 }
@@ -99,8 +103,20 @@ fn run_and_kill(args: &[&str], out: &Path, flights: usize) -> bool {
 
 #[test]
 fn a_killed_campaign_resumes_to_the_outputs_of_an_uninterrupted_one() {
-    let dir = scratch("resume-kill");
-    let config = campaign_file(&dir, 6);
+    killed_and_resumed("resume-kill", "");
+}
+
+#[test]
+fn a_killed_campaign_that_identifies_its_thrust_effectiveness_resumes_too() {
+    // Its checkpoints carry the fit and rebuild the model it chose.
+    killed_and_resumed("resume-kill-identified", "\nthrust_effectiveness = \"identified\"");
+}
+
+/// Runs the campaign of [`campaign_file_with`] whole and killed twice and resumed, and
+/// compares every output file.
+fn killed_and_resumed(name: &str, learning: &str) {
+    let dir = scratch(name);
+    let config = campaign_file_with(&dir, 6, learning);
     let config = config.to_str().expect("utf-8");
     let (whole, killed) = (dir.join("whole"), dir.join("killed"));
     let common = ["--seeds", "2", "--no-timings", "--quiet"];
