@@ -713,40 +713,50 @@ fn trajectory_table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// The flights of summary.json of the default campaign with `flights` flights, one
+/// noise-floor flight and no non-repetitive noise, `learning` added to its `[learning]`
+/// table, run in `dir` under `name`.
+fn noise_free_flights(
+    dir: &Path,
+    flights: usize,
+    learning: &str,
+    name: &str,
+) -> Vec<serde_json::Value> {
+    let text = default_campaign(flights, 1);
+    let start = text.find("[noise]\n").expect("a [noise] table");
+    let end = start + text[start..].find("\n\n").expect("the table's end");
+    let quiet = format!("{}[noise]{}", &text[..start], &text[end..]);
+    let path = dir.join(format!("{name}.toml"));
+    write(&path, &quiet.replacen("alpha = 0.001", &format!("alpha = 0.001{learning}"), 1));
+    let out_dir = dir.join(name);
+    let out = ilc(&[
+        "campaign",
+        path.to_str().expect("utf-8"),
+        "--out",
+        out_dir.to_str().expect("utf-8"),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
+    )
+    .expect("JSON");
+    summary["flights"].as_array().expect("flights").clone()
+}
+
+/// The e_w of each flight.
+fn weighted_errors(flights: &[serde_json::Value]) -> Vec<f64> {
+    flights.iter().map(|f| f["weighted_error"].as_f64().expect("e_w")).collect()
+}
+
 #[test]
 fn the_model_errors_process_noise_lets_a_noise_free_campaign_converge_sooner() {
     // The default campaign without its non-repetitive noise: the learner's fixed point is
     // reached in flights, not in the slow 1/j of a filter that averages disturbances the
     // model saw at very different inputs (`learning.model_error`).
     let dir = scratch("cli-model-error");
-    let quiet = default_campaign(3, 1);
-    let start = quiet.find("[noise]\n").expect("a [noise] table");
-    let end = start + quiet[start..].find("\n\n").expect("the table's end");
-    let quiet = format!("{}[noise]{}", &quiet[..start], &quiet[end..]);
-    let e_w = |extra: &str, name: &str| -> Vec<f64> {
-        let path = dir.join(format!("{name}.toml"));
-        write(&path, &quiet.replacen("alpha = 0.001", &format!("alpha = 0.001{extra}"), 1));
-        let out_dir = dir.join(name);
-        let out = ilc(&[
-            "campaign",
-            path.to_str().expect("utf-8"),
-            "--out",
-            out_dir.to_str().expect("utf-8"),
-            "--quiet",
-        ]);
-        assert!(out.status.success(), "{}", stderr(&out));
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
-        )
-        .expect("JSON");
-        summary["flights"]
-            .as_array()
-            .expect("flights")
-            .iter()
-            .map(|f| f["weighted_error"].as_f64().expect("e_w"))
-            .collect()
-    };
-    let (without, with) = (e_w("", "without"), e_w("\nmodel_error = 0.1", "with"));
+    let without = weighted_errors(&noise_free_flights(&dir, 3, "", "without"));
+    let with = weighted_errors(&noise_free_flights(&dir, 3, "\nmodel_error = 0.1", "with"));
     // Flights 1 and 2 are the same: the first measured flight flew the plan, so the decision
     // had not changed before it.
     assert_eq!(without[..2], with[..2]);
@@ -762,34 +772,10 @@ fn an_identified_thrust_effectiveness_lets_a_noise_free_campaign_pass_the_models
     // identified from flights 1 and 2 the model, its rows and its update are the true
     // aircraft's as far as its thrust goes.
     let dir = scratch("cli-effectiveness");
-    let quiet = default_campaign(4, 1);
-    let start = quiet.find("[noise]\n").expect("a [noise] table");
-    let end = start + quiet[start..].find("\n\n").expect("the table's end");
-    let quiet = format!("{}[noise]{}", &quiet[..start], &quiet[end..]);
-    let run = |extra: &str, name: &str| -> Vec<serde_json::Value> {
-        let path = dir.join(format!("{name}.toml"));
-        write(&path, &quiet.replacen("alpha = 0.001", &format!("alpha = 0.001{extra}"), 1));
-        let out_dir = dir.join(name);
-        let out = ilc(&[
-            "campaign",
-            path.to_str().expect("utf-8"),
-            "--out",
-            out_dir.to_str().expect("utf-8"),
-            "--quiet",
-        ]);
-        assert!(out.status.success(), "{}", stderr(&out));
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
-        )
-        .expect("JSON");
-        summary["flights"].as_array().expect("flights").clone()
-    };
-    let e_w = |flights: &[serde_json::Value]| -> Vec<f64> {
-        flights.iter().map(|f| f["weighted_error"].as_f64().expect("e_w")).collect()
-    };
-    let (model, identified) =
-        (run("", "model"), run("\nthrust_effectiveness = \"identified\"", "identified"));
-    let (without, with) = (e_w(&model), e_w(&identified));
+    let model = noise_free_flights(&dir, 4, "", "model");
+    let identified =
+        noise_free_flights(&dir, 4, "\nthrust_effectiveness = \"identified\"", "identified");
+    let (without, with) = (weighted_errors(&model), weighted_errors(&identified));
     // Flights 1 and 2 are the same: the fit needs two measured flights.
     assert_eq!(without[..2], with[..2]);
     // Measured: 53.2 and 41.8 with the model, 6.9 and 4.6 identified.
