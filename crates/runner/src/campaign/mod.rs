@@ -172,15 +172,16 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         .map(|i| {
             let seed = campaign_seed(config.seed, i);
             let state = if resume { checkpoint::load(&out, i, seed)? } else { None };
-            let mut after_flight =
-                |flight: &FlightSummary, trajectory: &Trajectory, state: &run::CampaignState| {
-                    if i == 0 {
-                        let csv = output::trajectory_csv(reference, trajectory);
-                        let path = outdir::trajectory_path(&out, flight.j);
-                        crate::output::write_new_file(&path, csv.as_bytes(), true)?;
-                    }
-                    checkpoint::save(&out, i, seed, state)
-                };
+            let mut after_flight = |flight: &FlightSummary,
+                                    trajectory: &Trajectory,
+                                    state: &run::CampaignState| {
+                if i == 0 {
+                    let csv = output::trajectory_csv(reference, trajectory, config.route.as_ref());
+                    let path = outdir::trajectory_path(&out, flight.j);
+                    crate::output::write_new_file(&path, csv.as_bytes(), true)?;
+                }
+                checkpoint::save(&out, i, seed, state)
+            };
             learner
                 .run(seed, &progress, state, &mut after_flight)
                 .with_context(|| format!("campaign {i} (seed {seed})"))

@@ -6,8 +6,9 @@ use super::outdir;
 use super::run::{CampaignResult, EventRecord, FlightSummary, Trajectory};
 use super::stats::MonteCarlo;
 use anyhow::{Context, Result, bail};
-use ilc_dynamics::vertical::NX;
+use ilc_dynamics::vertical::{H, NX, X};
 use ilc_planner::Reference;
+use ilc_planner::procedure::Route;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -88,16 +89,44 @@ fn event_columns() -> impl Iterator<Item = (&'static str, &'static str)> {
         .chain(["thrust_max", "thrust_idle"].map(|key| (saturated, key)))
 }
 
+/// The true aircraft's ground track at sample `k` of `states` (`dt_s` apart) on `route`:
+/// latitude and longitude (deg, WGS84) of its along-track position, the track (deg true),
+/// and its ground speed and vertical rate (m/s) as the change of the along-track position
+/// and of the altitude over the neighbouring samples (central, one-sided at the ends).
+fn ground_track(route: &Route, states: &[[f64; NX]], dt_s: f64, k: usize) -> [f64; 5] {
+    let (position, track_deg) = route.position_at(states[k][X]);
+    let (before, after) = (k.saturating_sub(1), (k + 1).min(states.len() - 1));
+    let span_s = (after - before) as f64 * dt_s;
+    let rate = |i: usize| {
+        if span_s > 0.0 { (states[after][i] - states[before][i]) / span_s } else { f64::NAN }
+    };
+    [position.lat_deg, position.lon_deg, track_deg, rate(X), rate(H)]
+}
+
+/// The names of the ground-track columns of a trajectory file.
+const GROUND_TRACK: [&str; 5] = [
+    "true_latitude_deg",
+    "true_longitude_deg",
+    "true_track_deg",
+    "true_groundspeed_m_s",
+    "true_vertical_rate_m_s",
+];
+
 /// `trajectories/flight_<j>.csv`: the flight's true and measured states, applied inputs, the
-/// planned reference it is judged against and the reference handed to it at its gate.
-pub fn trajectory_csv(r: &Reference, f: &Trajectory) -> String {
+/// planned reference it is judged against and the reference handed to it at its gate; and
+/// the true aircraft's ground track on the procedure's `route` (empty without one).
+pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> String {
     let mut out = String::from("t_s");
     for prefix in ["true", "measured", "reference", "handed_reference"] {
         for name in STATE_NAMES {
             let _ = write!(out, ",{prefix}_{name}");
         }
     }
-    out.push_str(",thrust_n,cl,reference_thrust_n,reference_cl\n");
+    out.push_str(",thrust_n,cl,reference_thrust_n,reference_cl");
+    for name in GROUND_TRACK {
+        let _ = write!(out, ",{name}");
+    }
+    out.push('\n');
     for k in 0..f.true_states.len() {
         let _ = write!(out, "{}", k as f64 * r.dt_s);
         let blank = [f64::NAN; NX];
@@ -110,7 +139,16 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory) -> String {
         }
         let input = f.applied_inputs.get(k).map_or([f64::NAN; 2], |u| *u);
         let planned = r.inputs.get(k).map_or([f64::NAN; 2], |u| *u);
-        let _ = writeln!(out, ",{},{},{},{}", input[0], input[1], planned[0], planned[1]);
+        let _ = write!(out, ",{},{},{},{}", input[0], input[1], planned[0], planned[1]);
+        match route {
+            Some(route) => {
+                for v in ground_track(route, &f.true_states, r.dt_s, k) {
+                    let _ = write!(out, ",{v}");
+                }
+            }
+            None => out.push_str(&",".repeat(GROUND_TRACK.len())),
+        }
+        out.push('\n');
     }
     out
 }
@@ -123,13 +161,15 @@ pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory>
     let path = outdir::trajectory_path(out, flight.j);
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    // The states and inputs; the ground-track columns after them are not drawn.
     let columns = 1 + 4 * NX + 4;
     let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
         .enumerate()
         .map(|(i, line)| {
-            let row: Vec<f64> = line.split(',').filter_map(|c| c.parse().ok()).collect();
+            let row: Vec<f64> =
+                line.split(',').take(columns).filter_map(|c| c.parse().ok()).collect();
             if row.len() != columns {
                 bail!("{}: row {}: expected {columns} numbers", path.display(), i + 2);
             }

@@ -791,3 +791,75 @@ fn an_identified_thrust_effectiveness_lets_a_noise_free_campaign_pass_the_models
     assert_eq!(kappa[0], 1.0);
     assert!(kappa[1..].iter().all(|k| (0.9..0.97).contains(k)), "{kappa:?}");
 }
+
+#[test]
+fn trajectories_give_the_true_aircrafts_ground_track_on_the_route() {
+    let dir = scratch("cli-ground-track");
+    let config = short_campaign(&dir, 2, "");
+    let out_dir = dir.join("out");
+    let out = ilc(&[
+        "campaign",
+        config.to_str().expect("utf-8"),
+        "--out",
+        out_dir.to_str().expect("utf-8"),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_2.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (lat, lon, track) =
+        (col("true_latitude_deg"), col("true_longitude_deg"), col("true_track_deg"));
+    let (gs, vs) = (col("true_groundspeed_m_s"), col("true_vertical_rate_m_s"));
+    let (v, gamma, x, h) =
+        (col("true_tas_m_s"), col("true_gamma_rad"), col("true_x_m"), col("true_h_m"));
+    // In calm air the ground speed is V cos(gamma) and the vertical rate V sin(gamma); the
+    // file's are the mean rates over the neighbouring samples (4 s), which the trapezoid rule
+    // on the three samples' V cos(gamma), V sin(gamma) gives to 0.1 m/s (measured: 0.03).
+    let trapezoid =
+        |w: &[Vec<f64>], f: &dyn Fn(&[f64]) -> f64| (f(&w[0]) + 2.0 * f(&w[1]) + f(&w[2])) / 4.0;
+    for w in rows.windows(3) {
+        let along = trapezoid(w, &|r| r[v] * r[gamma].cos());
+        let up = trapezoid(w, &|r| r[v] * r[gamma].sin());
+        assert!((w[1][gs] - along).abs() < 0.1, "{:?}", w[1]);
+        assert!((w[1][vs] - up).abs() < 0.1, "{:?}", w[1]);
+    }
+    assert!(rows.iter().all(|r| r[h].is_finite()));
+    // The fixes as `ilc procedure` parses them: the samples next to each fix lie as far
+    // from its published position (haversine on the mean-radius sphere, 0.5 % of the
+    // distance for the ellipsoid) as their along-track distance says, and after a fix the
+    // track is the next leg's.
+    let out = ilc(&["procedure", pinar1u().to_str().expect("utf-8"), "--json"]);
+    let procedure: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let radius_m = 6_371_008.8;
+    let haversine = |(lat1, lon1): (f64, f64), (lat2, lon2): (f64, f64)| {
+        let (p1, p2) = (lat1.to_radians(), lat2.to_radians());
+        let (dp, dl) = (p2 - p1, (lon2 - lon1).to_radians());
+        let a = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
+        2.0 * radius_m * a.sqrt().asin()
+    };
+    let fixes = procedure["fixes"].as_array().expect("fixes");
+    let mut passed = 0;
+    for fix in fixes {
+        let s = fix["along_track_m"].as_f64().expect("along track");
+        let published =
+            (fix["lat_deg"].as_f64().expect("lat"), fix["lon_deg"].as_f64().expect("lon"));
+        // The climb starts at its gate, past the first fix (MD050).
+        let Some(k) = rows.iter().position(|r| r[x] > s).filter(|&k| k > 0) else { continue };
+        passed += 1;
+        for r in [&rows[k - 1], &rows[k]] {
+            let d = haversine((r[lat], r[lon]), published);
+            let along = (r[x] - s).abs();
+            assert!(
+                (d - along).abs() < 1.0 + 5e-3 * along,
+                "{}: {d} m against {along} m",
+                fix["name"]
+            );
+        }
+        if let Some(out_deg) = fix["course_out_deg"].as_f64() {
+            let after = &rows[k];
+            let diff = ((after[track] - out_deg + 540.0) % 360.0) - 180.0;
+            assert!(diff.abs() < 0.5, "{}: track {} against {out_deg}", fix["name"], after[track]);
+        }
+    }
+    assert!(passed >= 2, "the flight passed {passed} fixes");
+}
