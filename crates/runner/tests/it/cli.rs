@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::common::{default_campaign, fixture_text, fixtures, ilc, stderr, write};
+use crate::common::{default_campaign, fixture_text, fixtures, ilc, run_campaign, stderr, write};
 use crate::testing::scratch;
 
 const HEADER: &str = "alt_m,tas_m_s,mass_kg,isa_dev_k\n";
@@ -455,12 +455,7 @@ fn a_bad_campaign_names_the_file_and_key_and_writes_nothing() {
         };
         write(&config, &text);
         let out_dir = case.join("out");
-        let out = ilc(&[
-            "campaign",
-            config.to_str().expect("utf-8"),
-            "--out",
-            out_dir.to_str().expect("utf-8"),
-        ]);
+        let out = run_campaign(&config, &out_dir, &[]);
         assert!(!out.status.success(), "{name}");
         let message = stderr(&out);
         assert!(
@@ -484,13 +479,7 @@ fn the_true_aircraft_flies_its_own_bada_data_set_with_its_own_limits() {
             .replace("\n[noise]", &format!("\n{truth_aircraft}\n[noise]"));
         write(&config, &text);
         let out_dir = case.join("out");
-        let out = ilc(&[
-            "campaign",
-            config.to_str().expect("utf-8"),
-            "--out",
-            out_dir.to_str().expect("utf-8"),
-            "--no-timings",
-        ]);
+        let out = run_campaign(&config, &out_dir, &["--no-timings"]);
         (out, out_dir)
     };
     // A BADA directory that holds the bundled data set flies exactly the bundled truth.
@@ -533,13 +522,7 @@ fn envelope_events_are_objects_and_flights_csv_counts_them_per_limit() {
     let dir = scratch("cli-campaign-events");
     let config = short_campaign(&dir, 3, "");
     let out_dir = dir.join("out");
-    let out = ilc(&[
-        "campaign",
-        config.to_str().expect("utf-8"),
-        "--out",
-        out_dir.to_str().expect("utf-8"),
-        "--no-timings",
-    ]);
+    let out = run_campaign(&config, &out_dir, &["--no-timings"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let summary = summary_without_timings(&out_dir);
     let csv = std::fs::read_to_string(out_dir.join("flights.csv")).expect("flights.csv");
@@ -634,12 +617,7 @@ fn a_campaign_plans_its_reference_from_a_planner_configuration() {
     write(&plan_config, &planned);
     let (from_file, from_plan) = (dir.join("file"), dir.join("plan"));
     for (config, out_dir) in [(&config, &from_file), (&plan_config, &from_plan)] {
-        let out = ilc(&[
-            "campaign",
-            config.to_str().expect("utf-8"),
-            "--out",
-            out_dir.to_str().expect("utf-8"),
-        ]);
+        let out = run_campaign(config, out_dir, &[]);
         assert!(out.status.success(), "{}", stderr(&out));
     }
     let e = |d: &Path| {
@@ -654,12 +632,7 @@ fn a_campaign_plans_its_reference_from_a_planner_configuration() {
     );
     let both = planned.replace("plan = ", "file = \"x.json\"\nplan = ");
     write(&plan_config, &both);
-    let out = ilc(&[
-        "campaign",
-        plan_config.to_str().expect("utf-8"),
-        "--out",
-        dir.join("both").to_str().expect("utf-8"),
-    ]);
+    let out = run_campaign(&plan_config, &dir.join("both"), &[]);
     assert!(!out.status.success() && stderr(&out).contains("exactly one of"), "{}", stderr(&out));
 }
 
@@ -672,12 +645,7 @@ fn a_reference_mode_campaign_learns_on_top_of_the_tracking_controller() {
     let config = dir.join("campaign.toml");
     write(&config, &text);
     let out_dir = dir.join("out");
-    let out = ilc(&[
-        "campaign",
-        config.to_str().expect("utf-8"),
-        "--out",
-        out_dir.to_str().expect("utf-8"),
-    ]);
+    let out = run_campaign(&config, &out_dir, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     let summary = summary_without_timings(&out_dir);
     assert_eq!(summary["flight_mode"], "reference");
@@ -729,19 +697,9 @@ fn noise_free_flights(
     let path = dir.join(format!("{name}.toml"));
     write(&path, &quiet.replacen("alpha = 0.001", &format!("alpha = 0.001{learning}"), 1));
     let out_dir = dir.join(name);
-    let out = ilc(&[
-        "campaign",
-        path.to_str().expect("utf-8"),
-        "--out",
-        out_dir.to_str().expect("utf-8"),
-        "--quiet",
-    ]);
+    let out = run_campaign(&path, &out_dir, &["--quiet"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
-    )
-    .expect("JSON");
-    summary["flights"].as_array().expect("flights").clone()
+    summary_without_timings(&out_dir)["flights"].as_array().expect("flights").clone()
 }
 
 /// The e_w of each flight.
@@ -797,13 +755,7 @@ fn trajectories_give_the_true_aircrafts_ground_track_on_the_route() {
     let dir = scratch("cli-ground-track");
     let config = short_campaign(&dir, 2, "");
     let out_dir = dir.join("out");
-    let out = ilc(&[
-        "campaign",
-        config.to_str().expect("utf-8"),
-        "--out",
-        out_dir.to_str().expect("utf-8"),
-        "--quiet",
-    ]);
+    let out = run_campaign(&config, &out_dir, &["--quiet"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_2.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);

@@ -8,6 +8,14 @@ pub fn ilc(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ilc")).args(args).output().expect("the ilc binary runs")
 }
 
+/// `ilc campaign CONFIG --out OUT FLAGS`, run to the end.
+pub fn run_campaign(config: &Path, out: &Path, flags: &[&str]) -> Output {
+    let mut args = vec!["campaign", config.to_str().expect("utf-8"), "--out"];
+    args.push(out.to_str().expect("utf-8"));
+    args.extend_from_slice(flags);
+    ilc(&args)
+}
+
 pub fn write(path: &Path, text: &str) {
     std::fs::write(path, text).expect("write test input");
 }
