@@ -122,6 +122,36 @@ impl Checker<'_> {
         }
     }
 
+    /// One of the named `choices` (the first when absent) whose others are feedforward's: in
+    /// reference mode (`reference_mode`) any but the first is an error, since the decision
+    /// there is the reference, not `what` they are about.
+    pub(super) fn feedforward_choice<T: Clone>(
+        &self,
+        field: &Field<String>,
+        key: &str,
+        choices: &[(&str, T)],
+        reference_mode: bool,
+        what: &str,
+    ) -> Result<T> {
+        let (first, default) = choices
+            .first()
+            .map(|(n, v)| (*n, v.clone()))
+            .ok_or_else(|| self.fail(None, key, "no choices (a bug in the checks)".to_string()))?;
+        let chosen = self.choice(field, key, default, choices)?;
+        match field {
+            Some(given) if reference_mode && given.get_ref() != first => Err(self.fail(
+                Some(given.span()),
+                key,
+                format!(
+                    "{:?}: expected {first:?} in reference mode (flight.mode = \"reference\"): \
+                     the decision is the reference, not {what}",
+                    given.get_ref()
+                ),
+            )),
+            _ => Ok(chosen),
+        }
+    }
+
     /// One of the named `choices` (`default` when absent); an error lists the valid names.
     pub(super) fn choice<T: Clone>(
         &self,
@@ -599,23 +629,13 @@ impl Checker<'_> {
     ) -> Result<Learning> {
         let (l, _) = section(raw);
         use ilc_update::{Difference, Formulation, Norm};
-        let measured_input = self.choice(
+        let measured_input = self.feedforward_choice(
             &l.measured_input,
             "learning.measured_input",
-            MeasuredInput::Commanded,
             &[("commanded", MeasuredInput::Commanded), ("applied", MeasuredInput::Applied)],
+            reference_mode,
+            "the input",
         )?;
-        if let (MeasuredInput::Applied, true, Some(given)) =
-            (measured_input, reference_mode, &l.measured_input)
-        {
-            return Err(self.fail(
-                Some(given.span()),
-                "learning.measured_input",
-                "\"applied\": expected \"commanded\" in reference mode (flight.mode = \
-                 \"reference\"), whose decision is the reference, not the input"
-                    .to_string(),
-            ));
-        }
         let initial_deviation = self.choice(
             &l.initial_deviation,
             "learning.initial_deviation",
@@ -710,26 +730,16 @@ impl Checker<'_> {
             |v| (0.0..=1.0).contains(&v),
             "a relative error in [0, 1]",
         )?;
-        let thrust_effectiveness = self.choice(
+        let thrust_effectiveness = self.feedforward_choice(
             &l.thrust_effectiveness,
             "learning.thrust_effectiveness",
-            ThrustEffectiveness::Model,
             &[
                 ("model", ThrustEffectiveness::Model),
                 ("identified", ThrustEffectiveness::Identified),
             ],
+            reference_mode,
+            "the thrust",
         )?;
-        if let (ThrustEffectiveness::Identified, true, Some(given)) =
-            (thrust_effectiveness, reference_mode, &l.thrust_effectiveness)
-        {
-            return Err(self.fail(
-                Some(given.span()),
-                "learning.thrust_effectiveness",
-                "\"identified\": expected \"model\" in reference mode (flight.mode = \
-                 \"reference\"): the decision is the reference, not the thrust"
-                    .into(),
-            ));
-        }
         Ok(Learning {
             thrust_effectiveness,
             omega_schedule,
