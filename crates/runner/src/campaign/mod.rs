@@ -148,22 +148,8 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     let files = outdir::files(config, seeds);
     outdir::prepare(&out, &files, &fingerprint, options, config.flights)?;
 
-    // The achievable floor flies its own `noise_floor.flights` flights: once, or once per
-    // flight when the truth drifts.
-    let floor_solves = if config.drift.is_none() { 1 } else { config.flights };
-    let total = (seeds * (config.flights + (1 + floor_solves) * config.noise_floor_flights)) as u64;
-    let progress = if quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new(total);
-        if let Ok(style) =
-            ProgressStyle::with_template("{prefix} {bar:40} {pos}/{len} flights {elapsed}")
-        {
-            bar.set_style(style);
-        }
-        bar.set_prefix(format!("campaign {}", config.name));
-        bar
-    };
+    let progress =
+        progress_bar(seeds * config.flights_flown(), format!("campaign {}", config.name), quiet);
     // Each campaign is independent and deterministic in its seed; rayon collects them in
     // order, so the outputs do not depend on the thread count. Campaign 0 writes the
     // trajectories; every campaign checkpoints after each flight.
@@ -213,6 +199,22 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
     checkpoint::finish(&out, 0..seeds)?;
     Ok(table(config, &result, monte_carlo.as_ref(), timings, &out))
+}
+
+/// The progress bar of a run of `total` flights on stderr, hidden with `quiet` or when
+/// stderr is not a terminal.
+pub fn progress_bar(total: usize, prefix: String, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix} {bar:40} {pos}/{len} flights {elapsed}")
+    {
+        bar.set_style(style);
+    }
+    bar.set_prefix(prefix);
+    bar
 }
 
 /// The console table: per flight e_w, its ratio to the noise floor, the final altitude

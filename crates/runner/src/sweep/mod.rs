@@ -19,10 +19,9 @@ pub mod slurm;
 use crate::campaign::{self, Setup, checkpoint, config::CampaignConfig};
 use anyhow::{Context, Result, bail};
 use file::SweepFile;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 use shard::{Header, HeaderKey, Identity, PairResult, Shard, ShardFile};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// The most (point, seed) campaigns a sweep may have.
@@ -248,25 +247,11 @@ fn hex(bytes: &[u8]) -> String {
 /// The progress bar of a run of `pairs`: every flight of every campaign, its floors' flights
 /// included.
 fn progress_bar(loaded: &Loaded, pairs: &[usize], quiet: bool) -> ProgressBar {
-    if quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let total: usize = pairs
+    let total = pairs
         .iter()
-        .map(|&pair| {
-            let config = &loaded.setups[pair / loaded.sweep.seeds].config;
-            let floor_solves = if config.drift.is_none() { 1 } else { config.flights };
-            config.flights + (1 + floor_solves) * config.noise_floor_flights
-        })
+        .map(|&pair| loaded.setups[pair / loaded.sweep.seeds].config.flights_flown())
         .sum();
-    let bar = ProgressBar::new(total as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("{prefix} {bar:40} {pos}/{len} flights {elapsed}")
-    {
-        bar.set_style(style);
-    }
-    bar.set_prefix(format!("sweep {}", loaded.sweep.name));
-    bar
+    campaign::progress_bar(total, format!("sweep {}", loaded.sweep.name), quiet)
 }
 
 /// Makes `dir` ready for a run that writes `files` and checkpoints `pairs`: with `resume`,

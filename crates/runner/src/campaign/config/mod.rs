@@ -319,6 +319,14 @@ impl CampaignConfig {
         })
     }
 
+    /// The flights one campaign flies, its floors' included: its own, the noise floor's, and
+    /// the achievable floor's `noise_floor.flights` once, or once per flight when the truth
+    /// drifts (the progress bars count them).
+    pub fn flights_flown(&self) -> usize {
+        let floor_solves = if self.drift.is_none() { 1 } else { self.flights };
+        self.flights + (1 + floor_solves) * self.noise_floor_flights
+    }
+
     /// Checks that the true aircraft's initial mass, the planned initial mass
     /// `initial_mass_kg` (the reference's first state) plus `truth.mass_offset_kg`, lies within
     /// the true `aircraft`'s BADA mass limits `[m_min, m_max]` (the `[truth.aircraft]`'s where
