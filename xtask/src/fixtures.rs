@@ -118,19 +118,24 @@ pub fn run(root: &Path, check: bool) -> Result<()> {
     Ok(())
 }
 
-/// The README's plots: the default campaign with eight Monte Carlo seeds, its path (Fig. 3)
-/// and its error bands (Fig. 5) copied to `docs/img/`.
+/// The README's plots copied to `docs/img/`: of the default campaign with eight Monte Carlo
+/// seeds, its path (Fig. 3) and its error bands (Fig. 5); of the realistic campaign, its map.
 fn readme_plots(root: &Path) -> Result<()> {
     // The Monte Carlo whose criteria `cargo xtask regress` checks.
     let seeds = crate::regress::CRITERIA_SEEDS;
-    crate::regress::run_seeds(root, "default", seeds)?;
-    let out = crate::regress::output_dir(root, "default", seeds);
     let img = root.join("docs/img");
     std::fs::create_dir_all(&img)?;
-    for name in ["fig3_path.svg", "fig5_error_bands.svg"] {
-        std::fs::copy(out.join(name), img.join(name))
-            .with_context(|| format!("copying {name} to {}", img.display()))?;
-        eprintln!("fixtures: wrote {}", img.join(name).display());
+    for (scenario, seeds, names) in [
+        ("default", seeds, &["fig3_path.svg", "fig5_error_bands.svg"][..]),
+        ("realistic", 1, &["fig_map.svg"][..]),
+    ] {
+        crate::regress::run_seeds(root, scenario, seeds)?;
+        let out = crate::regress::output_dir(root, scenario, seeds);
+        for name in names {
+            std::fs::copy(out.join(name), img.join(name))
+                .with_context(|| format!("copying {name} to {}", img.display()))?;
+            eprintln!("fixtures: wrote {}", img.join(name).display());
+        }
     }
     Ok(())
 }

@@ -1,5 +1,5 @@
 //! Project automation: `cargo xtask ci | tidy | fit-aircraft | fixtures | regress | pybada |
-//! bench | run-campaign | slurm-test`.
+//! traffic-test | bench | run-campaign | slurm-test`.
 
 mod bench;
 mod fit;
@@ -8,6 +8,8 @@ mod pybada;
 mod regress;
 mod slurm;
 mod tidy;
+mod traffic;
+mod venv;
 
 use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, Parser, Subcommand};
@@ -25,7 +27,8 @@ struct Cli {
 enum Task {
     /// Everything CI checks: fmt, clippy -D warnings, tests, docs, bench compilation, that
     /// the generated fixtures (the open A320, the planned references) are current, that
-    /// pyBADA reads the BADA files and agrees with ilc-bada, and the regression suite.
+    /// pyBADA reads the BADA files and agrees with ilc-bada, that the traffic library loads
+    /// the traffic export, and the regression suite.
     Ci,
     /// Fit the bundled open A320 data set to its public figures and write it to
     /// fixtures/aircraft/open-a320 (with --check: fail if the committed files differ).
@@ -47,6 +50,10 @@ enum Task {
     /// xtask/py/requirements.txt, installed into target/pybada/venv), on the open A320 and
     /// the DUMMY aircraft, each parsed by pyBADA itself.
     Pybada,
+    /// Check that a campaign's traffic.csv loads into the traffic library (pinned in
+    /// xtask/py/traffic-requirements.txt, installed into target/traffic/venv) and agrees with
+    /// the campaign's trajectories and the procedure's route.
+    TrafficTest,
     /// Run every campaign scenario with an expected curve (fixtures/curves) and fail on any
     /// e_w or final altitude error outside its band.
     Regress,
@@ -115,6 +122,7 @@ fn main() -> Result<()> {
             tidy::run(&workspace_root(), &tasks())?;
             fit::run(&workspace_root(), true)?;
             pybada::run_check(&workspace_root())?;
+            traffic::run_check(&workspace_root())?;
             fixtures::run(&workspace_root(), true)?;
             regress::run(&workspace_root())?;
             eprintln!("ci: all checks passed");
@@ -124,6 +132,7 @@ fn main() -> Result<()> {
         Task::Fixtures { check } => fixtures::run(&workspace_root(), check),
         Task::Regress => regress::run(&workspace_root()),
         Task::Pybada => pybada::run_check(&workspace_root()),
+        Task::TrafficTest => traffic::run_check(&workspace_root()),
         Task::Tidy => tidy::run(&workspace_root(), &tasks()),
         Task::SlurmTest => slurm::run(&workspace_root()),
         Task::Bench { args } if args.first().is_some_and(|a| a == "update") => {

@@ -8,7 +8,8 @@
 //! files by column position and token count, so this also checks that our writer's layout is
 //! EUROCONTROL's.
 
-use anyhow::{Context, Result, bail};
+use crate::venv::{self, run};
+use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -16,14 +17,6 @@ use std::process::Command;
 /// The aircraft compared: (BADA directory, code).
 const AIRCRAFT: [(&str, &str); 2] =
     [("fixtures/aircraft/open-a320", "A320"), ("fixtures/bada3/dummy", "A320")];
-
-fn run(command: &mut Command, what: &str) -> Result<()> {
-    let status = command.status().with_context(|| format!("could not start {what}"))?;
-    if !status.success() {
-        bail!("{what} failed ({status})");
-    }
-    Ok(())
-}
 
 /// The grid of points: pressure altitude from sea level to 11 km, three true airspeeds,
 /// three masses within both aircraft's limits, and three temperature deviations (the thrust
@@ -43,29 +36,8 @@ fn grid() -> String {
 }
 
 pub fn run_check(root: &Path) -> Result<()> {
+    let python = venv::python(root, "pybada", "xtask/py/requirements.txt")?;
     let dir = root.join("target/pybada");
-    let venv = dir.join("venv");
-    let python = venv.join("bin/python");
-    let requirements = root.join("xtask/py/requirements.txt");
-    let pins = std::fs::read_to_string(&requirements)
-        .with_context(|| format!("reading {}", requirements.display()))?;
-    let installed = dir.join("installed-requirements.txt");
-    if std::fs::read_to_string(&installed).ok().as_deref() != Some(pins.as_str()) {
-        eprintln!("pybada: installing the pinned pyBADA into {}", venv.display());
-        let _ = std::fs::remove_dir_all(&venv);
-        std::fs::create_dir_all(&dir)?;
-        run(
-            Command::new("python3").args(["-m", "venv"]).arg(&venv),
-            "python3 -m venv (a Python 3 with venv is needed)",
-        )?;
-        run(
-            Command::new(&python)
-                .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
-                .arg(&requirements),
-            "pip install -r xtask/py/requirements.txt",
-        )?;
-        std::fs::write(&installed, &pins)?;
-    }
     let points = dir.join("points.csv");
     std::fs::write(&points, grid())?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());

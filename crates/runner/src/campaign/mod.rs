@@ -4,6 +4,8 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod export;
+pub mod map;
 pub mod outdir;
 pub mod output;
 pub mod plots;
@@ -193,7 +195,23 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     if let Some(mc) = &monte_carlo {
         write("monte_carlo.csv", &output::monte_carlo_csv(mc))?;
     }
+    // On a procedure, the tracks of every flight and of the reference, for the exports and
+    // the map.
+    let tracks = match &config.route {
+        Some(route) => {
+            let tracks = export::tracks(config, reference, route, &out, result.flights.len())?;
+            write(export::TRAFFIC, &export::traffic_csv(config, reference.dt_s, &tracks)?)?;
+            let geojson = export::geojson(config, route, &tracks)?;
+            write(export::GEOJSON, &serde_json::to_string_pretty(&geojson)?)?;
+            Some((route, tracks))
+        }
+        None => None,
+    };
     plots::write(&out, &result, monte_carlo.as_ref(), true)?;
+    if let Some((route, tracks)) = &tracks {
+        let map = map::Map { route, tracks, reference, wind: &config.truth.wind };
+        write(map::FIGURE, &map.render()?)?;
+    }
     // The summary last: its presence marks a complete campaign.
     let summary = output::summary_json(config, &result, monte_carlo.as_ref(), timings)?;
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;

@@ -1,17 +1,18 @@
 //! The formats of a campaign's outputs: `flights.csv`, `trajectories/flight_<j>.csv` (and
-//! reading it back for the plots), `summary.json` and `monte_carlo.csv`.
+//! reading it back for the plots and the exports), `summary.json` and `monte_carlo.csv`.
 
 use super::config::{self, CampaignConfig};
 use super::outdir;
 use super::run::{CampaignResult, EventRecord, FlightSummary, Trajectory};
 use super::stats::MonteCarlo;
-use anyhow::{Context, Result, bail};
-use ilc_dynamics::vertical::{H, NX, X};
+use anyhow::{Context, Result, anyhow, bail};
+use ilc_atmosphere::speed;
+use ilc_dynamics::vertical::{H, NX, V, X};
 use ilc_planner::Reference;
 use ilc_planner::procedure::Route;
 use serde_json::json;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The state columns' names, in the layout of `ilc_dynamics::vertical`.
 const STATE_NAMES: [&str; NX] = ["tas_m_s", "gamma_rad", "x_m", "h_m", "mass_kg"];
@@ -89,11 +90,11 @@ fn event_columns() -> impl Iterator<Item = (&'static str, &'static str)> {
         .chain(["thrust_max", "thrust_idle"].map(|key| (saturated, key)))
 }
 
-/// The true aircraft's ground track at sample `k` of `states` (`dt_s` apart) on `route`:
-/// latitude and longitude (deg, WGS84) of its along-track position, the track (deg true),
-/// and its ground speed and vertical rate (m/s) as the change of the along-track position
-/// and of the altitude over the neighbouring samples (central, one-sided at the ends).
-fn ground_track(route: &Route, states: &[[f64; NX]], dt_s: f64, k: usize) -> [f64; 5] {
+/// The ground track at sample `k` of `states` (`dt_s` apart) on `route`: latitude and
+/// longitude (deg, WGS84) of its along-track position, the track (deg true), and its ground
+/// speed and vertical rate (m/s) as the change of the along-track position and of the
+/// altitude over the neighbouring samples (central, one-sided at the ends).
+pub fn ground_track(route: &Route, states: &[[f64; NX]], dt_s: f64, k: usize) -> [f64; 5] {
     let (position, track_deg) = route.position_at(states[k][X]);
     let (before, after) = (k.saturating_sub(1), (k + 1).min(states.len() - 1));
     let span_s = (after - before) as f64 * dt_s;
@@ -103,8 +104,19 @@ fn ground_track(route: &Route, states: &[[f64; NX]], dt_s: f64, k: usize) -> [f6
     [position.lat_deg, position.lon_deg, track_deg, rate(X), rate(H)]
 }
 
+/// The Mach number and calibrated airspeed (m/s) of a state in an atmosphere `isa_dev_k`
+/// from ISA.
+pub fn air_data(state: &[f64; NX], isa_dev_k: f64) -> [f64; 2] {
+    let (tas, alt) = (state[V], state[H]);
+    [speed::tas_to_mach(tas, alt, isa_dev_k), speed::tas_to_cas(tas, alt, isa_dev_k)]
+}
+
+/// The names of the air data columns of a trajectory file: the true aircraft's Mach number
+/// and CAS, and the flight's temperature deviation they are computed in.
+pub const AIR_DATA: [&str; 3] = ["true_mach", "true_cas_m_s", "true_isa_dev_k"];
+
 /// The names of the ground-track columns of a trajectory file.
-const GROUND_TRACK: [&str; 5] = [
+pub const GROUND_TRACK: [&str; 5] = [
     "true_latitude_deg",
     "true_longitude_deg",
     "true_track_deg",
@@ -112,18 +124,22 @@ const GROUND_TRACK: [&str; 5] = [
     "true_vertical_rate_m_s",
 ];
 
+/// The prefixes of the four state blocks of a trajectory file, in order.
+const STATE_BLOCKS: [&str; 4] = ["true", "measured", "reference", "handed_reference"];
+
 /// `trajectories/flight_<j>.csv`: the flight's true and measured states, applied inputs, the
-/// planned reference it is judged against and the reference handed to it at its gate; and
-/// the true aircraft's ground track on the procedure's `route` (empty without one).
+/// planned reference it is judged against and the reference handed to it at its gate; the
+/// true aircraft's Mach number and CAS; and its ground track on the procedure's `route`
+/// (empty without one).
 pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> String {
     let mut out = String::from("t_s");
-    for prefix in ["true", "measured", "reference", "handed_reference"] {
+    for prefix in STATE_BLOCKS {
         for name in STATE_NAMES {
             let _ = write!(out, ",{prefix}_{name}");
         }
     }
     out.push_str(",thrust_n,cl,reference_thrust_n,reference_cl");
-    for name in GROUND_TRACK {
+    for name in AIR_DATA.iter().chain(&GROUND_TRACK) {
         let _ = write!(out, ",{name}");
     }
     out.push('\n');
@@ -140,6 +156,8 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> S
         let input = f.applied_inputs.get(k).map_or([f64::NAN; 2], |u| *u);
         let planned = r.inputs.get(k).map_or([f64::NAN; 2], |u| *u);
         let _ = write!(out, ",{},{},{},{}", input[0], input[1], planned[0], planned[1]);
+        let [mach, cas] = air_data(&f.true_states[k], f.isa_dev_k);
+        let _ = write!(out, ",{mach},{cas},{}", f.isa_dev_k);
         match route {
             Some(route) => {
                 for v in ground_track(route, &f.true_states, r.dt_s, k) {
@@ -153,43 +171,87 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> S
     out
 }
 
-/// Reads back what the plots draw of a flight from its trajectory file (as
-/// [`trajectory_csv`] wrote it; Rust prints every `f64` so that it parses back exactly):
-/// the true and measured states, the applied inputs and, if the update at its gate gave one,
-/// the reference handed to it.
-pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory> {
-    let path = outdir::trajectory_path(out, flight.j);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    // The states and inputs; the ground-track columns after them are not drawn.
-    let columns = 1 + 4 * NX + 4;
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .enumerate()
-        .map(|(i, line)| {
-            let row: Vec<f64> =
-                line.split(',').take(columns).filter_map(|c| c.parse().ok()).collect();
-            if row.len() != columns {
-                bail!("{}: row {}: expected {columns} numbers", path.display(), i + 2);
-            }
-            Ok(row)
-        })
-        .collect::<Result<_>>()?;
-    let block =
-        |row: &[f64], b: usize| -> [f64; NX] { std::array::from_fn(|i| row[1 + b * NX + i]) };
-    let inputs = 1 + 4 * NX;
-    Ok(Trajectory {
-        true_states: rows.iter().map(|r| block(r, 0)).collect(),
-        measured: rows.iter().map(|r| block(r, 1)).collect(),
-        applied_inputs: rows
+/// The columns of a trajectory file as read back, by name (as [`trajectory_csv`] wrote them;
+/// Rust prints every `f64` so that it parses back exactly, and an empty cell is NaN).
+pub struct TrajectoryFile {
+    path: PathBuf,
+    names: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl TrajectoryFile {
+    /// Reads flight `j`'s trajectory file of the output directory `out`.
+    pub fn read(out: &Path, j: usize) -> Result<Self> {
+        let path = outdir::trajectory_path(out, j);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let mut lines = text.lines();
+        let names: Vec<String> =
+            lines.next().unwrap_or_default().split(',').map(str::to_owned).collect();
+        let rows = lines
+            .enumerate()
+            .map(|(i, line)| {
+                let row: Vec<f64> = line
+                    .split(',')
+                    .map(|c| if c.is_empty() { Ok(f64::NAN) } else { c.parse() })
+                    .collect::<Result<_, _>>()
+                    .map_err(|e| anyhow!("{}: row {}: {e}", path.display(), i + 2))?;
+                if row.len() != names.len() {
+                    bail!(
+                        "{}: row {}: expected {} cells, as the header has",
+                        path.display(),
+                        i + 2,
+                        names.len()
+                    );
+                }
+                Ok(row)
+            })
+            .collect::<Result<_>>()?;
+        Ok(Self { path, names, rows })
+    }
+
+    /// The number of rows (samples).
+    pub fn samples(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// The column `name`, every sample.
+    pub fn column(&self, name: &str) -> Result<Vec<f64>> {
+        let Some(i) = self.names.iter().position(|n| n == name) else {
+            bail!("{}: no column {name}", self.path.display());
+        };
+        Ok(self.rows.iter().map(|r| r[i]).collect())
+    }
+
+    /// The state block `prefix` (`true`, `measured`, ...), every sample.
+    fn states(&self, prefix: &str) -> Result<Vec<[f64; NX]>> {
+        let columns = STATE_NAMES
             .iter()
-            .take(rows.len().saturating_sub(1))
-            .map(|r| [r[inputs], r[inputs + 1]])
+            .map(|n| self.column(&format!("{prefix}_{n}")))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((0..self.samples()).map(|k| std::array::from_fn(|i| columns[i][k])).collect())
+    }
+}
+
+/// Reads back what the plots draw of a flight from its trajectory file: the true and
+/// measured states, the applied inputs and, if the update at its gate gave one, the
+/// reference handed to it.
+pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory> {
+    let file = TrajectoryFile::read(out, flight.j)?;
+    let inputs = [file.column("thrust_n")?, file.column("cl")?];
+    let isa_dev_k = file.column(AIR_DATA[2])?.first().copied().unwrap_or(f64::NAN);
+    Ok(Trajectory {
+        true_states: file.states(STATE_BLOCKS[0])?,
+        measured: file.states(STATE_BLOCKS[1])?,
+        applied_inputs: (0..file.samples().saturating_sub(1))
+            .map(|k| [inputs[0][k], inputs[1][k]])
             .collect(),
-        handed_reference: flight
-            .has_handed_reference
-            .then(|| rows.iter().map(|r| block(r, 3)).collect()),
+        handed_reference: if flight.has_handed_reference {
+            Some(file.states(STATE_BLOCKS[3])?)
+        } else {
+            None
+        },
+        isa_dev_k,
     })
 }
 

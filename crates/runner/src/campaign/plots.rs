@@ -45,7 +45,7 @@ const MAX_LABELLED_FLIGHTS: usize = 10;
 /// How many flights of a long campaign get a legend entry.
 const LABELLED_OF_MANY: usize = 7;
 /// Dash and gap of dashed lines, px.
-const DASH_PX: (u32, u32) = (9, 6);
+pub(crate) const DASH_PX: (u32, u32) = (9, 6);
 
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
@@ -154,7 +154,7 @@ impl Curve {
 /// The colour of flight `index` (from 0) of `count`: a viridis-like gradient from dark purple
 /// (first flight) to green (last), stopping before viridis' yellow, which is hard to see on
 /// white.
-fn flight_colour(index: usize, count: usize) -> RGBColor {
+pub(crate) fn flight_colour(index: usize, count: usize) -> RGBColor {
     const ANCHORS: [(f64, f64, f64); 4] =
         [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0)];
     let s = if count > 1 { index as f64 / (count - 1) as f64 } else { 0.0 };
@@ -168,7 +168,7 @@ fn flight_colour(index: usize, count: usize) -> RGBColor {
 
 /// The flights (indices from 0 of `count`) that get a legend entry: all of a few, else the
 /// first, the last and evenly spaced ones between.
-fn labelled_flights(count: usize) -> Vec<usize> {
+pub(crate) fn labelled_flights(count: usize) -> Vec<usize> {
     if count <= MAX_LABELLED_FLIGHTS {
         return (0..count).collect();
     }
@@ -217,7 +217,7 @@ fn path_km_m(states: &[[f64; NX]]) -> Vec<(f64, f64)> {
 
 /// The range of the finite `values` widened by 4 % each side; a single value gets a range
 /// around it, no value the range 0..1.
-fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     let (low, high) = values
         .into_iter()
         .filter(|v| v.is_finite())
@@ -256,7 +256,7 @@ fn flight_tick_label(value: f64) -> String {
 
 /// The corner of the plot holding the fewest of `points` (in axis units, a log axis as log10),
 /// for the legend; ties go to the upper right, then lower right, upper left, lower left.
-fn emptiest_corner(
+pub(crate) fn emptiest_corner(
     points: impl IntoIterator<Item = (f64, f64)>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
@@ -317,6 +317,7 @@ macro_rules! draw_legend {
             .draw()?
     };
 }
+pub(crate) use draw_legend;
 
 /// A panel of curves over linear axes, with a caption, axis descriptions and a legend.
 fn line_panel(
@@ -816,6 +817,7 @@ mod tests {
             ),
             true_states,
             applied_inputs,
+            isa_dev_k: 0.0,
         };
         FlightRecord { summary, trajectory: Some(trajectory) }
     }

@@ -55,6 +55,10 @@ fn a_bad_campaign_file_names_the_file_line_and_key_and_writes_nothing() {
         ("zero-flights", "flights = 10", "flights = 0", "flights = 0 => flights: expected at least 1"),
         ("zero-floor", "flights = 20", "flights = 0", "flights = 0 => noise_floor.flights: expected at least 1"),
         ("norm", "norm = \"l2\"", "norm = \"l7\"", "norm => learning.norm: \"l7\": expected \"l1\", \"l2\" or \"linf\""),
+        ("local-start", "seed = 2026", "seed = 2026\nstart_time = 2026-01-15T07:00:00", "start_time => start_time: 2026-01-15T07:00:00: expected a date and time with its UTC offset, e.g. 2026-01-15T07:00:00Z"),
+        ("date-start", "seed = 2026", "seed = 2026\nstart_time = 2026-01-15", "start_time => start_time: 2026-01-15: expected a date and time with its UTC offset"),
+        ("text-start", "seed = 2026", "seed = 2026\nstart_time = \"2026-01-15T07:00:00Z\"", "start_time => start_time: invalid type: string \"2026-01-15T07:00:00Z\", expected a TOML datetime"),
+        ("interval", "seed = 2026", "seed = 2026\ndeparture_interval_s = -60.0", "departure_interval_s => departure_interval_s: -60: expected a time between departures of at least 0 s"),
     ];
     for (case, from, to, expected) in edits {
         check(&dir, "campaign", case, &edit(from, to), expected);

@@ -1,11 +1,12 @@
 //! End-to-end tests of the `ilc` binary: `ilc perf`, `ilc procedure`, `ilc plan` and
 //! `ilc campaign` with their outputs and errors (`cli`), the campaign file's errors
-//! (`config_errors`), failed flights (`faults`), interrupted, resumed and replaced runs
+//! (`config_errors`), the traffic, GeoJSON and map exports (`export`), failed flights (`faults`), interrupted, resumed and replaced runs
 //! (`resume`), and sweeps in shards and their merge (`sweep`).
 
 mod cli;
 mod common;
 mod config_errors;
+mod export;
 mod faults;
 mod resume;
 mod sweep;

@@ -3,8 +3,8 @@
 
 use super::schema::*;
 use super::{
-    AircraftChoice, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy, FlightMode,
-    InitialDeviation, Learning, MeasuredInput, ReferenceSource, ThrustEffectiveness,
+    AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy,
+    FlightMode, InitialDeviation, Learning, MeasuredInput, ReferenceSource, ThrustEffectiveness,
 };
 use anyhow::Result;
 use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
@@ -100,6 +100,30 @@ impl Checker<'_> {
             ));
         }
         Ok(values.get_ref().each_ref().map(|v| *v.get_ref()))
+    }
+
+    /// `start_time`: a TOML offset date-time (`2026-01-15T07:00:00Z`, or with an offset such
+    /// as `+01:00`), as the instant it names; [`DEFAULT_START_TIME`] when absent. A local
+    /// date-time or a date alone names no instant and is an error.
+    pub(super) fn start_time(
+        &self,
+        field: &Field<toml::value::Datetime>,
+    ) -> Result<jiff::Timestamp> {
+        let Some(value) = field else { return Ok(DEFAULT_START_TIME) };
+        let text = value.get_ref().to_string();
+        match value.get_ref().offset {
+            Some(_) => text
+                .parse()
+                .map_err(|e| self.fail(Some(value.span()), "start_time", format!("{text}: {e}"))),
+            None => Err(self.fail(
+                Some(value.span()),
+                "start_time",
+                format!(
+                    "{text}: expected a date and time with its UTC offset, e.g. \
+                     2026-01-15T07:00:00Z (a local time names no instant)"
+                ),
+            )),
+        }
     }
 
     /// A count in `min..=max`.

@@ -25,6 +25,11 @@ use toml::Spanned;
 /// the keyboard before it starts a campaign of years (each flight keeps a record in memory
 /// and a trajectory file on disk).
 pub const MAX_FLIGHTS: usize = 10_000;
+/// `start_time` when the file gives none: an arbitrary day, midnight UTC.
+pub const DEFAULT_START_TIME: jiff::Timestamp = jiff::Timestamp::constant(946_684_800, 0);
+/// `departure_interval_s` when the file gives none: two minutes, a common spacing of
+/// consecutive departures on one SID.
+pub const DEFAULT_DEPARTURE_INTERVAL_S: f64 = 120.0;
 
 /// Default LQR state weights of the tracking controller, per `(V, gamma, x, h, m)` in 1/SI^2:
 /// speed to about 1 m/s, path angle to 0.01 rad, altitude to 10 m, the along-track position
@@ -119,6 +124,12 @@ pub struct CampaignConfig {
     /// The route of the procedure (`procedure`), if any: its fixes give the 4-D time errors
     /// and its legs the course a wind is resolved on without `truth.course_deg`.
     pub route: Option<Route>,
+    /// When flight 1 is at its gate (the first sample of its trajectory), UTC: the
+    /// timestamps of the traffic export start here (`start_time`).
+    pub start_time: jiff::Timestamp,
+    /// The time between consecutive flights' gates, s (`departure_interval_s`): flight `j`
+    /// is at its gate at `start_time + (j - 1) * departure_interval_s`.
+    pub departure_interval_s: f64,
     /// A BADA 3 directory, or the bundled open A320.
     pub bada_dir: Option<PathBuf>,
     /// The aircraft code.
@@ -280,6 +291,14 @@ impl CampaignConfig {
             None => None,
         };
         let reference = checker.reference(&raw.reference)?;
+        let start_time = checker.start_time(&raw.start_time)?;
+        let departure_interval_s = checker.number(
+            &raw.departure_interval_s,
+            "departure_interval_s",
+            DEFAULT_DEPARTURE_INTERVAL_S,
+            check::finite_nonnegative,
+            "a time between departures of at least 0 s",
+        )?;
         let (bada_dir, aircraft_code) = checker.aircraft(raw.aircraft, "aircraft")?;
         let procedure_span = raw.procedure.as_ref().map(Spanned::span).unwrap_or_default();
         let (truth, mass_offset_line, truth_aircraft, truth_effects) =
@@ -302,6 +321,8 @@ impl CampaignConfig {
             flights,
             reference,
             route,
+            start_time,
+            departure_interval_s,
             bada_dir,
             aircraft_code,
             truth,
@@ -317,6 +338,17 @@ impl CampaignConfig {
             file: file.to_owned(),
             mass_offset_line,
         })
+    }
+
+    /// When flight `j` (1-based) is at its gate, s after `start_time`: `(j - 1) *
+    /// departure_interval_s`.
+    pub fn gate_time_s(&self, j: usize) -> f64 {
+        (j - 1) as f64 * self.departure_interval_s
+    }
+
+    /// The code of the aircraft the truth flies: `[truth.aircraft]`'s, else the learner's.
+    pub fn truth_aircraft_code(&self) -> &str {
+        self.truth_aircraft.as_ref().map_or(&self.aircraft_code, |choice| &choice.code)
     }
 
     /// The flights one campaign flies, its floors' included: its own, the noise floor's, and

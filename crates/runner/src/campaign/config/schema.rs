@@ -14,6 +14,9 @@ pub(super) struct Raw {
     pub(super) seed: u64,
     pub(super) flights: Spanned<usize>,
     pub(super) procedure: Field<String>,
+    /// When flight 1 passes its gate: a TOML offset date-time.
+    pub(super) start_time: Field<toml::value::Datetime>,
+    pub(super) departure_interval_s: Field<f64>,
     pub(super) reference: Spanned<RawReference>,
     /// The `[aircraft]` table, the planner configuration's type.
     pub(super) aircraft: Field<ilc_planner::AircraftTable>,

@@ -1,0 +1,298 @@
+//! The exports of a campaign flown on a procedure, for the tools of air-traffic research:
+//! `traffic.csv`, a table in the conventions of the `traffic` library (one row per sample of
+//! every flight and of the reference), and `flights.geojson`, the flown paths and the SID's
+//! fixes for geojson.io, QGIS or kepler.gl.
+//!
+//! Both are built from the flights' trajectory files (so a resumed run exports the flights
+//! flown before its interruption too) and from the reference as planned.
+
+use super::config::CampaignConfig;
+use super::output::{AIR_DATA, GROUND_TRACK, TrajectoryFile, air_data, ground_track};
+use anyhow::{Context, Result};
+use ilc_atmosphere::units::{FPM_M_S, FT_M, KT_M_S};
+use ilc_dynamics::ModelParameters;
+use ilc_dynamics::vertical::{H, V};
+use ilc_planner::Reference;
+use ilc_planner::procedure::Route;
+use jiff::{SignedDuration, Timestamp};
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The traffic table's file name.
+pub const TRAFFIC: &str = "traffic.csv";
+/// The GeoJSON file's name.
+pub const GEOJSON: &str = "flights.geojson";
+
+/// The columns of `traffic.csv`, in the `traffic` library's names and units.
+pub const TRAFFIC_COLUMNS: [&str; 14] = [
+    "timestamp",
+    "flight_id",
+    "icao24",
+    "callsign",
+    "typecode",
+    "latitude",
+    "longitude",
+    "altitude",
+    "groundspeed",
+    "track",
+    "vertical_rate",
+    "mach",
+    "TAS",
+    "CAS",
+];
+
+/// One sample of a track, SI (the exports convert at their edge).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time since the gate, s.
+    pub t_s: f64,
+    /// Latitude, deg (WGS84).
+    pub lat_deg: f64,
+    /// Longitude, deg (WGS84).
+    pub lon_deg: f64,
+    /// Pressure altitude, m.
+    pub alt_m: f64,
+    /// Ground speed, m/s.
+    pub groundspeed_m_s: f64,
+    /// Track, deg true.
+    pub track_deg: f64,
+    /// Vertical rate, m/s.
+    pub vertical_rate_m_s: f64,
+    /// Mach number.
+    pub mach: f64,
+    /// True airspeed, m/s.
+    pub tas_m_s: f64,
+    /// Calibrated airspeed, m/s.
+    pub cas_m_s: f64,
+}
+
+/// The samples of one flight, or of the reference, with what names it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// `<campaign>-<j>`, or `<campaign>-reference`.
+    pub flight_id: String,
+    /// The flight's number, `None` for the reference.
+    pub j: Option<usize>,
+    /// A synthetic ICAO 24-bit address, six hex digits: `f` and the flight's number (0 for
+    /// the reference) in five, so that it is never all digits (which a table reader would
+    /// take for a number). Not the address of a real aircraft.
+    pub icao24: String,
+    /// A synthetic callsign: `ILC` and the flight's number in four digits, `ILCREF` for the
+    /// reference.
+    pub callsign: String,
+    /// The ICAO type designator of the aircraft that flies it.
+    pub typecode: String,
+    /// When the track is at its gate, s after the campaign's `start_time`.
+    pub gate_s: f64,
+    /// The samples, `dt_s` apart from the gate.
+    pub samples: Vec<Sample>,
+}
+
+impl Track {
+    /// Flight `j`'s track, read from its trajectory file in `out`: the true aircraft's.
+    pub fn of_flight(config: &CampaignConfig, out: &Path, j: usize) -> Result<Self> {
+        let file = TrajectoryFile::read(out, j)?;
+        let columns = ["t_s", "true_h_m", "true_tas_m_s"]
+            .into_iter()
+            .chain(GROUND_TRACK)
+            .chain(AIR_DATA.into_iter().take(2))
+            .map(|name| file.column(name))
+            .collect::<Result<Vec<_>>>()?;
+        let samples = (0..file.samples())
+            .map(|k| {
+                let c = |i: usize| columns[i][k];
+                Sample {
+                    t_s: c(0),
+                    alt_m: c(1),
+                    tas_m_s: c(2),
+                    lat_deg: c(3),
+                    lon_deg: c(4),
+                    track_deg: c(5),
+                    groundspeed_m_s: c(6),
+                    vertical_rate_m_s: c(7),
+                    mach: c(8),
+                    cas_m_s: c(9),
+                }
+            })
+            .collect();
+        Ok(Self {
+            flight_id: format!("{}-{j}", config.name),
+            j: Some(j),
+            icao24: format!("f{j:05x}"),
+            callsign: format!("ILC{j:04}"),
+            typecode: config.truth_aircraft_code().to_owned(),
+            gate_s: config.gate_time_s(j),
+            samples,
+        })
+    }
+
+    /// The reference's track on `route`, as planned: the nominal aircraft in the nominal
+    /// atmosphere (ISA, calm air), at flight 1's gate time.
+    pub fn of_reference(config: &CampaignConfig, reference: &Reference, route: &Route) -> Self {
+        let isa_dev_k = ModelParameters::nominal().isa_dev_k;
+        let states = &reference.states;
+        let samples = (0..states.len())
+            .map(|k| {
+                let [lat_deg, lon_deg, track_deg, groundspeed_m_s, vertical_rate_m_s] =
+                    ground_track(route, states, reference.dt_s, k);
+                let [mach, cas_m_s] = air_data(&states[k], isa_dev_k);
+                Sample {
+                    t_s: k as f64 * reference.dt_s,
+                    lat_deg,
+                    lon_deg,
+                    alt_m: states[k][H],
+                    groundspeed_m_s,
+                    track_deg,
+                    vertical_rate_m_s,
+                    mach,
+                    tas_m_s: states[k][V],
+                    cas_m_s,
+                }
+            })
+            .collect();
+        Self {
+            flight_id: format!("{}-reference", config.name),
+            j: None,
+            icao24: format!("f{:05x}", 0),
+            callsign: "ILCREF".to_owned(),
+            typecode: config.aircraft_code.clone(),
+            gate_s: config.gate_time_s(1),
+            samples,
+        }
+    }
+}
+
+/// The reference's track and those of flights `1..=flights` (from their trajectory files in
+/// `out`), in that order.
+pub fn tracks(
+    config: &CampaignConfig,
+    reference: &Reference,
+    route: &Route,
+    out: &Path,
+    flights: usize,
+) -> Result<Vec<Track>> {
+    let mut tracks = vec![Track::of_reference(config, reference, route)];
+    for j in 1..=flights {
+        tracks.push(Track::of_flight(config, out, j)?);
+    }
+    Ok(tracks)
+}
+
+/// `traffic.csv`: one row per sample of every track, in the `traffic` library's columns and
+/// units: `timestamp` ISO 8601 UTC (`start_time` plus the track's gate time plus the sample's
+/// time; whole seconds when every one of them is, else milliseconds), position in degrees,
+/// altitude in ft (pressure altitude), ground speed in kt, track in degrees true, vertical
+/// rate in ft/min, TAS and CAS in kt.
+pub fn traffic_csv(config: &CampaignConfig, dt_s: f64, tracks: &[Track]) -> Result<String> {
+    let start = config.start_time;
+    let whole_seconds = dt_s.fract() == 0.0
+        && config.departure_interval_s.fract() == 0.0
+        && start.subsec_nanosecond() == 0;
+    let precision = if whole_seconds { 0 } else { 3 };
+    let mut out = TRAFFIC_COLUMNS.join(",");
+    out.push('\n');
+    for track in tracks {
+        for s in &track.samples {
+            let timestamp = timestamp(start, track.gate_s + s.t_s).with_context(|| {
+                format!("{}: the timestamp of {} at t = {} s", TRAFFIC, track.flight_id, s.t_s)
+            })?;
+            let _ = writeln!(
+                out,
+                "{timestamp:.precision$},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                track.flight_id,
+                track.icao24,
+                track.callsign,
+                track.typecode,
+                s.lat_deg,
+                s.lon_deg,
+                s.alt_m / FT_M,
+                s.groundspeed_m_s / KT_M_S,
+                s.track_deg,
+                s.vertical_rate_m_s / FPM_M_S,
+                s.mach,
+                s.tas_m_s / KT_M_S,
+                s.cas_m_s / KT_M_S,
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// `start` plus `offset_s` seconds.
+fn timestamp(start: Timestamp, offset_s: f64) -> Result<Timestamp> {
+    let offset = SignedDuration::try_from_secs_f64(offset_s)?;
+    Ok(start.checked_add(offset)?)
+}
+
+/// `flights.geojson`: a FeatureCollection (RFC 7946) of the tracks as LineStrings of
+/// `[longitude, latitude, altitude]` (degrees, pressure altitude in m), with their
+/// `flight_id`, flight number (`null` for the reference), type, and start and end times; and
+/// the departure end of the runway and the route's fixes as Points, each fix with its
+/// along-track distance and constraints (altitudes in m and ft, speed in m/s and kt).
+pub fn geojson(config: &CampaignConfig, route: &Route, tracks: &[Track]) -> Result<Value> {
+    let mut features = Vec::with_capacity(tracks.len() + route.fixes.len() + 1);
+    for track in tracks {
+        let (Some(first), Some(last)) = (track.samples.first(), track.samples.last()) else {
+            continue;
+        };
+        let time = |s: &Sample| -> Result<String> {
+            Ok(timestamp(config.start_time, track.gate_s + s.t_s)?.to_string())
+        };
+        features.push(json!({
+            "type": "Feature",
+            "geometry": {
+                "type": "LineString",
+                "coordinates": track.samples.iter()
+                    .map(|s| [s.lon_deg, s.lat_deg, s.alt_m])
+                    .collect::<Vec<_>>(),
+            },
+            "properties": {
+                "kind": if track.j.is_some() { "flight" } else { "reference" },
+                "flight_id": track.flight_id,
+                "j": track.j,
+                "icao24": track.icao24,
+                "callsign": track.callsign,
+                "typecode": track.typecode,
+                "start": time(first)?,
+                "stop": time(last)?,
+                "altitude_unit": "m (pressure altitude)",
+            },
+        }));
+    }
+    let point = |name: &str, lat: f64, lon: f64, properties: Value| {
+        let mut properties = properties;
+        properties["name"] = json!(name);
+        json!({
+            "type": "Feature",
+            "geometry": {"type": "Point", "coordinates": [lon, lat]},
+            "properties": properties,
+        })
+    };
+    let end = route.departure_end;
+    features.push(point(
+        "departure end",
+        end.lat_deg,
+        end.lon_deg,
+        json!({"kind": "departure_end", "along_track_m": 0.0}),
+    ));
+    let feet = |m: Option<f64>| m.map(|m| m / FT_M);
+    for fix in &route.fixes {
+        features.push(point(
+            &fix.name,
+            fix.lat_deg,
+            fix.lon_deg,
+            json!({
+                "kind": "fix",
+                "along_track_m": fix.along_track_m,
+                "min_alt_m": fix.min_alt_m,
+                "max_alt_m": fix.max_alt_m,
+                "min_alt_ft": feet(fix.min_alt_m),
+                "max_alt_ft": feet(fix.max_alt_m),
+                "max_speed_cas_m_s": fix.max_speed_cas_m_s,
+                "max_speed_cas_kt": fix.max_speed_cas_m_s.map(|v| v / KT_M_S),
+            }),
+        ));
+    }
+    Ok(json!({"type": "FeatureCollection", "features": features}))
+}
