@@ -13,8 +13,11 @@ mod perf;
 mod plan;
 mod procedure;
 mod sweep;
+// Wired into the campaign file by the weather readers (in progress).
 #[cfg(test)]
 mod testing;
+#[allow(dead_code)]
+mod weather;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
