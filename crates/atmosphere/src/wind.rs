@@ -307,6 +307,150 @@ impl WindField for BoundaryLayerWind {
     }
 }
 
+/// A wind tabulated along a route: on a grid of along-track distances, pressure altitudes
+/// and times, interpolated linearly in each (trilinear), as a weather file's field sampled
+/// at the route's positions gives it.
+///
+/// The north and east components are interpolated (as in [`WindProfile`]), and the vertical
+/// gradient is that of the interpolant: constant between two altitudes at a given distance
+/// and time, zero outside the altitudes, where the end altitudes' wind holds. Outside the
+/// distances and times the end values hold too. A query's time is the time since the start
+/// of the flight; the field reads it at `start_s` (see [`WindModel::starting_at`]) after its
+/// own origin, so that consecutive flights meet the weather of their own departure time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlongTrackWind {
+    along_track_m: Vec<f64>,
+    alt_m: Vec<f64>,
+    time_s: Vec<f64>,
+    /// North components, index `(t * along + x) * alts + h`.
+    north_m_s: Vec<f64>,
+    /// East components, the same layout.
+    east_m_s: Vec<f64>,
+    /// The flight's start on the field's time axis, s.
+    start_s: f64,
+}
+
+/// Where a value lies on one axis: the lower node, the fraction towards the next one (zero
+/// at or below the first node, one at or above the last), and, strictly inside the axis,
+/// the inverse of the segment's length (the slope's factor).
+struct Located<S> {
+    lower: usize,
+    upper: usize,
+    fraction: S,
+    inverse_span: Option<f64>,
+}
+
+fn locate<S: Scalar>(axis: &[f64], q: S) -> Located<S> {
+    let n = axis.len();
+    let held = |i: usize| Located { lower: i, upper: i, fraction: S::cst(0.0), inverse_span: None };
+    if n == 1 || q.value() <= axis[0] {
+        return held(0);
+    }
+    if q.value() >= axis[n - 1] {
+        return held(n - 1);
+    }
+    // The first node strictly above q; the guards make 1 <= upper <= n - 1.
+    let upper = axis.partition_point(|&a| a <= q.value());
+    let lower = upper - 1;
+    let span = axis[upper] - axis[lower];
+    Located { lower, upper, fraction: (q - axis[lower]) / span, inverse_span: Some(1.0 / span) }
+}
+
+impl AlongTrackWind {
+    /// A field on the axes `along_track_m`, `alt_m` and `time_s` (each non-empty, finite and
+    /// strictly increasing), with `north_m_s` and `east_m_s` given for every node in the
+    /// layout `(t * along_track_m.len() + x) * alt_m.len() + h`, all finite.
+    pub fn new(
+        along_track_m: Vec<f64>,
+        alt_m: Vec<f64>,
+        time_s: Vec<f64>,
+        north_m_s: Vec<f64>,
+        east_m_s: Vec<f64>,
+    ) -> Result<Self, WindError> {
+        for (name, axis) in
+            [("along-track distance", &along_track_m), ("altitude", &alt_m), ("time", &time_s)]
+        {
+            if axis.is_empty() {
+                return Err(WindError::EmptyProfile);
+            }
+            for (i, value) in axis.iter().enumerate() {
+                finite(&format!("{name} {i}"), *value)?;
+                if i > 0 && *value <= axis[i - 1] {
+                    return Err(WindError::OutOfRange {
+                        field: format!("{name} {i}"),
+                        expected: "strictly above the one before",
+                        value: *value,
+                    });
+                }
+            }
+        }
+        let nodes = along_track_m.len() * alt_m.len() * time_s.len();
+        for (name, values) in [("north component", &north_m_s), ("east component", &east_m_s)] {
+            if values.len() != nodes {
+                return Err(WindError::OutOfRange {
+                    field: format!("the number of {name}s"),
+                    expected: "one per node of the axes",
+                    value: values.len() as f64,
+                });
+            }
+            for (k, value) in values.iter().enumerate() {
+                finite(&format!("{name} {k}"), *value)?;
+            }
+        }
+        Ok(Self { along_track_m, alt_m, time_s, north_m_s, east_m_s, start_s: 0.0 })
+    }
+
+    /// The field's altitudes, m.
+    pub fn altitudes_m(&self) -> &[f64] {
+        &self.alt_m
+    }
+
+    /// The field's times, s.
+    pub fn times_s(&self) -> &[f64] {
+        &self.time_s
+    }
+
+    fn index(&self, t: usize, x: usize, h: usize) -> usize {
+        (t * self.along_track_m.len() + x) * self.alt_m.len() + h
+    }
+
+    fn scaled(&self, factor: f64) -> Self {
+        Self {
+            north_m_s: self.north_m_s.iter().map(|n| n * factor).collect(),
+            east_m_s: self.east_m_s.iter().map(|e| e * factor).collect(),
+            ..self.clone()
+        }
+    }
+}
+
+impl WindField for AlongTrackWind {
+    fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S> {
+        let x = locate(&self.along_track_m, query.along_track_m);
+        let h = locate(&self.alt_m, query.alt_m);
+        let t = locate(&self.time_s, query.time_s + self.start_s);
+        let one = S::cst(1.0);
+        let zero = S::cst(0.0);
+        let (mut north, mut east, mut d_north, mut d_east) = (zero, zero, zero, zero);
+        // The four (time, distance) corners, each with its weight; along altitude, the value
+        // between the two altitudes and its slope.
+        for (ti, wt) in [(t.lower, one - t.fraction), (t.upper, t.fraction)] {
+            for (xi, wx) in [(x.lower, one - x.fraction), (x.upper, x.fraction)] {
+                let w = wt * wx;
+                let (lo, hi) = (self.index(ti, xi, h.lower), self.index(ti, xi, h.upper));
+                let (n_lo, n_hi) = (self.north_m_s[lo], self.north_m_s[hi]);
+                let (e_lo, e_hi) = (self.east_m_s[lo], self.east_m_s[hi]);
+                north += w * (h.fraction * (n_hi - n_lo) + n_lo);
+                east += w * (h.fraction * (e_hi - e_lo) + e_lo);
+                if let Some(inverse) = h.inverse_span {
+                    d_north += w * ((n_hi - n_lo) * inverse);
+                    d_east += w * ((e_hi - e_lo) * inverse);
+                }
+            }
+        }
+        Wind::from_north_east(north, east, d_north, d_east, query.course_rad)
+    }
+}
+
 /// Any of the wind fields of this crate, for configuration-driven use.
 #[derive(Clone, Debug, PartialEq)]
 pub enum WindModel {
@@ -316,6 +460,8 @@ pub enum WindModel {
     Profile(WindProfile),
     /// A boundary-layer law.
     BoundaryLayer(BoundaryLayerWind),
+    /// A field tabulated along a route, in altitude and in time (a weather file's).
+    AlongTrack(AlongTrackWind),
 }
 
 impl Default for WindModel {
@@ -344,7 +490,23 @@ impl WindModel {
                 speed_ref_m_s: b.speed_ref_m_s * factor,
                 ..*b
             }),
+            Self::AlongTrack(a) => Self::AlongTrack(a.scaled(factor)),
         }
+    }
+
+    /// The same field for a flight that starts `start_s` after the field's time origin: a
+    /// query's time (since the start of the flight) is read at `start_s` later in the
+    /// field. Only a field that varies in time ([`AlongTrackWind`]) changes.
+    pub fn starting_at(&self, start_s: f64) -> Self {
+        match self {
+            Self::AlongTrack(a) => Self::AlongTrack(AlongTrackWind { start_s, ..a.clone() }),
+            other => other.clone(),
+        }
+    }
+
+    /// Whether the field changes with time.
+    pub fn varies_in_time(&self) -> bool {
+        matches!(self, Self::AlongTrack(a) if a.time_s.len() > 1)
     }
 }
 
@@ -354,6 +516,7 @@ impl WindField for WindModel {
             Self::Calm(w) => w.wind(query),
             Self::Profile(w) => w.wind(query),
             Self::BoundaryLayer(w) => w.wind(query),
+            Self::AlongTrack(w) => w.wind(query),
         }
     }
 }
@@ -563,6 +726,129 @@ mod tests {
         }
         assert_eq!(WindModel::default().scaled(2.0), WindModel::default());
         assert_eq!(models[0].scaled(0.0), WindModel::default());
+    }
+
+    /// A field multilinear in (distance, altitude, time), which trilinear interpolation
+    /// reproduces exactly between the nodes: north `1 + 2e-4 x - 3e-3 h + 1e-3 t + 1e-10 x h
+    /// t`, east `-4 + 1e-4 x + 2e-3 h - 2e-3 t`, on uneven axes.
+    fn multilinear() -> (AlongTrackWind, impl Fn(f64, f64, f64) -> [f64; 4]) {
+        let xs = vec![0.0, 5_000.0, 12_000.0, 30_000.0];
+        let hs = vec![100.0, 900.0, 3_000.0];
+        let ts = vec![0.0, 3_600.0];
+        let exact = |x: f64, h: f64, t: f64| {
+            let north = 1.0 + 2e-4 * x - 3e-3 * h + 1e-3 * t + 1e-10 * x * h * t;
+            let east = -4.0 + 1e-4 * x + 2e-3 * h - 2e-3 * t;
+            [north, east, -3e-3 + 1e-10 * x * t, 2e-3]
+        };
+        let (mut north, mut east) = (Vec::new(), Vec::new());
+        for &t in &ts {
+            for &x in &xs {
+                for &h in &hs {
+                    let [n, e, _, _] = exact(x, h, t);
+                    north.push(n);
+                    east.push(e);
+                }
+            }
+        }
+        (AlongTrackWind::new(xs, hs, ts, north, east).expect("valid"), exact)
+    }
+
+    #[test]
+    fn an_along_track_field_interpolates_trilinearly_with_the_interpolants_gradient() {
+        let (field, exact) = multilinear();
+        let course = deg(30.0);
+        for (x, h, t) in
+            [(2_500.0, 500.0, 100.0), (20_000.0, 2_000.0, 3_000.0), (5_000.0, 900.0, 0.0)]
+        {
+            let wind = field.wind(&WindQuery {
+                alt_m: h,
+                along_track_m: x,
+                time_s: t,
+                course_rad: course,
+            });
+            let [n, e, dn, de] = exact(x, h, t);
+            let expected = Wind::from_north_east(n, e, dn, de, course);
+            assert_relative_eq!(wind.along_m_s, expected.along_m_s, max_relative = 1e-12);
+            assert_relative_eq!(wind.cross_m_s, expected.cross_m_s, max_relative = 1e-12);
+            assert_relative_eq!(
+                wind.d_along_d_alt_per_s,
+                expected.d_along_d_alt_per_s,
+                max_relative = 1e-12
+            );
+            assert_relative_eq!(
+                wind.d_cross_d_alt_per_s,
+                expected.d_cross_d_alt_per_s,
+                max_relative = 1e-12
+            );
+            // The gradient is the dual-number derivative of the interpolant (off the nodes).
+            if h != 900.0 {
+                let (_, d_along) = first_derivative(
+                    |h: Dual64| {
+                        field
+                            .wind(&WindQuery {
+                                alt_m: h,
+                                along_track_m: Dual64::from(x),
+                                time_s: Dual64::from(t),
+                                course_rad: course,
+                            })
+                            .along_m_s
+                    },
+                    h,
+                );
+                assert_relative_eq!(wind.d_along_d_alt_per_s, d_along, max_relative = 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn an_along_track_field_holds_its_end_values_and_reads_a_flights_start_later() {
+        let (field, exact) = multilinear();
+        let query = |x: f64, h: f64, t: f64| WindQuery {
+            alt_m: h,
+            along_track_m: x,
+            time_s: t,
+            course_rad: 0.0,
+        };
+        // Above the top altitude and beyond the last distance and time: the end nodes'
+        // wind, no vertical gradient. On a northbound track along is north, cross east.
+        let wind = field.wind(&query(50_000.0, 9_000.0, 7_200.0));
+        let [n, e, _, _] = exact(30_000.0, 3_000.0, 3_600.0);
+        assert_relative_eq!(wind.along_m_s, n, max_relative = 1e-12);
+        assert_relative_eq!(wind.cross_m_s, e, max_relative = 1e-12);
+        assert_eq!((wind.d_along_d_alt_per_s, wind.d_cross_d_alt_per_s), (0.0, 0.0));
+        let below = field.wind(&query(1_000.0, -200.0, 10.0));
+        assert_relative_eq!(below.along_m_s, exact(1_000.0, 100.0, 10.0)[0], max_relative = 1e-12);
+        // A flight that starts 1000 s later meets at its time 500 s the field's 1500 s.
+        let later = WindModel::AlongTrack(field.clone()).starting_at(1_000.0);
+        let moved = later.wind(&query(8_000.0, 1_500.0, 500.0));
+        let direct = field.wind(&query(8_000.0, 1_500.0, 1_500.0));
+        assert_eq!(moved, direct);
+        assert!(later.varies_in_time());
+        // Scaling scales every component and gradient.
+        let double =
+            WindModel::AlongTrack(field.clone()).scaled(2.0).wind(&query(8_000.0, 1_500.0, 20.0));
+        let single = field.wind(&query(8_000.0, 1_500.0, 20.0));
+        assert_relative_eq!(double.along_m_s, 2.0 * single.along_m_s, max_relative = 1e-12);
+        assert_relative_eq!(
+            double.d_cross_d_alt_per_s,
+            2.0 * single.d_cross_d_alt_per_s,
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn an_along_track_field_rejects_bad_axes_and_values() {
+        let ok = || (vec![0.0, 1.0], vec![0.0, 10.0], vec![0.0], vec![0.0; 4], vec![0.0; 4]);
+        let (x, h, t, n, e) = ok();
+        assert!(AlongTrackWind::new(x, h, t, n, e).is_ok());
+        let (_, h, t, n, e) = ok();
+        assert!(AlongTrackWind::new(vec![1.0, 1.0], h, t, n, e).is_err());
+        let (x, h, t, _, e) = ok();
+        assert!(AlongTrackWind::new(x, h, t, vec![0.0; 3], e).is_err());
+        let (x, h, t, n, _) = ok();
+        assert!(AlongTrackWind::new(x, h, t, n, vec![0.0, 0.0, f64::NAN, 0.0]).is_err());
+        let (x, h, _, n, e) = ok();
+        assert!(AlongTrackWind::new(x, h, Vec::new(), n, e).is_err());
     }
 
     #[test]

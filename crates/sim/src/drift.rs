@@ -36,11 +36,16 @@ pub struct FlightDrift {
     pub wind_direction_rad: f64,
     /// Added to the scenario's temperature deviation, K.
     pub isa_dev_k: f64,
+    /// Where the flight starts on the time axis of a wind that changes with time (a weather
+    /// file's), s: its departure after the first flight's. The random walk leaves it at 0;
+    /// the campaign sets each flight's.
+    pub start_s: f64,
 }
 
 impl FlightDrift {
     /// No drift: the scenario's truth itself.
-    pub const NONE: Self = Self { wind_scale: 1.0, wind_direction_rad: 0.0, isa_dev_k: 0.0 };
+    pub const NONE: Self =
+        Self { wind_scale: 1.0, wind_direction_rad: 0.0, isa_dev_k: 0.0, start_s: 0.0 };
 }
 
 impl DriftSettings {

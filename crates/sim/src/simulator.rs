@@ -323,6 +323,10 @@ impl Simulator {
         // The wind is resolved on the course: veering it by a turns it a further from the
         // course, as turning the course back by a would.
         truth.params.course = truth.params.course.turned(-drift.wind_direction_rad);
+        // A wind that changes with time is read from the flight's own start on.
+        if truth.params.wind.varies_in_time() {
+            truth.params.wind = truth.params.wind.starting_at(drift.start_s);
+        }
         FlightModel::new(truth, conditions.wind_scale).with_effects(&self.effects)
     }
 
@@ -588,7 +592,7 @@ mod tests {
         let sim = Simulator::new(aircraft, Scenario { truth, noise }, Discretization::new(2.0))
             .expect("valid")
             .without_noise();
-        let drift = FlightDrift { wind_scale: 1.0, wind_direction_rad: 0.0, isa_dev_k: 1.5 };
+        let drift = FlightDrift { isa_dev_k: 1.5, ..FlightDrift::NONE };
         let x0 = [110.0, 0.1, 0.0, 600.0, 65_000.0];
         let inputs = vec![[110e3, 0.9]; 5];
         let flight = sim.fly_drifted(&x0, 5, &mut Feedforward(&inputs), 7, &drift);

@@ -118,7 +118,7 @@ fn a_drifted_flight_is_the_flight_of_the_drifted_truth() {
     assert_eq!(bits(&fly_drifted(windy_truth(), all_noise(), &FlightDrift::NONE)), bits(&plain));
     // A drift of the temperature and of the wind direction is the flight of a truth that is
     // warmer by as much and whose wind is resolved on a course turned back by as much.
-    let drift = FlightDrift { wind_scale: 1.0, wind_direction_rad: 0.3, isa_dev_k: 4.0 };
+    let drift = FlightDrift { wind_direction_rad: 0.3, isa_dev_k: 4.0, ..FlightDrift::NONE };
     let moved = ModelParameters {
         isa_dev_k: windy_truth().isa_dev_k + 4.0,
         course: windy_truth().course.turned(-0.3),
@@ -140,6 +140,52 @@ fn a_drifted_flight_is_the_flight_of_the_drifted_truth() {
         1.25 * base.conditions.wind_scale,
         max_relative = 1e-15
     );
+}
+
+#[test]
+fn a_flight_that_starts_later_meets_the_weather_of_its_own_time() {
+    use ilc_atmosphere::wind::AlongTrackWind;
+    use ilc_sim::{Feedforward, FlightDrift};
+    let reference = reference();
+    let seed = flight_seed(5, 2);
+    // A westerly along the track that doubles from 06:00 to 07:00 (times 0 and 3600 s),
+    // stronger with altitude; the second hour alone as a field of one time.
+    let (xs, hs) = (vec![0.0, 200_000.0], vec![0.0, 12_000.0]);
+    let hour = |factor: f64| -> (Vec<f64>, Vec<f64>) {
+        let east = [5.0, 12.0, 6.0, 14.0].map(|e| e * factor).to_vec();
+        (vec![1.0; 4], east)
+    };
+    let (n1, e1) = hour(1.0);
+    let (n2, e2) = hour(2.0);
+    let both = AlongTrackWind::new(
+        xs.clone(),
+        hs.clone(),
+        vec![0.0, 3600.0],
+        [n1, n2.clone()].concat(),
+        [e1, e2.clone()].concat(),
+    )
+    .expect("valid");
+    let second = AlongTrackWind::new(xs, hs, vec![0.0], n2, e2).expect("valid");
+    let truth = |wind: AlongTrackWind| ModelParameters {
+        wind: WindModel::AlongTrack(wind),
+        ..windy_truth()
+    };
+    let fly = |truth: ModelParameters, drift: &FlightDrift| {
+        let sim = simulator(&reference, truth, NoiseSettings::none());
+        let mut inputs = Feedforward(&reference.inputs);
+        bits(&sim.fly_drifted(
+            &reference.states[0],
+            reference.inputs.len(),
+            &mut inputs,
+            seed,
+            drift,
+        ))
+    };
+    // A flight starting at 07:00 flies the second hour's weather, bit for bit; one starting
+    // at 06:00 does not.
+    let later = FlightDrift { start_s: 3600.0, ..FlightDrift::NONE };
+    assert_eq!(fly(truth(both.clone()), &later), fly(truth(second.clone()), &FlightDrift::NONE));
+    assert_ne!(fly(truth(both), &FlightDrift::NONE), fly(truth(second), &FlightDrift::NONE));
 }
 
 #[test]
