@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 16] = [
+pub const SCENARIOS: [&str; 17] = [
     "default",
     "l1",
     "linf",
@@ -29,6 +29,7 @@ pub const SCENARIOS: [&str; 16] = [
     "gate-variation",
     "realistic",
     "cold-heavy",
+    "realistic-weather",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are

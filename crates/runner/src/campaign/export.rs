@@ -296,3 +296,46 @@ pub fn geojson(config: &CampaignConfig, route: &Route, tracks: &[Track]) -> Resu
     }
     Ok(json!({"type": "FeatureCollection", "features": features}))
 }
+
+/// `summary.json`'s `weather`: the truth's weather file and what its edges did to flights
+/// `1..=flights` (from their trajectory files in `out`): per flight, the samples below the
+/// lowest level and above the highest (where the end level's wind holds) and beyond the
+/// along-track distance the grid covers (where the last covered sample's wind holds).
+pub fn weather_report(
+    config: &CampaignConfig,
+    out: &Path,
+    flights: usize,
+) -> Result<Option<Value>> {
+    let Some(weather) = &config.weather else { return Ok(None) };
+    let (lowest, highest) = (weather.levels_m[0], weather.levels_m[weather.levels_m.len() - 1]);
+    let mut per_flight = Vec::with_capacity(flights);
+    for j in 1..=flights {
+        let file = TrajectoryFile::read(out, j)?;
+        let (h, x) = (file.column("true_h_m")?, file.column("true_x_m")?);
+        let count = |f: &dyn Fn(usize) -> bool| (0..h.len()).filter(|&k| f(k)).count();
+        per_flight.push(json!({
+            "j": j,
+            "samples_below_lowest_level": count(&|k| h[k] < lowest),
+            "samples_above_highest_level": count(&|k| h[k] > highest),
+            "samples_beyond_grid": count(&|k| x[k] > weather.covered_m),
+        }));
+    }
+    let times: Vec<String> = weather
+        .times_s
+        .iter()
+        .map(|s| timestamp(config.start_time, *s).map(|t| t.to_string()))
+        .collect::<Result<_>>()?;
+    let isa_dev = weather.isa_dev_k.as_ref().map(|d| {
+        let (low, high) =
+            d.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        json!([low, high])
+    });
+    Ok(Some(json!({
+        "source": weather.source,
+        "times": times,
+        "levels_m": weather.levels_m,
+        "covered_along_track_m": weather.covered_m,
+        "isa_dev_k_range_along_route": isa_dev,
+        "flights": per_flight,
+    })))
+}

@@ -62,7 +62,8 @@ struct Arrow {
 
 impl Map<'_> {
     /// The wind arrows: [`WIND_ARROWS`] points evenly along the reference's along-track span,
-    /// each at the reference's altitude there; none in calm air.
+    /// each at the reference's altitude there, at flight 1's gate time (the time origin of
+    /// a weather file's wind); none in calm air.
     fn arrows(&self) -> Vec<Arrow> {
         let states = &self.reference.states;
         let (Some(first), Some(last)) = (states.first(), states.last()) else { return Vec::new() };
@@ -135,7 +136,8 @@ impl Map<'_> {
                 "route and fixes grey, reference dashed, true paths by flight; calm air".to_owned()
             } else {
                 "route and fixes grey, reference dashed, true paths by flight; arrows: the \
-                 truth's wind at the reference's altitude, towards where it blows"
+                 truth's wind at the reference's altitude at flight 1's gate time, towards \
+                 where it blows"
                     .to_owned()
             };
             let mut chart = ChartBuilder::on(&area)

@@ -69,15 +69,18 @@ impl Setup {
             None => aircraft.clone(),
         };
         config.validate_mass(&truth_aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
+        config.validate_weather(&reference)?;
         Ok(Self { config, aircraft, truth_aircraft, reference, waypoints })
     }
 
     /// What the outputs depend on beside the campaign file's bytes and the reference, as
-    /// text for a run's fingerprint: the procedure's waypoints, the truth's course and both
-    /// aircraft.
+    /// text for a run's fingerprint: the procedure's waypoints, the truth's course, both
+    /// aircraft and the truth's weather.
     pub fn described(&self) -> String {
+        // The weather file's wind as sampled along the route: what the truth flies.
+        let weather = self.config.weather.as_ref().map(|w| format!("{:?}", w.wind));
         format!(
-            "{:?}{:?}{:?}{:?}",
+            "{:?}{:?}{:?}{:?}{weather:?}",
             self.waypoints, self.config.truth.course, self.aircraft, self.truth_aircraft
         )
     }
@@ -213,7 +216,10 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         write(map::FIGURE, &map.render()?)?;
     }
     // The summary last: its presence marks a complete campaign.
-    let summary = output::summary_json(config, &result, monte_carlo.as_ref(), timings)?;
+    let mut summary = output::summary_json(config, &result, monte_carlo.as_ref(), timings)?;
+    if let Some(report) = export::weather_report(config, &out, result.flights.len())? {
+        summary["weather"] = report;
+    }
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
     checkpoint::finish(&out, 0..seeds)?;
     Ok(table(config, &result, monte_carlo.as_ref(), timings, &out))

@@ -599,7 +599,7 @@ impl<'a> Learner<'a> {
         progress.inc(campaign.records.len() as u64);
         let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
         for j in campaign.records.len() + 1..=self.config.flights {
-            let drift = self.config.drift.at(seed, j);
+            let drift = self.config.drift_of(seed, j);
             let x0 = self.initial_deviation(flight_seed(seed, j));
             let at_gate = self.at_gate(&x0, &mut campaign)?;
             let flight = self.fly(&self.truth, &campaign.decision, flight_seed(seed, j), &drift);

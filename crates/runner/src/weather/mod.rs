@@ -3,3 +3,5 @@
 
 pub mod grib;
 pub mod grid;
+pub mod route;
+pub mod table;

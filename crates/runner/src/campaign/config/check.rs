@@ -5,7 +5,9 @@ use super::schema::*;
 use super::{
     AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy,
     FlightMode, InitialDeviation, Learning, MeasuredInput, ReferenceSource, ThrustEffectiveness,
+    Truth, WeatherFormat,
 };
+use crate::weather::route::RouteWeather;
 use anyhow::Result;
 use ilc_atmosphere::units::{DEG_RAD, KT_M_S};
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
@@ -292,7 +294,8 @@ impl Checker<'_> {
         &self,
         raw: Field<RawTruth>,
         route: Option<(&Route, Range<usize>)>,
-    ) -> Result<(ModelParameters, usize, Option<AircraftChoice>, ilc_sim::TruthEffects)> {
+        start_time: jiff::Timestamp,
+    ) -> Result<Truth> {
         let (mut t, table) = section(raw);
         let truth_aircraft = match t.aircraft.take() {
             Some(raw) => {
@@ -341,7 +344,19 @@ impl Checker<'_> {
                 )
             })
             .transpose()?;
+        let weather = match &t.weather {
+            Some(raw) => Some(self.weather(
+                raw.get_ref(),
+                &t,
+                route.as_ref().map(|(r, _)| *r),
+                start_time,
+            )?),
+            None => None,
+        };
         let wind = match &t.wind {
+            _ if weather.is_some() => {
+                WindModel::AlongTrack(weather.as_ref().map(|w| w.wind.clone()).expect("some"))
+            }
             Some(rows) if !rows.get_ref().is_empty() => {
                 let mut profile = Vec::with_capacity(rows.get_ref().len());
                 for (i, row) in rows.get_ref().iter().enumerate() {
@@ -406,14 +421,15 @@ impl Checker<'_> {
             "truth.wind_scale",
             1.0,
             finite_nonnegative,
-            "a finite factor >= 0 on the wind profile",
+            "a finite factor >= 0 on the wind profile or the weather's wind",
         )?;
         if let (Some(scale), WindModel::Calm(_)) = (&t.wind_scale, &wind) {
             return Err(self.fail(
                 Some(scale.span()),
                 "truth.wind_scale",
                 format!(
-                    "{}: there is no truth.wind to scale; expected a truth.wind profile with it",
+                    "{}: there is no truth.wind or truth.weather to scale; expected a \
+                     truth.wind profile or a [truth.weather] with it",
                     scale.get_ref()
                 ),
             ));
@@ -452,7 +468,75 @@ impl Checker<'_> {
             wind,
             course,
         };
-        Ok((truth, mass_offset_line, truth_aircraft, effects))
+        Ok(Truth { truth, mass_offset_line, truth_aircraft, effects, weather })
+    }
+
+    /// `[truth.weather]`: the weather file read (as `format`, else by its extension) and
+    /// sampled along the `route`, which it needs; not beside a `truth.wind` or a
+    /// `truth.course_deg`.
+    fn weather(
+        &self,
+        raw: &RawWeather,
+        t: &RawTruth,
+        route: Option<&Route>,
+        start_time: jiff::Timestamp,
+    ) -> Result<RouteWeather> {
+        let span = Some(raw.file.span());
+        if t.wind.is_some() {
+            return Err(self.fail(
+                span,
+                "truth.weather.file",
+                "a truth.wind profile is given too: expected one of truth.wind and \
+                 [truth.weather]"
+                    .into(),
+            ));
+        }
+        if let Some(course) = &t.course_deg {
+            return Err(self.fail(
+                Some(course.span()),
+                "truth.course_deg",
+                "the weather's wind is met along the route's positions and resolved on its \
+                 legs: expected no truth.course_deg with [truth.weather]"
+                    .into(),
+            ));
+        }
+        let Some(route) = route else {
+            return Err(self.fail(
+                span,
+                "truth.weather.file",
+                "the aircraft flies through the weather along the route's positions: expected \
+                 a `procedure`"
+                    .into(),
+            ));
+        };
+        let path = self.path(&raw.file, "truth.weather.file", PathKind::File)?;
+        let format = match &raw.format {
+            Some(_) => self.choice(
+                &raw.format,
+                "truth.weather.format",
+                WeatherFormat::Grib2,
+                &[("grib2", WeatherFormat::Grib2), ("csv", WeatherFormat::Csv)],
+            )?,
+            None => match WeatherFormat::of_extension(&path) {
+                Some(format) => format,
+                None => {
+                    return Err(self.fail(
+                        span,
+                        "truth.weather.file",
+                        format!(
+                            "{}: expected a file ending in .grib2, .grb2, .grib or .grb (GRIB2) \
+                             or .csv (a table), or a truth.weather.format",
+                            raw.file.get_ref()
+                        ),
+                    ));
+                }
+            },
+        };
+        let grid = match format {
+            WeatherFormat::Csv => crate::weather::table::read(&path)?,
+            WeatherFormat::Grib2 => crate::weather::grib::read(&path, start_time)?,
+        };
+        crate::weather::route::along_route(&grid, route)
     }
 
     /// The `[truth]` keys of the effects the nominal model lacks (ilc-sim's `TruthEffects`):

@@ -12,6 +12,7 @@ mod schema;
 #[cfg(test)]
 mod tests;
 
+use crate::weather::route::RouteWeather;
 use anyhow::{Context, Result};
 use check::{Checker, PathKind, section};
 use ilc_dynamics::ModelParameters;
@@ -110,6 +111,36 @@ pub enum ThrustEffectiveness {
     Identified,
 }
 
+/// The `[truth]` table, checked.
+pub(super) struct Truth {
+    truth: ModelParameters,
+    mass_offset_line: usize,
+    truth_aircraft: Option<AircraftChoice>,
+    effects: ilc_sim::TruthEffects,
+    weather: Option<RouteWeather>,
+}
+
+/// The format of a weather file (`truth.weather.format`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum WeatherFormat {
+    /// GRIB2 (ERA5 or GFS on pressure levels).
+    Grib2,
+    /// A table in openap-top's convention.
+    Csv,
+}
+
+impl WeatherFormat {
+    /// The format a file's extension names, if it names one.
+    fn of_extension(path: &Path) -> Option<Self> {
+        let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+        match extension.as_str() {
+            "grib2" | "grb2" | "grib" | "grb" => Some(Self::Grib2),
+            "csv" => Some(Self::Csv),
+            _ => None,
+        }
+    }
+}
+
 /// A validated campaign (SI).
 #[derive(Clone, Debug)]
 pub struct CampaignConfig {
@@ -137,6 +168,9 @@ pub struct CampaignConfig {
     /// The true aircraft's parameters: the repetitive disturbance. Its wind is resolved on
     /// `truth.course_deg`, or without it on the procedure's route (`truth.course`).
     pub truth: ModelParameters,
+    /// The weather the true aircraft flies through (`[truth.weather]`), sampled along the
+    /// route; its wind is `truth.wind`.
+    pub weather: Option<RouteWeather>,
     /// How the repetitive truth drifts between flights (`[drift]`).
     pub drift: ilc_sim::DriftSettings,
     /// The BADA 3 data set the true aircraft flies (`[truth.aircraft]`), when it is not the
@@ -283,6 +317,7 @@ impl CampaignConfig {
             ));
         }
         let flights = checker.count(&raw.flights, "flights", 1, MAX_FLIGHTS)?;
+        let start_time = checker.start_time(&raw.start_time)?;
         let route = match &raw.procedure {
             Some(p) => {
                 let path = checker.path(p, "procedure", PathKind::File)?;
@@ -291,7 +326,6 @@ impl CampaignConfig {
             None => None,
         };
         let reference = checker.reference(&raw.reference)?;
-        let start_time = checker.start_time(&raw.start_time)?;
         let departure_interval_s = checker.number(
             &raw.departure_interval_s,
             "departure_interval_s",
@@ -301,8 +335,8 @@ impl CampaignConfig {
         )?;
         let (bada_dir, aircraft_code) = checker.aircraft(raw.aircraft, "aircraft")?;
         let procedure_span = raw.procedure.as_ref().map(Spanned::span).unwrap_or_default();
-        let (truth, mass_offset_line, truth_aircraft, truth_effects) =
-            checker.truth(raw.truth, route.as_ref().map(|r| (r, procedure_span)))?;
+        let Truth { truth, mass_offset_line, truth_aircraft, effects: truth_effects, weather } =
+            checker.truth(raw.truth, route.as_ref().map(|r| (r, procedure_span)), start_time)?;
         let noise = checker.noise(raw.noise)?;
         let gate_varies = noise.initial_state_std.iter().any(|std| *std != 0.0);
         let (mode, on_failure) = checker.flight(raw.flight)?;
@@ -326,6 +360,7 @@ impl CampaignConfig {
             bada_dir,
             aircraft_code,
             truth,
+            weather,
             drift,
             truth_aircraft,
             truth_effects,
@@ -346,6 +381,63 @@ impl CampaignConfig {
         (j - 1) as f64 * self.departure_interval_s
     }
 
+    /// Flight `j`'s drift of the repetitive truth in the campaign of seed `seed`: the random
+    /// walk of `[drift]`, and where the flight starts on the time axis of the truth's weather
+    /// (its gate time).
+    pub fn drift_of(&self, seed: u64, j: usize) -> ilc_sim::FlightDrift {
+        ilc_sim::FlightDrift { start_s: self.gate_time_s(j), ..self.drift.at(seed, j) }
+    }
+
+    /// Whether the repetitive truth differs from flight to flight: it drifts (`[drift]`), or
+    /// its weather changes in time and the flights depart at different times.
+    pub fn truth_varies(&self) -> bool {
+        !self.drift.is_none()
+            || (self.truth.wind.varies_in_time() && self.departure_interval_s > 0.0)
+    }
+
+    /// Checks that the truth's weather covers every flight of `reference` (`dt_s` apart, its
+    /// last state at `final_x_m` along the track): the route to the reference's end, and,
+    /// where the weather has several times, the time from the first flight's gate to the
+    /// last flight's end. The error names the weather file and what is missing.
+    pub fn validate_weather(&self, reference: &ilc_planner::Reference) -> Result<()> {
+        let Some(weather) = &self.weather else { return Ok(()) };
+        let source = &weather.source;
+        let final_x_m = reference.states.last().map_or(0.0, |s| s[ilc_dynamics::vertical::X]);
+        if final_x_m > weather.covered_m {
+            anyhow::bail!(
+                "{source}: the grid covers the route to {:.1} km along it, the reference flies \
+                 to {:.1} km: expected a grid that covers the whole climb",
+                weather.covered_m / 1e3,
+                final_x_m / 1e3
+            );
+        }
+        let times = &weather.times_s;
+        if times.len() > 1 {
+            let first = self.gate_time_s(1);
+            let last =
+                self.gate_time_s(self.flights) + reference.inputs.len() as f64 * reference.dt_s;
+            let (t0, t1) = (times[0], times[times.len() - 1]);
+            if first < t0 || last > t1 {
+                let utc = |s: f64| {
+                    jiff::SignedDuration::try_from_secs_f64(s)
+                        .ok()
+                        .and_then(|d| self.start_time.checked_add(d).ok())
+                        .map_or_else(|| format!("{s} s"), |t| t.to_string())
+                };
+                anyhow::bail!(
+                    "{source}: its times run from {} to {}, the flights from {} to {}: expected \
+                     a weather file whose times cover every flight (start_time, \
+                     departure_interval_s)",
+                    utc(t0),
+                    utc(t1),
+                    utc(first),
+                    utc(last)
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// The code of the aircraft the truth flies: `[truth.aircraft]`'s, else the learner's.
     pub fn truth_aircraft_code(&self) -> &str {
         self.truth_aircraft.as_ref().map_or(&self.aircraft_code, |choice| &choice.code)
@@ -355,7 +447,7 @@ impl CampaignConfig {
     /// the achievable floor's `noise_floor.flights` once, or once per flight when the truth
     /// drifts (the progress bars count them).
     pub fn flights_flown(&self) -> usize {
-        let floor_solves = if self.drift.is_none() { 1 } else { self.flights };
+        let floor_solves = if self.truth_varies() { self.flights } else { 1 };
         self.flights + (1 + floor_solves) * self.noise_floor_flights
     }
 

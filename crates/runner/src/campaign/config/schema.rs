@@ -107,6 +107,16 @@ pub(super) struct RawTruth {
     /// `[truth.aircraft]`: the BADA 3 data set the true aircraft flies, when it is not the
     /// learner's `[aircraft]`.
     pub(super) aircraft: Field<ilc_planner::AircraftTable>,
+    /// `[truth.weather]`: a weather file the true aircraft flies through, instead of `wind`.
+    pub(super) weather: Field<RawWeather>,
+}
+
+/// `[truth.weather]`: a GRIB2 file or a table in openap-top's convention.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawWeather {
+    pub(super) file: Spanned<String>,
+    pub(super) format: Field<String>,
 }
 
 /// The noise; an absent key is zero.

@@ -181,7 +181,7 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         // Unknown keys, with the valid ones listed.
         ("flights = 10", "flights = 10\nflightz = 3", "flightz => flightz: unknown field `flightz` ... `flights` ... `procedure` ... `noise_floor`"),
         ("isa_dev_k = 5.0", "isa_dev_k = 5.0\nwind_scale = -0.5", "wind_scale => truth.wind_scale: -0.5: expected a finite factor >= 0 on the wind profile"),
-        ("isa_dev_k = 5.0", "isa_dev_k = 5.0\nwind_scale = 2.0", "wind_scale => truth.wind_scale: 2: there is no truth.wind to scale"),
+        ("isa_dev_k = 5.0", "isa_dev_k = 5.0\nwind_scale = 2.0", "wind_scale => truth.wind_scale: 2: there is no truth.wind or truth.weather to scale"),
         ("[noise]", "[noise]\ngust_std = 0.1", "gust_std => noise.gust_std: unknown field `gust_std` ... `gust_accel_std_m_s2` ... `wind_scale_std`"),
         ("[noise_floor]", "[noise_flor]", "[noise_flor] => noise_flor: unknown field `noise_flor` ... `noise_floor`"),
         // Wrong types.

@@ -214,8 +214,9 @@ fn augmented<const NZ: usize>(values: &[f64; NX], extra: f64) -> [f64; NZ] {
 
 impl Learner<'_> {
     /// The achievable floor of the campaign with seed `seed`: the floor's decision (solved
-    /// once for all campaigns when the truth does not drift, else per flight from that
-    /// flight's drifted truth, each from the previous flight's), each flown
+    /// once for all campaigns when the truth does not vary between flights, else per flight
+    /// from that flight's drifted truth in the weather of its time, each from the previous
+    /// flight's), each flown
     /// `noise_floor.flights` times under the campaign's noise on seeds of its own.
     pub(super) fn achievable_floor(
         &self,
@@ -224,7 +225,7 @@ impl Learner<'_> {
     ) -> Result<AchievableFloor> {
         let flights = self.config.flights;
         let (solves, drifts): (Vec<Arc<FloorSolve>>, Vec<FlightDrift>) =
-            if self.config.drift.is_none() {
+            if !self.config.truth_varies() {
                 let solve = self
                     .floor_without_drift
                     .get_or_init(|| {
@@ -243,7 +244,7 @@ impl Learner<'_> {
                 let mut solves = Vec::with_capacity(flights);
                 let mut drifts = Vec::with_capacity(flights);
                 for j in 1..=flights {
-                    let drift = self.config.drift.at(seed, j);
+                    let drift = self.config.drift_of(seed, j);
                     let solve = self
                         .floor_solve(&quiet, &drift, start.clone())
                         .with_context(|| format!("the achievable floor of flight {j}"))?;

@@ -91,7 +91,7 @@ fn every_bad_sweep_is_reported_at_its_file_line_and_key() {
         ("\"stream.mass_kg\" = [1.0]", "\"stream", "sweep.\"stream.mass_kg\": not a key a sweep can vary: `stream`: a [stream] table"),
         ("\"truth.\" = [1.0]", "\"truth.\"", "sweep.\"truth.\": not a key a sweep can vary: an empty part"),
         // Values a numeric or enumerated key cannot hold, and lists that are no lists of values.
-        ("\"truth.wind_scale\" = [0.0, 2.0]", "\"truth", "sweep.\"truth.wind_scale\"[0]: 0: there is no truth.wind to scale"),
+        ("\"truth.wind_scale\" = [0.0, 2.0]", "\"truth", "sweep.\"truth.wind_scale\"[0]: 0: there is no truth.wind or truth.weather to scale"),
         ("\"truth.thrust_factor\" = []", "\"truth", "sweep.\"truth.thrust_factor\": an empty list: expected at least one value"),
         ("\"truth.thrust_factor\" = [1.0, 0.97, 1.0]", "\"truth", "sweep.\"truth.thrust_factor\"[2]: 1.0: the same value as sweep.\"truth.thrust_factor\"[0]"),
         ("\"truth.isa_dev_k\" = [1, 1.0]", "\"truth", "sweep.\"truth.isa_dev_k\"[1]: 1.0: the same value as sweep.\"truth.isa_dev_k\"[0]"),

@@ -1,0 +1,173 @@
+//! `[truth.weather]` through the `ilc` binary: a weather table that holds the westerly
+//! scenario's profile flies that scenario's flights; the report counts the samples below the
+//! lowest level; the errors name the files and what is missing.
+
+use crate::common::{fixture_text, run_campaign, stderr, write};
+use crate::testing::scratch;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A table in openap-top's convention on a grid of 40-42 N and 4 W to 0 at 0.5 deg, at the
+/// `levels` (pressure altitude m, speed kt, from deg) and the `times` (s), the same wind at
+/// every position and time but for a factor per time.
+fn table(levels: &[(f64, f64, f64)], times: &[(f64, f64)]) -> String {
+    let mut text = String::from("ts,latitude,longitude,h,u,v\n");
+    for &(ts, factor) in times {
+        for &(h, speed_kt, from_deg) in levels {
+            let speed = speed_kt * 1852.0 / 3600.0 * factor;
+            let from = f64::to_radians(from_deg);
+            // The wind blows towards from + 180 deg.
+            let (u, v) = (-speed * from.sin(), -speed * from.cos());
+            for i in 0..5 {
+                for j in 0..9 {
+                    let (lat, lon) = (40.0 + 0.5 * f64::from(i), -4.0 + 0.5 * f64::from(j));
+                    let _ = writeln!(text, "{ts},{lat},{lon},{h},{u},{v}");
+                }
+            }
+        }
+    }
+    text
+}
+
+/// The westerly scenario's rows.
+const WESTERLY: [(f64, f64, f64); 2] = [(609.0, 8.0, 280.0), (10000.0, 80.0, 290.0)];
+
+/// The westerly scenario with `flights` flights and one noise-floor flight, its wind
+/// replaced by `[truth.weather]` at `file` when given.
+fn westerly(flights: usize, weather: Option<&Path>) -> String {
+    let text = fixture_text("campaigns/westerly.toml")
+        .replacen("flights = 10", &format!("flights = {flights}"), 1)
+        .replacen("flights = 20", "flights = 1", 1);
+    let Some(file) = weather else { return text };
+    let start = text.find("wind = [").expect("the wind rows");
+    let end = start + text[start..].find("]\n").expect("their end") + 2;
+    let table = format!("[truth.weather]\nfile = {:?}\n", file.display().to_string());
+    let text = format!("{}{}", &text[..start], &text[end..]);
+    // The weather table after the [truth] table's keys, before [noise].
+    text.replacen("[noise]", &format!("{table}\n[noise]"), 1)
+}
+
+/// The flights' e_w of a campaign's summary.
+fn errors(out: &Path) -> (Vec<f64>, serde_json::Value) {
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("summary.json")).expect("summary.json"),
+    )
+    .expect("JSON");
+    let e_w = summary["flights"]
+        .as_array()
+        .expect("flights")
+        .iter()
+        .map(|f| f["weighted_error"].as_f64().expect("e_w"))
+        .collect();
+    (e_w, summary)
+}
+
+#[test]
+fn a_weather_table_of_the_westerly_profile_flies_the_westerly_scenario() {
+    let dir = scratch("weather-westerly");
+    let csv = dir.join("westerly.csv");
+    write(&csv, &table(&WESTERLY, &[(0.0, 1.0)]));
+    let (profile, weather) = (dir.join("profile.toml"), dir.join("weather.toml"));
+    write(&profile, &westerly(2, None));
+    write(&weather, &westerly(2, Some(&csv)));
+    let mut runs = Vec::new();
+    for (config, out) in [(&profile, dir.join("out-profile")), (&weather, dir.join("out-weather"))]
+    {
+        let output = run_campaign(config, &out, &["--quiet", "--no-timings"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        runs.push(errors(&out));
+    }
+    // The same wind, interpolated by the along-track field instead of the profile: the
+    // flights agree to rounding (measured: bit for bit on flight 1, 9e-15 relative on flight
+    // 2).
+    let ((a, _), (b, summary)) = (&runs[0], &runs[1]);
+    for (a, b) in a.iter().zip(b) {
+        assert!((a - b).abs() <= 1e-9 * a.abs(), "{a} against {b}");
+    }
+    // The report: one time, the two levels, and no sample below 609 m or above 10 km.
+    let report = &summary["weather"];
+    assert_eq!(report["levels_m"], serde_json::json!([609.0, 10000.0]));
+    assert_eq!(report["times"], serde_json::json!(["2000-01-01T00:00:00Z"]));
+    for flight in report["flights"].as_array().expect("flights") {
+        assert_eq!(flight["samples_below_lowest_level"], 0);
+        assert_eq!(flight["samples_beyond_grid"], 0);
+    }
+}
+
+#[test]
+fn the_report_counts_the_samples_below_the_lowest_level() {
+    let dir = scratch("weather-levels");
+    let csv = dir.join("high.csv");
+    // Levels from 2 km: the climb starts at 1 km.
+    write(&csv, &table(&[(2000.0, 20.0, 280.0), (10000.0, 80.0, 290.0)], &[(0.0, 1.0)]));
+    let config = dir.join("campaign.toml");
+    write(&config, &westerly(1, Some(&csv)));
+    let out = dir.join("out");
+    let output = run_campaign(&config, &out, &["--quiet", "--no-timings"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (_, summary) = errors(&out);
+    let flight = &summary["weather"]["flights"][0];
+    // The samples below 2 km, counted by the test from the trajectory.
+    let text = std::fs::read_to_string(out.join("trajectories/flight_1.csv")).expect("flight 1");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let h = header.iter().position(|c| *c == "true_h_m").expect("true_h_m");
+    let below = lines
+        .filter(|l| l.split(',').nth(h).expect("h").parse::<f64>().expect("h") < 2000.0)
+        .count();
+    assert!(below > 10, "{below}");
+    assert_eq!(flight["samples_below_lowest_level"], below);
+}
+
+#[test]
+fn weather_errors_name_the_file_and_what_is_missing() {
+    let dir = scratch("weather-errors");
+    let mut case = 0;
+    let mut fails = |text: String, expected: &str| {
+        case += 1;
+        let config = dir.join(format!("case-{case}.toml"));
+        write(&config, &text);
+        let out = dir.join(format!("out-{case}"));
+        let output = run_campaign(&config, &out, &["--quiet"]);
+        let message = stderr(&output);
+        assert!(!output.status.success(), "case {case} ran");
+        assert!(message.contains(expected), "case {case}: {message:?} lacks {expected:?}");
+        assert!(!out.exists(), "case {case} wrote {}", out.display());
+    };
+    let csv = dir.join("two-hours.csv");
+    // 00:00 and 01:00: three flights two minutes apart end within; an hour apart they do not.
+    write(&csv, &table(&WESTERLY, &[(0.0, 1.0), (3600.0, 1.2)]));
+    fails(
+        westerly(3, Some(&csv)).replacen(
+            "seed = 2026",
+            "seed = 2026\ndeparture_interval_s = 3600.0",
+            1,
+        ),
+        &format!(
+            "{}: its times run from 2000-01-01T00:00:00Z to 2000-01-01T01:00:00Z, the flights \
+             from 2000-01-01T00:00:00Z to 2000-01-01T02:",
+            csv.display()
+        ),
+    );
+    let wind = "[truth]\nwind = [{ alt_m = 0.0, speed_kt = 5.0, from_deg = 90.0 }]";
+    fails(
+        westerly(1, Some(&csv)).replacen("[truth]", wind, 1),
+        "truth.weather.file: a truth.wind profile is given too",
+    );
+    fails(
+        westerly(1, Some(&csv)).replacen("procedure = ", "# procedure = ", 1),
+        "truth.weather.file: the aircraft flies through the weather along the route's \
+         positions: expected a `procedure`",
+    );
+    let other = dir.join("weather.txt");
+    fails(westerly(1, Some(&other)), "weather.txt does not exist");
+    write(&other, "");
+    fails(
+        westerly(1, Some(&other)),
+        "weather.txt: expected a file ending in .grib2, .grb2, .grib or .grb (GRIB2) or .csv",
+    );
+    // The table's own errors name its line.
+    let bad = dir.join("bad.csv");
+    write(&bad, &table(&WESTERLY, &[(0.0, 1.0)]).replacen("0,40,-4,609,", "0,40,-4,abc,", 1));
+    fails(westerly(1, Some(&bad)), &format!("{}:2: column h: expected a number", bad.display()));
+}
