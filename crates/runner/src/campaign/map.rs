@@ -8,8 +8,8 @@
 
 use super::export::Track;
 use super::plots::{
-    DASH_PX, FONT, draw_legend, emptiest_corner, flight_colour, labelled_flights, padded_range,
-    render, tick_label, titled,
+    DASH_PX, FONT, draw_legend, draw_linear_mesh, emptiest_corner, flight_colour, labelled_flights,
+    padded_range, render, titled,
 };
 use anyhow::Result;
 use ilc_atmosphere::units::KT_M_S;
@@ -146,17 +146,7 @@ impl Map<'_> {
                 .x_label_area_size(50)
                 .y_label_area_size(70)
                 .build_cartesian_2d(lon_range.0..lon_range.1, lat_range.0..lat_range.1)?;
-            chart
-                .configure_mesh()
-                .x_desc("longitude, deg E")
-                .y_desc("latitude, deg N")
-                .axis_desc_style((FONT, 17))
-                .label_style((FONT, 14))
-                .x_label_formatter(&|v| tick_label(*v))
-                .y_label_formatter(&|v| tick_label(*v))
-                .light_line_style(WHITE)
-                .bold_line_style(BLACK.mix(0.1))
-                .draw()?;
+            draw_linear_mesh(&mut chart, "longitude, deg E", "latitude, deg N")?;
 
             let route_style = ROUTE_GREY.stroke_width(3);
             chart

@@ -13,6 +13,7 @@ use crate::output;
 use anyhow::{Result, bail};
 use ilc_dynamics::vertical::{CL, H, NX, THRUST, X};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -319,6 +320,31 @@ macro_rules! draw_legend {
 }
 pub(crate) use draw_legend;
 
+/// A chart on linear axes of the figures' own canvas.
+pub(crate) type LinearChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The mesh of a chart on linear axes in the style of all the figures: the axis
+/// descriptions, tick labels without float noise, and faint grid lines.
+pub(crate) fn draw_linear_mesh(
+    chart: &mut LinearChart<'_, '_>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<()> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .axis_desc_style((FONT, 17))
+        .label_style((FONT, 14))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
+        .light_line_style(WHITE)
+        .bold_line_style(BLACK.mix(0.1))
+        .draw()?;
+    Ok(())
+}
+
 /// A panel of curves over linear axes, with a caption, axis descriptions and a legend.
 fn line_panel(
     area: &Area<'_>,
@@ -336,17 +362,7 @@ fn line_panel(
         .x_label_area_size(50)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .axis_desc_style((FONT, 17))
-        .label_style((FONT, 14))
-        .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
-        .light_line_style(WHITE)
-        .bold_line_style(BLACK.mix(0.1))
-        .draw()?;
+    draw_linear_mesh(&mut chart, x_desc, y_desc)?;
     let mut any_label = false;
     for curve in curves.iter().filter(|c| !c.points.is_empty()) {
         let style = curve.colour.stroke_width(curve.width);
