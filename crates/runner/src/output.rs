@@ -8,6 +8,18 @@ use std::path::Path;
 /// the file is either absent, the old one, or complete, also after a power cut (the file and
 /// then its directory are synced). An existing file is replaced only with `force`.
 pub fn write_new_file(path: &Path, bytes: &[u8], force: bool) -> Result<()> {
+    write_new_file_with(path, force, |out| Ok(out.write_all(bytes)?))
+}
+
+/// [`write_new_file`] for a file written piece by piece: `write` streams the content into
+/// the temporary file (buffered), so that a large output need not be held in memory; the
+/// same guarantees hold (absent, the old one, or complete), and if `write` fails the
+/// temporary file is removed and `path` is untouched.
+pub fn write_new_file_with(
+    path: &Path,
+    force: bool,
+    write: impl FnOnce(&mut dyn Write) -> Result<()>,
+) -> Result<()> {
     if path.exists() && !force {
         bail!("{} exists; pass --force to replace it", path.display());
     }
@@ -18,9 +30,14 @@ pub fn write_new_file(path: &Path, bytes: &[u8], force: bool) -> Result<()> {
     let name = path.file_name().with_context(|| format!("{}: not a file path", path.display()))?;
     let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
     let result = (|| -> Result<()> {
-        let mut file =
+        let file =
             std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        file.write_all(bytes).with_context(|| format!("writing {}", tmp.display()))?;
+        let mut buffered = std::io::BufWriter::new(file);
+        write(&mut buffered).with_context(|| format!("writing {}", tmp.display()))?;
+        let file = buffered
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .with_context(|| format!("writing {}", tmp.display()))?;
         file.sync_all().with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, path)
             .with_context(|| format!("moving the result to {}", path.display()))?;

@@ -163,60 +163,71 @@ impl Track {
     }
 }
 
-/// The reference's track and those of flights `1..=flights` (from their trajectory files in
-/// `out`), in that order.
-pub fn tracks(
+/// The tracks the exports hold, one at a time: the reference's, then those of flights
+/// `1..=flights` read from their trajectory files in `out` (so that a campaign of many
+/// flights is never held in memory at once).
+fn for_each_track(
     config: &CampaignConfig,
     reference: &Reference,
     route: &Route,
     out: &Path,
     flights: usize,
-) -> Result<Vec<Track>> {
-    let mut tracks = vec![Track::of_reference(config, reference, route)];
+    mut each: impl FnMut(&Track) -> Result<()>,
+) -> Result<()> {
+    each(&Track::of_reference(config, reference, route))?;
     for j in 1..=flights {
-        tracks.push(Track::of_flight(config, out, j)?);
+        each(&Track::of_flight(config, out, j)?)?;
     }
-    Ok(tracks)
+    Ok(())
 }
 
-/// `traffic.csv`: one row per sample of every track, in the `traffic` library's columns and
-/// units: `timestamp` ISO 8601 UTC (`start_time` plus the track's gate time plus the sample's
-/// time; whole seconds when every one of them is, else milliseconds), position in degrees,
-/// altitude in ft (pressure altitude), ground speed in kt, track in degrees true, vertical
-/// rate in ft/min, TAS and CAS in kt.
-pub fn traffic_csv(config: &CampaignConfig, dt_s: f64, tracks: &[Track]) -> Result<String> {
+/// Writes `traffic.csv` into `out`: one row per sample of the reference and of flights
+/// `1..=flights`, in the `traffic` library's columns and units: `timestamp` ISO 8601 UTC
+/// (`start_time` plus the track's gate time plus the sample's time; whole seconds when
+/// every one of them is, else milliseconds), position in degrees, altitude in ft (pressure
+/// altitude), ground speed in kt, track in degrees true, vertical rate in ft/min, TAS and
+/// CAS in kt.
+pub fn write_traffic(
+    config: &CampaignConfig,
+    reference: &Reference,
+    route: &Route,
+    out: &Path,
+    flights: usize,
+) -> Result<()> {
     let start = config.start_time;
-    let whole_seconds = dt_s.fract() == 0.0
+    let whole_seconds = reference.dt_s.fract() == 0.0
         && config.departure_interval_s.fract() == 0.0
         && start.subsec_nanosecond() == 0;
     let precision = if whole_seconds { 0 } else { 3 };
-    let mut out = TRAFFIC_COLUMNS.join(",");
-    out.push('\n');
-    for track in tracks {
-        for s in &track.samples {
-            let timestamp = timestamp(start, track.gate_s + s.t_s).with_context(|| {
-                format!("{}: the timestamp of {} at t = {} s", TRAFFIC, track.flight_id, s.t_s)
-            })?;
-            let _ = writeln!(
-                out,
-                "{timestamp:.precision$},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                track.flight_id,
-                track.icao24,
-                track.callsign,
-                track.typecode,
-                s.lat_deg,
-                s.lon_deg,
-                s.alt_m / FT_M,
-                s.groundspeed_m_s / KT_M_S,
-                s.track_deg,
-                s.vertical_rate_m_s / FPM_M_S,
-                s.mach,
-                s.tas_m_s / KT_M_S,
-                s.cas_m_s / KT_M_S,
-            );
-        }
-    }
-    Ok(out)
+    crate::output::write_new_file_with(&out.join(TRAFFIC), true, |file| {
+        writeln!(file, "{}", TRAFFIC_COLUMNS.join(","))?;
+        for_each_track(config, reference, route, out, flights, |track| {
+            let mut rows = String::new();
+            for s in &track.samples {
+                let timestamp = timestamp(start, track.gate_s + s.t_s).with_context(|| {
+                    format!("the timestamp of {} at t = {} s", track.flight_id, s.t_s)
+                })?;
+                let _ = writeln!(
+                    rows,
+                    "{timestamp:.precision$},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    track.flight_id,
+                    track.icao24,
+                    track.callsign,
+                    track.typecode,
+                    s.lat_deg,
+                    s.lon_deg,
+                    s.alt_m / FT_M,
+                    s.groundspeed_m_s / KT_M_S,
+                    s.track_deg,
+                    s.vertical_rate_m_s / FPM_M_S,
+                    s.mach,
+                    s.tas_m_s / KT_M_S,
+                    s.cas_m_s / KT_M_S,
+                );
+            }
+            Ok(file.write_all(rows.as_bytes())?)
+        })
+    })
 }
 
 /// `start` plus `offset_s` seconds.
@@ -225,43 +236,43 @@ fn timestamp(start: Timestamp, offset_s: f64) -> Result<Timestamp> {
     Ok(start.checked_add(offset)?)
 }
 
-/// `flights.geojson`: a FeatureCollection (RFC 7946) of the tracks as LineStrings of
-/// `[longitude, latitude, altitude]` (degrees, pressure altitude in m), with their
-/// `flight_id`, flight number (`null` for the reference), type, and start and end times; and
-/// the departure end of the runway and the route's fixes as Points, each fix with its
-/// along-track distance and constraints (altitudes in m and ft, speed in m/s and kt).
-pub fn geojson(config: &CampaignConfig, route: &Route, tracks: &[Track]) -> Result<Value> {
-    let mut features = Vec::with_capacity(tracks.len() + route.fixes.len() + 1);
-    for track in tracks {
-        let (Some(first), Some(last)) = (track.samples.first(), track.samples.last()) else {
-            continue;
-        };
-        let time = |s: &Sample| -> Result<String> {
-            Ok(timestamp(config.start_time, track.gate_s + s.t_s)?.to_string())
-        };
-        features.push(json!({
-            "type": "Feature",
-            "geometry": {
-                "type": "LineString",
-                "coordinates": track.samples.iter()
-                    .map(|s| [s.lon_deg, s.lat_deg, s.alt_m])
-                    .collect::<Vec<_>>(),
-            },
-            "properties": {
-                "kind": if track.j.is_some() { "flight" } else { "reference" },
-                "flight_id": track.flight_id,
-                "j": track.j,
-                "icao24": track.icao24,
-                "callsign": track.callsign,
-                "typecode": track.typecode,
-                "start": time(first)?,
-                "stop": time(last)?,
-                "altitude_unit": "m (pressure altitude)",
-            },
-        }));
-    }
-    let point = |name: &str, lat: f64, lon: f64, properties: Value| {
-        let mut properties = properties;
+/// The GeoJSON Feature of a track: a LineString of `[longitude, latitude, altitude]` (deg,
+/// pressure altitude in m) with its names and its start and end times; `None` for a track
+/// without samples.
+fn track_feature(config: &CampaignConfig, track: &Track) -> Result<Option<Value>> {
+    let (Some(first), Some(last)) = (track.samples.first(), track.samples.last()) else {
+        return Ok(None);
+    };
+    let time = |s: &Sample| -> Result<String> {
+        Ok(timestamp(config.start_time, track.gate_s + s.t_s)?.to_string())
+    };
+    Ok(Some(json!({
+        "type": "Feature",
+        "geometry": {
+            "type": "LineString",
+            "coordinates": track.samples.iter()
+                .map(|s| [s.lon_deg, s.lat_deg, s.alt_m])
+                .collect::<Vec<_>>(),
+        },
+        "properties": {
+            "kind": if track.j.is_some() { "flight" } else { "reference" },
+            "flight_id": track.flight_id,
+            "j": track.j,
+            "icao24": track.icao24,
+            "callsign": track.callsign,
+            "typecode": track.typecode,
+            "start": time(first)?,
+            "stop": time(last)?,
+            "altitude_unit": "m (pressure altitude)",
+        },
+    })))
+}
+
+/// The GeoJSON Features of the route: the departure end of the runway and every fix as
+/// Points, each fix with its along-track distance and constraints (altitudes in m and ft,
+/// speed in m/s and kt).
+fn route_features(route: &Route) -> Vec<Value> {
+    let point = |name: &str, lat: f64, lon: f64, mut properties: Value| {
         properties["name"] = json!(name);
         json!({
             "type": "Feature",
@@ -270,12 +281,12 @@ pub fn geojson(config: &CampaignConfig, route: &Route, tracks: &[Track]) -> Resu
         })
     };
     let end = route.departure_end;
-    features.push(point(
+    let mut features = vec![point(
         "departure end",
         end.lat_deg,
         end.lon_deg,
         json!({"kind": "departure_end", "along_track_m": 0.0}),
-    ));
+    )];
     let feet = |m: Option<f64>| m.map(|m| m / FT_M);
     for fix in &route.fixes {
         features.push(point(
@@ -294,7 +305,41 @@ pub fn geojson(config: &CampaignConfig, route: &Route, tracks: &[Track]) -> Resu
             }),
         ));
     }
-    Ok(json!({"type": "FeatureCollection", "features": features}))
+    features
+}
+
+/// Writes `flights.geojson` into `out`: a FeatureCollection (RFC 7946) of the reference and
+/// flights `1..=flights` as LineStrings, then the route's Points; one Feature a line.
+pub fn write_geojson(
+    config: &CampaignConfig,
+    reference: &Reference,
+    route: &Route,
+    out: &Path,
+    flights: usize,
+) -> Result<()> {
+    crate::output::write_new_file_with(&out.join(GEOJSON), true, |file| {
+        file.write_all(b"{\"type\": \"FeatureCollection\", \"features\": [\n")?;
+        let mut first = true;
+        let mut feature = |file: &mut dyn std::io::Write, value: &Value| -> Result<()> {
+            if !first {
+                file.write_all(b",\n")?;
+            }
+            first = false;
+            serde_json::to_writer(&mut *file, value)?;
+            Ok(())
+        };
+        for_each_track(config, reference, route, out, flights, |track| {
+            match track_feature(config, track)? {
+                Some(value) => feature(&mut *file, &value),
+                None => Ok(()),
+            }
+        })?;
+        for value in route_features(route) {
+            feature(&mut *file, &value)?;
+        }
+        file.write_all(b"\n]}\n")?;
+        Ok(())
+    })
 }
 
 /// `summary.json`'s `weather`: the truth's weather file and what its edges did to flights

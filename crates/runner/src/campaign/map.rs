@@ -45,8 +45,10 @@ const WIND_BLUE: RGBColor = RGBColor(31, 119, 180);
 pub struct Map<'a> {
     /// The procedure's route.
     pub route: &'a Route,
-    /// The reference's track first, then the flights' (as [`super::export::tracks`]).
+    /// The tracks drawn: the reference's and some or all of the flights'.
     pub tracks: &'a [Track],
+    /// How many flights the campaign flew (the colour gradient spans them).
+    pub flights: usize,
     /// The planned reference, whose altitude the wind is drawn at.
     pub reference: &'a Reference,
     /// The truth's wind (its repetitive part, before any drift).
@@ -154,14 +156,16 @@ impl Map<'_> {
                 .label("route")
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], route_style));
 
-            let flights: Vec<_> = tracks.iter().filter(|(t, _)| t.j.is_some()).collect();
-            let labelled = labelled_flights(flights.len());
-            for (i, (track, points)) in flights.iter().enumerate() {
-                let style = flight_colour(i, flights.len()).stroke_width(2);
+            // In the colours and with the legend of Figs. 3 and 4: by the flight's place
+            // among all the campaign's flights.
+            let labelled = labelled_flights(self.flights);
+            for (track, points) in &tracks {
+                let Some(j) = track.j else { continue };
+                let style = flight_colour(j - 1, self.flights).stroke_width(2);
                 let series = chart.draw_series(LineSeries::new(points.iter().copied(), style))?;
-                if labelled.contains(&i) {
+                if labelled.contains(&(j - 1)) {
                     series
-                        .label(format!("flight {}", track.j.unwrap_or_default()))
+                        .label(format!("flight {j}"))
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
                 }
             }

@@ -198,21 +198,21 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     if let Some(mc) = &monte_carlo {
         write("monte_carlo.csv", &output::monte_carlo_csv(mc))?;
     }
-    // On a procedure, the tracks of every flight and of the reference, for the exports and
-    // the map.
-    let tracks = match &config.route {
-        Some(route) => {
-            let tracks = export::tracks(config, reference, route, &out, result.flights.len())?;
-            write(export::TRAFFIC, &export::traffic_csv(config, reference.dt_s, &tracks)?)?;
-            let geojson = export::geojson(config, route, &tracks)?;
-            write(export::GEOJSON, &serde_json::to_string_pretty(&geojson)?)?;
-            Some((route, tracks))
-        }
-        None => None,
-    };
+    // On a procedure, the exports of every flight and of the reference, and the map.
+    if let Some(route) = &config.route {
+        let flights = result.flights.len();
+        export::write_traffic(config, reference, route, &out, flights)?;
+        export::write_geojson(config, reference, route, &out, flights)?;
+    }
     plots::write(&out, &result, monte_carlo.as_ref(), true)?;
-    if let Some((route, tracks)) = &tracks {
-        let map = map::Map { route, tracks, reference, wind: &config.truth.wind };
+    if let Some(route) = &config.route {
+        // The reference, and the flights Figs. 3 and 4 draw.
+        let mut tracks = vec![export::Track::of_reference(config, reference, route)];
+        for i in plots::plotted_flights(result.flights.len()) {
+            tracks.push(export::Track::of_flight(config, &out, i + 1)?);
+        }
+        let flights = result.flights.len();
+        let map = map::Map { route, tracks: &tracks, flights, reference, wind: &config.truth.wind };
         write(map::FIGURE, &map.render()?)?;
     }
     // The summary last: its presence marks a complete campaign.

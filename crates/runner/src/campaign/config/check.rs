@@ -353,11 +353,9 @@ impl Checker<'_> {
             )?),
             None => None,
         };
-        let wind = match &t.wind {
-            _ if weather.is_some() => {
-                WindModel::AlongTrack(weather.as_ref().map(|w| w.wind.clone()).expect("some"))
-            }
-            Some(rows) if !rows.get_ref().is_empty() => {
+        let wind = match (&weather, &t.wind) {
+            (Some(weather), _) => WindModel::AlongTrack(weather.wind.clone()),
+            (None, Some(rows)) if !rows.get_ref().is_empty() => {
                 let mut profile = Vec::with_capacity(rows.get_ref().len());
                 for (i, row) in rows.get_ref().iter().enumerate() {
                     let r = row.get_ref();
