@@ -605,6 +605,13 @@ mod tests {
     }
 
     #[test]
+    fn tiny_spatial_differencing_of_the_second_order_matches_the_ecc_codes_dump() {
+        // Template 5.3 with second-order spatial differencing, as GFS packs its fields,
+        // written and dumped by ecCodes 2.50 (make-grib.sh).
+        check_against_dump("tiny-spatial", &[850.0, 500.0], &[0.0, 1.0]);
+    }
+
+    #[test]
     fn the_two_packings_give_the_same_field() {
         // The same formula packed two ways: equal to the packings' precision (16 bits over a
         // range of at most 10 m/s or 30 K: 5e-4).
