@@ -90,7 +90,9 @@ pub struct Track {
 }
 
 impl Track {
-    /// Flight `j`'s track, read from its trajectory file in `out`: the true aircraft's.
+    /// Flight `j`'s track, read from its trajectory file in `out`: the true aircraft's, its
+    /// samples with a finite position and altitude (a flight that stopped on a non-finite
+    /// state ends before it).
     pub fn of_flight(config: &CampaignConfig, out: &Path, j: usize) -> Result<Self> {
         let file = TrajectoryFile::read(out, j)?;
         let columns = ["t_s", "true_h_m", "true_tas_m_s"]
@@ -115,6 +117,8 @@ impl Track {
                     cas_m_s: c(9),
                 }
             })
+            // A flight that stopped on a non-finite state has no position there.
+            .filter(|s: &Sample| [s.lat_deg, s.lon_deg, s.alt_m].iter().all(|v| v.is_finite()))
             .collect();
         Ok(Self {
             flight_id: format!("{}-{j}", config.name),
@@ -383,4 +387,42 @@ pub fn weather_report(
         "isa_dev_k_range_along_route": isa_dev,
         "flights": per_flight,
     })))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::output::GROUND_TRACK;
+
+    #[test]
+    fn a_track_leaves_out_the_samples_without_a_finite_position() {
+        let dir = crate::testing::scratch("export-track");
+        let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let config = CampaignConfig::load(&fixtures.join("quick.toml")).expect("quick.toml");
+        // A trajectory file of three samples, the last non-finite (a flight that stopped on
+        // a non-finite state), in the columns the track reads.
+        let mut names = vec!["t_s", "true_h_m", "true_tas_m_s"];
+        names.extend(GROUND_TRACK);
+        names.extend(["true_mach", "true_cas_m_s"]);
+        let row = |t: f64, value: f64| {
+            let mut cells = vec![t.to_string()];
+            cells.extend((1..names.len()).map(|_| value.to_string()));
+            cells.join(",")
+        };
+        let text = format!(
+            "{}\n{}\n{}\n{}\n",
+            names.join(","),
+            row(0.0, 1.0),
+            row(2.0, 2.0),
+            row(4.0, f64::NAN)
+        );
+        std::fs::create_dir_all(dir.join("trajectories")).expect("dir");
+        std::fs::write(dir.join("trajectories/flight_2.csv"), text).expect("write");
+        let track = Track::of_flight(&config, &dir, 2).expect("reads");
+        assert_eq!(track.samples.len(), 2);
+        assert_eq!(track.samples[1].t_s, 2.0);
+        assert_eq!(track.samples[1].lat_deg, 2.0);
+        assert_eq!((track.flight_id.as_str(), track.icao24.as_str()), ("quick-2", "f00002"));
+        assert_eq!(track.gate_s, config.departure_interval_s);
+    }
 }
