@@ -29,9 +29,11 @@
 //! assert!((tas - 148.5).abs() < 0.5);
 //! ```
 
+pub mod grid;
 pub mod isa;
 mod scalar;
 pub mod speed;
+pub mod temperature;
 pub mod units;
 pub mod wind;
 

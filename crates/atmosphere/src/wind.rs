@@ -10,6 +10,7 @@
 //! positive when it blows towards the right of the track.
 
 use crate::Scalar;
+use crate::grid::{AlongTrackGrid, GridError};
 use thiserror::Error;
 
 /// Where the wind is asked for.
@@ -314,46 +315,16 @@ impl WindField for BoundaryLayerWind {
 /// The north and east components are interpolated (as in [`WindProfile`]), and the vertical
 /// gradient is that of the interpolant: constant between two altitudes at a given distance
 /// and time, zero outside the altitudes, where the end altitudes' wind holds. Outside the
-/// distances and times the end values hold too. A query's time is the time since the start
-/// of the flight; the field reads it at `start_s` (see [`WindModel::starting_at`]) after its
-/// own origin, so that consecutive flights meet the weather of their own departure time.
+/// distances and times the end values hold too ([`AlongTrackGrid`]). A query's time is the
+/// time since the start of the flight; the field reads it at `start_s` (see
+/// [`WindModel::starting_at`]) after its own origin, so that consecutive flights meet the
+/// weather of their own departure time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlongTrackWind {
-    along_track_m: Vec<f64>,
-    alt_m: Vec<f64>,
-    time_s: Vec<f64>,
-    /// North components, index `(t * along + x) * alts + h`.
-    north_m_s: Vec<f64>,
-    /// East components, the same layout.
-    east_m_s: Vec<f64>,
+    /// `[north, east]` components, m/s.
+    grid: AlongTrackGrid<2>,
     /// The flight's start on the field's time axis, s.
     start_s: f64,
-}
-
-/// Where a value lies on one axis: the lower node, the fraction towards the next one (zero
-/// at or below the first node, one at or above the last), and, strictly inside the axis,
-/// the inverse of the segment's length (the slope's factor).
-struct Located<S> {
-    lower: usize,
-    upper: usize,
-    fraction: S,
-    inverse_span: Option<f64>,
-}
-
-fn locate<S: Scalar>(axis: &[f64], q: S) -> Located<S> {
-    let n = axis.len();
-    let held = |i: usize| Located { lower: i, upper: i, fraction: S::cst(0.0), inverse_span: None };
-    if n == 1 || q.value() <= axis[0] {
-        return held(0);
-    }
-    if q.value() >= axis[n - 1] {
-        return held(n - 1);
-    }
-    // The first node strictly above q; the guards make 1 <= upper <= n - 1.
-    let upper = axis.partition_point(|&a| a <= q.value());
-    let lower = upper - 1;
-    let span = axis[upper] - axis[lower];
-    Located { lower, upper, fraction: (q - axis[lower]) / span, inverse_span: Some(1.0 / span) }
 }
 
 impl AlongTrackWind {
@@ -367,86 +338,41 @@ impl AlongTrackWind {
         north_m_s: Vec<f64>,
         east_m_s: Vec<f64>,
     ) -> Result<Self, WindError> {
-        for (name, axis) in
-            [("along-track distance", &along_track_m), ("altitude", &alt_m), ("time", &time_s)]
-        {
-            if axis.is_empty() {
-                return Err(WindError::EmptyProfile);
+        let grid = AlongTrackGrid::new(
+            along_track_m,
+            alt_m,
+            time_s,
+            [("north component", north_m_s), ("east component", east_m_s)],
+        )
+        .map_err(|e| match e {
+            GridError::Empty { .. } => WindError::EmptyProfile,
+            GridError::OutOfRange { field, expected, value } => {
+                WindError::OutOfRange { field, expected, value }
             }
-            for (i, value) in axis.iter().enumerate() {
-                finite(&format!("{name} {i}"), *value)?;
-                if i > 0 && *value <= axis[i - 1] {
-                    return Err(WindError::OutOfRange {
-                        field: format!("{name} {i}"),
-                        expected: "strictly above the one before",
-                        value: *value,
-                    });
-                }
-            }
-        }
-        let nodes = along_track_m.len() * alt_m.len() * time_s.len();
-        for (name, values) in [("north component", &north_m_s), ("east component", &east_m_s)] {
-            if values.len() != nodes {
-                return Err(WindError::OutOfRange {
-                    field: format!("the number of {name}s"),
-                    expected: "one per node of the axes",
-                    value: values.len() as f64,
-                });
-            }
-            for (k, value) in values.iter().enumerate() {
-                finite(&format!("{name} {k}"), *value)?;
-            }
-        }
-        Ok(Self { along_track_m, alt_m, time_s, north_m_s, east_m_s, start_s: 0.0 })
+        })?;
+        Ok(Self { grid, start_s: 0.0 })
     }
 
     /// The field's altitudes, m.
     pub fn altitudes_m(&self) -> &[f64] {
-        &self.alt_m
+        self.grid.altitudes_m()
     }
 
     /// The field's times, s.
     pub fn times_s(&self) -> &[f64] {
-        &self.time_s
-    }
-
-    fn index(&self, t: usize, x: usize, h: usize) -> usize {
-        (t * self.along_track_m.len() + x) * self.alt_m.len() + h
+        self.grid.times_s()
     }
 
     fn scaled(&self, factor: f64) -> Self {
-        Self {
-            north_m_s: self.north_m_s.iter().map(|n| n * factor).collect(),
-            east_m_s: self.east_m_s.iter().map(|e| e * factor).collect(),
-            ..self.clone()
-        }
+        Self { grid: self.grid.scaled(factor), start_s: self.start_s }
     }
 }
 
 impl WindField for AlongTrackWind {
     fn wind<S: Scalar>(&self, query: &WindQuery<S>) -> Wind<S> {
-        let x = locate(&self.along_track_m, query.along_track_m);
-        let h = locate(&self.alt_m, query.alt_m);
-        let t = locate(&self.time_s, query.time_s + self.start_s);
-        let one = S::cst(1.0);
-        let zero = S::cst(0.0);
-        let (mut north, mut east, mut d_north, mut d_east) = (zero, zero, zero, zero);
-        // The four (time, distance) corners, each with its weight; along altitude, the value
-        // between the two altitudes and its slope.
-        for (ti, wt) in [(t.lower, one - t.fraction), (t.upper, t.fraction)] {
-            for (xi, wx) in [(x.lower, one - x.fraction), (x.upper, x.fraction)] {
-                let w = wt * wx;
-                let (lo, hi) = (self.index(ti, xi, h.lower), self.index(ti, xi, h.upper));
-                let (n_lo, n_hi) = (self.north_m_s[lo], self.north_m_s[hi]);
-                let (e_lo, e_hi) = (self.east_m_s[lo], self.east_m_s[hi]);
-                north += w * (h.fraction * (n_hi - n_lo) + n_lo);
-                east += w * (h.fraction * (e_hi - e_lo) + e_lo);
-                if let Some(inverse) = h.inverse_span {
-                    d_north += w * ((n_hi - n_lo) * inverse);
-                    d_east += w * ((e_hi - e_lo) * inverse);
-                }
-            }
-        }
+        let time_s = query.time_s + self.start_s;
+        let ([north, east], [d_north, d_east]) =
+            self.grid.interpolate(query.along_track_m, query.alt_m, time_s);
         Wind::from_north_east(north, east, d_north, d_east, query.course_rad)
     }
 }
@@ -499,14 +425,16 @@ impl WindModel {
     /// field. Only a field that varies in time ([`AlongTrackWind`]) changes.
     pub fn starting_at(&self, start_s: f64) -> Self {
         match self {
-            Self::AlongTrack(a) => Self::AlongTrack(AlongTrackWind { start_s, ..a.clone() }),
+            Self::AlongTrack(a) => {
+                Self::AlongTrack(AlongTrackWind { start_s, grid: a.grid.clone() })
+            }
             other => other.clone(),
         }
     }
 
     /// Whether the field changes with time.
     pub fn varies_in_time(&self) -> bool {
-        matches!(self, Self::AlongTrack(a) if a.time_s.len() > 1)
+        matches!(self, Self::AlongTrack(a) if a.times_s().len() > 1)
     }
 }
 

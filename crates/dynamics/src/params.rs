@@ -2,6 +2,8 @@
 //! are two values of [`ModelParameters`].
 
 use crate::course::Course;
+use ilc_atmosphere::Scalar;
+use ilc_atmosphere::temperature::AlongTrackTemperature;
 use ilc_atmosphere::wind::WindModel;
 
 /// Model parameters beyond the aircraft's BADA coefficients.
@@ -16,8 +18,11 @@ pub struct ModelParameters {
     pub mass_offset_kg: f64,
     /// Factor on the fuel flow (1 nominal).
     pub fuel_flow_factor: f64,
-    /// Temperature deviation from ISA, K.
+    /// Temperature deviation from ISA, K: everywhere, on top of `temperature`.
     pub isa_dev_k: f64,
+    /// A temperature deviation that varies along the route and with altitude (a weather
+    /// file's), K, added to `isa_dev_k` ([`ModelParameters::isa_dev_at`]); `None` is none.
+    pub temperature: Option<AlongTrackTemperature>,
     /// The wind field.
     pub wind: WindModel,
     /// Track course of the vertical-plane model as a function of the along-track distance
@@ -34,6 +39,7 @@ impl Default for ModelParameters {
             mass_offset_kg: 0.0,
             fuel_flow_factor: 1.0,
             isa_dev_k: 0.0,
+            temperature: None,
             wind: WindModel::default(),
             course: Course::default(),
         }
@@ -44,6 +50,15 @@ impl ModelParameters {
     /// The nominal model: ISA, calm, every factor 1 (on the default course, due north).
     pub fn nominal() -> Self {
         Self::default()
+    }
+
+    /// The temperature deviation from ISA at along-track distance `along_m` and pressure
+    /// altitude `alt_m`, K: `isa_dev_k`, plus the `temperature` field's there if there is one.
+    pub fn isa_dev_at<S: Scalar>(&self, along_m: S, alt_m: S) -> S {
+        match &self.temperature {
+            None => S::cst(self.isa_dev_k),
+            Some(field) => field.deviation(along_m, alt_m) + self.isa_dev_k,
+        }
     }
 
     /// The initial mass of a flight planned at `planned_mass_kg`.

@@ -28,12 +28,12 @@ pub fn steady_climb(
     n: usize,
 ) -> (Vec<[f64; vertical::NX]>, Vec<[f64; vertical::NU]>) {
     let ac = &model.aircraft;
-    let dev = model.params.isa_dev_k;
     let g = isa::G0_M_S2;
     let mut inputs = Vec::with_capacity(n);
     let mut x = *x0;
     for k in 0..n {
         let (v, gamma, h, m) = (x[vertical::V], x[vertical::GAMMA], x[vertical::H], x[vertical::M]);
+        let dev = model.params.isa_dev_at(x[vertical::X], h);
         let rho = isa::density(h, dev);
         let q_s = 0.5 * rho * v * v * ac.wing_area_m2();
         let cl = (m * g * gamma.cos()

@@ -78,7 +78,8 @@ impl Dynamics<NX, NU> for ThreeDofModel {
     /// Eq. (21) with wind.
     fn derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
         let (v, chi, gamma, h, m) = (x[V], x[CHI], x[GAMMA], x[HE], x[M]);
-        let f = forces(&self.aircraft, &self.params, v, h, u[THRUST], u[CL]);
+        // Along a northbound course the along-track distance is x_e.
+        let f = forces(&self.aircraft, &self.params, v, x[XE], h, u[THRUST], u[CL]);
         // Along a northbound course the along-track wind is the north component and the
         // cross-track wind (positive to the right) the east component.
         let query =

@@ -80,15 +80,18 @@ pub(crate) struct Forces<S> {
     pub fuel_flow_kg_s: S,
 }
 
+/// The forces at along-track distance `along_m` (where the temperature is read) and
+/// altitude `alt_m`.
 pub(crate) fn forces<S: Scalar>(
     aircraft: &Aircraft,
     params: &ModelParameters,
     tas_m_s: S,
+    along_m: S,
     alt_m: S,
     thrust_cmd_n: S,
     cl: S,
 ) -> Forces<S> {
-    let rho = isa::density(alt_m, S::cst(params.isa_dev_k));
+    let rho = isa::density(alt_m, params.isa_dev_at(along_m, alt_m));
     let cd = aircraft.drag_coefficient(cl, Configuration::Cruise, false) * params.drag_factor;
     let thrust_n = thrust_cmd_n * params.thrust_factor;
     Forces {
@@ -113,7 +116,7 @@ impl Dynamics<NX, NU> for VerticalModel {
     /// Eq. (23) with wind, the crosswind held by the crab angle (see the module doc).
     fn derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
         let (v, gamma, h, m) = (x[V], x[GAMMA], x[H], x[M]);
-        let f = forces(&self.aircraft, &self.params, v, h, u[THRUST], u[CL]);
+        let f = forces(&self.aircraft, &self.params, v, x[X], h, u[THRUST], u[CL]);
         // A step in course at each fix: the branch is taken on the real part of x.
         let query = WindQuery {
             alt_m: h,

@@ -7,7 +7,7 @@ use ilc_atmosphere::units::KT_M_S;
 use ilc_atmosphere::{Scalar, speed};
 use ilc_bada::Configuration;
 use ilc_dynamics::Dynamics;
-use ilc_dynamics::vertical::{self, CL, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel};
+use ilc_dynamics::vertical::{self, CL, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
 
 /// One limit of Eq. (22), `g(x, u) <= 0` on the vertical model's state and input (SI),
 /// shared by the learner's constraints, the trajectory planner and the simulator's reports.
@@ -132,7 +132,7 @@ impl Limit {
     /// `g(x, u)`, SI; feasible when `<= 0`. `t_s` is the time the wind field is read at.
     pub fn value<S: Scalar>(self, model: &VerticalModel, x: &[S; NX], u: &[S; NU], t_s: f64) -> S {
         let ac = &model.aircraft;
-        let dev = S::cst(model.params.isa_dev_k);
+        let dev = model.params.isa_dev_at(x[X], x[H]);
         let (v, h, m) = (x[V], x[H], x[M]);
         match self {
             Limit::ThrustIdle => ac.thrust_idle(h, v, dev) - u[THRUST],

@@ -218,6 +218,10 @@ pub struct Flight {
     pub gusts: Vec<[f64; 2]>,
     /// The flight's temperature deviation and wind scale.
     pub conditions: FlightConditions,
+    /// The air's temperature deviation from ISA at each true state, K: the conditions' one
+    /// everywhere, plus a weather file's field where the truth has one
+    /// (`ilc_dynamics::ModelParameters::isa_dev_at`).
+    pub isa_dev_k: Vec<f64>,
     /// Saturations and envelope exceedances, in order of their first sample.
     pub events: Vec<EnvelopeEvent>,
     /// Why the flight stopped early, if it did (`None`: all inputs flown).

@@ -5,7 +5,7 @@
 use crate::settings::TruthEffects;
 use ilc_atmosphere::{Scalar, isa};
 use ilc_dynamics::Dynamics;
-use ilc_dynamics::vertical::{GAMMA, H, M, NU, NX, THRUST, V, VerticalModel};
+use ilc_dynamics::vertical::{GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
 
 /// The true aircraft of one flight: `f(x, u) + (a_g, q_g, 0, 0, 0)`, where `f` is the true
 /// [`VerticalModel`] (Eq. (23) with wind) with the flight's wind scaled by `s = 1 + eps`,
@@ -92,7 +92,7 @@ impl FlightModel {
         if self.thrust_mach_lapse == 0.0 && self.drag_rise.is_none() {
             return self.plain_derivative(x, u, t_s);
         }
-        let isa_dev_k = S::cst(self.truth.params.isa_dev_k);
+        let isa_dev_k = self.truth.params.isa_dev_at(x[X], x[H]);
         let mach = x[V] / isa::sound_speed(x[H], isa_dev_k);
         let mut delivered = *u;
         delivered[THRUST] = u[THRUST] * (S::cst(1.0) - mach * self.thrust_mach_lapse);

@@ -10,7 +10,7 @@ use crate::noise::{GaussMarkov, standard_normal};
 use crate::seed::{Source, source_rng};
 use crate::settings::{NoiseSettings, Scenario, TruthEffects, validate_discretization};
 use ilc_bada::Aircraft;
-use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel};
+use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
 use ilc_dynamics::{Discretization, Dynamics, step};
 use ilc_envelope::{EnvelopeSettings, Limit, limits};
 
@@ -256,6 +256,7 @@ impl Simulator {
             applied_inputs: Vec::with_capacity(n),
             gusts: Vec::with_capacity(n),
             conditions,
+            isa_dev_k: Vec::with_capacity(n + 1),
             events: Vec::new(),
             stopped: None,
         };
@@ -271,7 +272,11 @@ impl Simulator {
             flight.stopped = Some(Stop { k: 0, reason });
             return flight;
         }
+        // The air's temperature: the truth's parameters do not change during the flight.
+        let params = model.truth().params.clone();
+        let isa_dev_at = |x: &[f64; NX]| params.isa_dev_at(x[X], x[H]);
         flight.states.push(x);
+        flight.isa_dev_k.push(isa_dev_at(&x));
         flight.measured.push(measure(&x));
 
         let mut log = EventLog::default();
@@ -305,6 +310,7 @@ impl Simulator {
             }
             x = next;
             flight.states.push(x);
+            flight.isa_dev_k.push(isa_dev_at(&x));
             flight.measured.push(measure(&x));
             flight.applied_inputs.push(u);
             flight.gusts.push([accel, turn]);
@@ -326,6 +332,9 @@ impl Simulator {
         // A wind that changes with time is read from the flight's own start on.
         if truth.params.wind.varies_in_time() {
             truth.params.wind = truth.params.wind.starting_at(drift.start_s);
+        }
+        if let Some(field) = &truth.params.temperature {
+            truth.params.temperature = Some(field.starting_at(drift.start_s));
         }
         FlightModel::new(truth, conditions.wind_scale).with_effects(&self.effects)
     }
@@ -375,7 +384,7 @@ impl Simulator {
     /// at the flight's temperature deviation.
     fn left_envelope(&self, model: &FlightModel, x: &[f64; NX]) -> Option<Crossing> {
         let truth = model.truth();
-        self.hard_limits.crossed(&truth.aircraft, truth.params.isa_dev_k, x)
+        self.hard_limits.crossed(&truth.aircraft, truth.params.isa_dev_at(x[X], x[H]), x)
     }
 
     /// The command with its thrust clamped to the true engine's range at `x`, and the clamp
@@ -389,7 +398,7 @@ impl Simulator {
         t_s: f64,
         log: &mut EventLog,
     ) -> [f64; NU] {
-        let (ac, dev) = (&truth.aircraft, truth.params.isa_dev_k);
+        let (ac, dev) = (&truth.aircraft, truth.params.isa_dev_at(x[X], x[H]));
         let idle = ac.thrust_idle(x[H], x[V], dev);
         let max_climb = ac.thrust_max_climb(x[H], x[V], dev);
         let mut u = *command;

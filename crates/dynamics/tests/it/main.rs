@@ -3,6 +3,7 @@
 
 use approx::assert_relative_eq;
 use ilc_atmosphere::isa;
+use ilc_atmosphere::temperature::AlongTrackTemperature;
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
 use ilc_bada::Configuration;
 use ilc_dynamics::linearize::{self, LinearizeError};
@@ -368,12 +369,26 @@ fn step_map_jacobians_match_central_differences() {
     let hx = [1e-2, 1e-5, 1.0, 0.1, 1.0];
     let hu = [10.0, 1e-4];
     let mut checked = 0;
-    for wind in [WindModel::default(), sheared_wind()] {
+    // A temperature field along the route, -8 K + 3e-4 K/m of altitude - 2e-6 K/m along the
+    // track: one cell wider than every point, so that it is smooth where differenced.
+    let field = AlongTrackTemperature::new(
+        vec![-1e6, 1e6],
+        vec![-1000.0, 20_000.0],
+        vec![0.0],
+        [(-1e6, -1000.0), (-1e6, 20_000.0), (1e6, -1000.0), (1e6, 20_000.0)]
+            .map(|(x, h): (f64, f64)| -8.0 + 3e-4 * h - 2e-6 * x)
+            .to_vec(),
+    )
+    .expect("a valid field");
+    for (wind, temperature) in
+        [(WindModel::default(), None), (sheared_wind(), None), (sheared_wind(), Some(field))]
+    {
         for course in [Course::Fixed(1.2), route()] {
             let m = model(ModelParameters {
                 wind: wind.clone(),
                 course: course.clone(),
                 isa_dev_k: 7.0,
+                temperature: temperature.clone(),
                 ..ModelParameters::nominal()
             });
             for k in 0..25 {
@@ -550,4 +565,32 @@ fn output_selection_builds_c_and_d() {
         err.to_string(),
         "output selection: state index 7 does not exist (the model has 5 states)"
     );
+}
+
+#[test]
+fn the_forces_read_the_temperature_field_at_the_states_position() {
+    // The field's deviation at a state, given as a uniform isa_dev_k, gives the same
+    // derivative there: the field enters only through the air's temperature at (x, h).
+    let field = AlongTrackTemperature::new(
+        vec![0.0, 100_000.0],
+        vec![0.0, 10_000.0],
+        vec![0.0],
+        vec![-10.0, -4.0, -8.0, 2.0],
+    )
+    .expect("a valid field");
+    let with = model(ModelParameters {
+        temperature: Some(field.clone()),
+        isa_dev_k: 1.5,
+        ..ModelParameters::nominal()
+    });
+    let mut points = Points(11);
+    for _ in 0..20 {
+        let (x, u) = points.vertical();
+        let dev = 1.5 + field.deviation(x[vertical::X], x[vertical::H]);
+        let uniform = model(ModelParameters { isa_dev_k: dev, ..ModelParameters::nominal() });
+        let (a, b) = (with.derivative(&x, &u, 0.0), uniform.derivative(&x, &u, 0.0));
+        for i in 0..vertical::NX {
+            assert_relative_eq!(a[i], b[i], max_relative = 1e-14);
+        }
+    }
 }

@@ -112,7 +112,7 @@ pub fn air_data(state: &[f64; NX], isa_dev_k: f64) -> [f64; 2] {
 }
 
 /// The names of the air data columns of a trajectory file: the true aircraft's Mach number
-/// and CAS, and the flight's temperature deviation they are computed in.
+/// and CAS, and the air's temperature deviation they are computed in.
 pub const AIR_DATA: [&str; 3] = ["true_mach", "true_cas_m_s", "true_isa_dev_k"];
 
 /// The names of the ground-track columns of a trajectory file.
@@ -156,8 +156,9 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> S
         let input = f.applied_inputs.get(k).map_or([f64::NAN; 2], |u| *u);
         let planned = r.inputs.get(k).map_or([f64::NAN; 2], |u| *u);
         let _ = write!(out, ",{},{},{},{}", input[0], input[1], planned[0], planned[1]);
-        let [mach, cas] = air_data(&f.true_states[k], f.isa_dev_k);
-        let _ = write!(out, ",{mach},{cas},{}", f.isa_dev_k);
+        let dev = f.isa_dev_k.get(k).copied().unwrap_or(f64::NAN);
+        let [mach, cas] = air_data(&f.true_states[k], dev);
+        let _ = write!(out, ",{mach},{cas},{dev}");
         match route {
             Some(route) => {
                 for v in ground_track(route, &f.true_states, r.dt_s, k) {
@@ -239,7 +240,7 @@ impl TrajectoryFile {
 pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory> {
     let file = TrajectoryFile::read(out, flight.j)?;
     let inputs = [file.column("thrust_n")?, file.column("cl")?];
-    let isa_dev_k = file.column(AIR_DATA[2])?.first().copied().unwrap_or(f64::NAN);
+    let isa_dev_k = file.column(AIR_DATA[2])?;
     Ok(Trajectory {
         true_states: file.states(STATE_BLOCKS[0])?,
         measured: file.states(STATE_BLOCKS[1])?,

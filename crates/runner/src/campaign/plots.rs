@@ -833,7 +833,7 @@ mod tests {
             ),
             true_states,
             applied_inputs,
-            isa_dev_k: 0.0,
+            isa_dev_k: vec![0.0; reference.states.len()],
         };
         FlightRecord { summary, trajectory: Some(trajectory) }
     }

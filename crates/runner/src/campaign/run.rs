@@ -142,9 +142,10 @@ pub struct Trajectory {
     /// what its tracking controller follows, `x*(k) + r~(k)` for `k = 0..N-1`, and no value
     /// (NaN) at `N`, where the controller no longer acts.
     pub handed_reference: Option<Vec<[f64; NX]>>,
-    /// The flight's temperature deviation from ISA, K: the truth's, drifted, with this
-    /// flight's variation (the Mach number and CAS of its trajectory file are in it).
-    pub isa_dev_k: f64,
+    /// The air's temperature deviation from ISA at each true state, K: the truth's, drifted,
+    /// with this flight's variation, plus a weather file's field (the Mach number and CAS of
+    /// its trajectory file are in it).
+    pub isa_dev_k: Vec<f64>,
 }
 
 /// What one flight gave: its summary and, where it is held, its trajectory.
@@ -901,7 +902,7 @@ impl<'a> Learner<'a> {
             measured: flight.measured,
             applied_inputs: flight.applied_inputs,
             handed_reference: at_gate.handed,
-            isa_dev_k: flight.conditions.isa_dev_k,
+            isa_dev_k: flight.isa_dev_k,
         };
         Ok((summary, trajectory))
     }

@@ -4,6 +4,7 @@
 
 use super::grid::{NodeValues, WeatherGrid};
 use anyhow::{Result, bail};
+use ilc_atmosphere::temperature::AlongTrackTemperature;
 use ilc_atmosphere::wind::AlongTrackWind;
 use ilc_planner::procedure::Route;
 
@@ -26,9 +27,11 @@ pub struct RouteWeather {
     pub levels_m: Vec<f64>,
     /// The grid's times, s after the campaign's `start_time`.
     pub times_s: Vec<f64>,
-    /// The temperature deviation from ISA along the route, K, per time, level and sample
+    /// The temperature deviation from ISA along the route, K, per time, sample and level
     /// (as `wind`'s layout), if the grid has a temperature.
     pub isa_dev_k: Option<Vec<f64>>,
+    /// That deviation as a field along the route, if the grid has a temperature.
+    pub temperature: Option<AlongTrackTemperature>,
     /// What the grid was read from.
     pub source: String,
 }
@@ -124,6 +127,18 @@ pub fn along_route(grid: &WeatherGrid, route: &Route) -> Result<RouteWeather> {
         }
     }
     let covered_m = along_track_m.last().copied().unwrap_or(0.0);
+    let temperature = isa_dev
+        .as_ref()
+        .map(|deviations| {
+            AlongTrackTemperature::new(
+                along_track_m.clone(),
+                grid.levels_m.clone(),
+                grid.times_s.clone(),
+                deviations.clone(),
+            )
+        })
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", grid.source))?;
     let wind = AlongTrackWind::new(
         along_track_m,
         grid.levels_m.clone(),
@@ -138,6 +153,7 @@ pub fn along_route(grid: &WeatherGrid, route: &Route) -> Result<RouteWeather> {
         levels_m: grid.levels_m.clone(),
         times_s: grid.times_s.clone(),
         isa_dev_k: isa_dev,
+        temperature,
         source: grid.source.clone(),
     })
 }

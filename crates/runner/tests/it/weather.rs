@@ -11,7 +11,21 @@ use std::path::Path;
 /// `levels` (pressure altitude m, speed kt, from deg) and the `times` (s), the same wind at
 /// every position and time but for a factor per time.
 fn table(levels: &[(f64, f64, f64)], times: &[(f64, f64)]) -> String {
-    let mut text = String::from("ts,latitude,longitude,h,u,v\n");
+    table_with_t(levels, times, None)
+}
+
+/// [`table`] with a temperature column `t` of ISA plus `isa_dev_k` (K) at every node, if
+/// given (ISA's troposphere, 288.15 K less 6.5 K/km, computed here).
+fn table_with_t(
+    levels: &[(f64, f64, f64)],
+    times: &[(f64, f64)],
+    isa_dev_k: Option<f64>,
+) -> String {
+    let mut text = String::from(if isa_dev_k.is_some() {
+        "ts,latitude,longitude,h,u,v,t\n"
+    } else {
+        "ts,latitude,longitude,h,u,v\n"
+    });
     for &(ts, factor) in times {
         for &(h, speed_kt, from_deg) in levels {
             let speed = speed_kt * 1852.0 / 3600.0 * factor;
@@ -21,7 +35,10 @@ fn table(levels: &[(f64, f64, f64)], times: &[(f64, f64)]) -> String {
             for i in 0..5 {
                 for j in 0..9 {
                     let (lat, lon) = (40.0 + 0.5 * f64::from(i), -4.0 + 0.5 * f64::from(j));
-                    let _ = writeln!(text, "{ts},{lat},{lon},{h},{u},{v}");
+                    let t = isa_dev_k
+                        .map(|d| format!(",{}", 288.15 - 0.0065 * h + d))
+                        .unwrap_or_default();
+                    let _ = writeln!(text, "{ts},{lat},{lon},{h},{u},{v}{t}");
                 }
             }
         }
@@ -170,4 +187,45 @@ fn weather_errors_name_the_file_and_what_is_missing() {
     let bad = dir.join("bad.csv");
     write(&bad, &table(&WESTERLY, &[(0.0, 1.0)]).replacen("0,40,-4,609,", "0,40,-4,abc,", 1));
     fails(westerly(1, Some(&bad)), &format!("{}:2: column h: expected a number", bad.display()));
+}
+
+#[test]
+fn a_weather_tables_temperature_is_the_truths() {
+    // The westerly table with the air 5 K warmer than ISA at every node flies the westerly
+    // scenario with truth.isa_dev_k = 5, and its trajectories hold the deviation.
+    let dir = scratch("weather-temperature");
+    let csv = dir.join("warm.csv");
+    write(&csv, &table_with_t(&WESTERLY, &[(0.0, 1.0)], Some(5.0)));
+    let (profile, weather) = (dir.join("profile.toml"), dir.join("weather.toml"));
+    let warm = |text: String| text.replacen("[truth]", "[truth]\nisa_dev_k = 5.0", 1);
+    write(&profile, &warm(westerly(2, None)));
+    write(&weather, &westerly(2, Some(&csv)));
+    let mut runs = Vec::new();
+    for (config, out) in [(&profile, dir.join("out-profile")), (&weather, dir.join("out-weather"))]
+    {
+        let output = run_campaign(config, &out, &["--quiet", "--no-timings"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        runs.push(errors(&out));
+    }
+    let ((a, _), (b, summary)) = (&runs[0], &runs[1]);
+    for (a, b) in a.iter().zip(b) {
+        assert!((a - b).abs() <= 1e-9 * a.abs(), "{a} against {b}");
+    }
+    let range = &summary["weather"]["isa_dev_k_range_along_route"];
+    for bound in range.as_array().expect("a range") {
+        assert!((bound.as_f64().expect("K") - 5.0).abs() < 1e-9, "{range}");
+    }
+    // The trajectory's deviation: the table's 5 K plus the flight's own draw of
+    // noise.isa_dev_std_k, the same at every sample.
+    let text = std::fs::read_to_string(dir.join("out-weather/trajectories/flight_1.csv"))
+        .expect("flight 1");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let column = header.iter().position(|c| *c == "true_isa_dev_k").expect("true_isa_dev_k");
+    let deviations: Vec<f64> =
+        lines.map(|l| l.split(',').nth(column).expect("dT").parse().expect("dT")).collect();
+    assert!(
+        deviations.iter().all(|d| (d - deviations[0]).abs() < 1e-9 && (d - 5.0).abs() < 3.0),
+        "{deviations:?}"
+    );
 }

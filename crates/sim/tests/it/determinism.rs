@@ -189,6 +189,53 @@ fn a_flight_that_starts_later_meets_the_weather_of_its_own_time() {
 }
 
 #[test]
+fn a_temperature_field_is_the_airs_temperature_at_each_state() {
+    use ilc_atmosphere::temperature::AlongTrackTemperature;
+    use ilc_sim::{Feedforward, FlightDrift};
+    let reference = reference();
+    let seed = flight_seed(9, 4);
+    let fly = |truth: ModelParameters, drift: &FlightDrift| {
+        let sim = simulator(&reference, truth, all_noise());
+        let mut inputs = Feedforward(&reference.inputs);
+        sim.fly_drifted(&reference.states[0], reference.inputs.len(), &mut inputs, seed, drift)
+    };
+    let field = |values: Vec<f64>, times: Vec<f64>| {
+        let nodes = values.len();
+        AlongTrackTemperature::new(vec![0.0, 200_000.0], vec![0.0, 12_000.0], times, values)
+            .unwrap_or_else(|e| panic!("{nodes} values: {e}"))
+    };
+    // A field of 3 K everywhere is a truth 3 K warmer, with the noise on (its per-flight
+    // temperature draw included): the same states, to the rounding of the sums (the field's
+    // interpolation weights and the order of the additions; measured: bit for bit). The
+    // flights' conditions differ: they hold the uniform part alone.
+    let uniform =
+        ModelParameters { temperature: Some(field(vec![3.0; 4], vec![0.0])), ..windy_truth() };
+    let warmer = ModelParameters { isa_dev_k: windy_truth().isa_dev_k + 3.0, ..windy_truth() };
+    let (a, b) = (fly(uniform, &FlightDrift::NONE), fly(warmer, &FlightDrift::NONE));
+    assert_eq!(a.states.len(), b.states.len());
+    let mut worst = 0.0_f64;
+    for (p, q) in a.states.iter().zip(&b.states) {
+        for i in 0..p.len() {
+            worst = worst.max((p[i] - q[i]).abs() / q[i].abs().max(1.0));
+        }
+    }
+    assert!(worst < 1e-9, "{worst}");
+    // The flight records the air's deviation at each state: the flight's own (the truth's
+    // and its draw) plus the field's there, read at the flight's start on the field's time
+    // axis (2 K warmer an hour on).
+    let hourly =
+        field([vec![0.0, 4.0, 0.0, 4.0], vec![2.0, 6.0, 2.0, 6.0]].concat(), vec![0.0, 3600.0]);
+    let later = FlightDrift { start_s: 1800.0, ..FlightDrift::NONE };
+    let flight = fly(ModelParameters { temperature: Some(hourly), ..windy_truth() }, &later);
+    assert_eq!(flight.isa_dev_k.len(), flight.states.len());
+    for (x, dev) in flight.states.iter().zip(&flight.isa_dev_k) {
+        let expected =
+            flight.conditions.isa_dev_k + 1.0 + 4.0 * x[ilc_dynamics::vertical::H] / 12_000.0;
+        assert_relative_eq!(*dev, expected, max_relative = 1e-12);
+    }
+}
+
+#[test]
 fn with_the_wind_variation_only_a_flight_flies_eps_times_the_wind() {
     let reference = reference();
     let seed = flight_seed(3, 2);

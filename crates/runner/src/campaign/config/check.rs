@@ -463,6 +463,7 @@ impl Checker<'_> {
             mass_offset_kg,
             fuel_flow_factor,
             isa_dev_k,
+            temperature: weather.as_ref().and_then(|w| w.temperature.clone()),
             wind,
             course,
         };
