@@ -79,28 +79,33 @@ fn errors(out: &Path) -> (Vec<f64>, serde_json::Value) {
     (e_w, summary)
 }
 
+/// Runs the campaigns `profile` and `weather` in `dir` and checks that their flights' e_w
+/// agree to 1e-9 relative; returns the weather campaign's summary.
+fn same_flights(dir: &Path, profile: String, weather: String) -> serde_json::Value {
+    let mut runs = Vec::new();
+    for (name, text) in [("profile", profile), ("weather", weather)] {
+        let (config, out) = (dir.join(format!("{name}.toml")), dir.join(format!("out-{name}")));
+        write(&config, &text);
+        let output = run_campaign(&config, &out, &["--quiet", "--no-timings"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        runs.push(errors(&out));
+    }
+    let ((a, _), (b, summary)) = (&runs[0], &runs[1]);
+    for (a, b) in a.iter().zip(b) {
+        assert!((a - b).abs() <= 1e-9 * a.abs(), "{a} against {b}");
+    }
+    summary.clone()
+}
+
 #[test]
 fn a_weather_table_of_the_westerly_profile_flies_the_westerly_scenario() {
     let dir = scratch("weather-westerly");
     let csv = dir.join("westerly.csv");
     write(&csv, &table(&WESTERLY, &[(0.0, 1.0)]));
-    let (profile, weather) = (dir.join("profile.toml"), dir.join("weather.toml"));
-    write(&profile, &westerly(2, None));
-    write(&weather, &westerly(2, Some(&csv)));
-    let mut runs = Vec::new();
-    for (config, out) in [(&profile, dir.join("out-profile")), (&weather, dir.join("out-weather"))]
-    {
-        let output = run_campaign(config, &out, &["--quiet", "--no-timings"]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        runs.push(errors(&out));
-    }
     // The same wind, interpolated by the along-track field instead of the profile: the
     // flights agree to rounding (measured: bit for bit on flight 1, 9e-15 relative on flight
     // 2).
-    let ((a, _), (b, summary)) = (&runs[0], &runs[1]);
-    for (a, b) in a.iter().zip(b) {
-        assert!((a - b).abs() <= 1e-9 * a.abs(), "{a} against {b}");
-    }
+    let summary = same_flights(&dir, westerly(2, None), westerly(2, Some(&csv)));
     // The report: one time, the two levels, and no sample below 609 m or above 10 km.
     let report = &summary["weather"];
     assert_eq!(report["levels_m"], serde_json::json!([609.0, 10000.0]));
@@ -196,21 +201,8 @@ fn a_weather_tables_temperature_is_the_truths() {
     let dir = scratch("weather-temperature");
     let csv = dir.join("warm.csv");
     write(&csv, &table_with_t(&WESTERLY, &[(0.0, 1.0)], Some(5.0)));
-    let (profile, weather) = (dir.join("profile.toml"), dir.join("weather.toml"));
-    let warm = |text: String| text.replacen("[truth]", "[truth]\nisa_dev_k = 5.0", 1);
-    write(&profile, &warm(westerly(2, None)));
-    write(&weather, &westerly(2, Some(&csv)));
-    let mut runs = Vec::new();
-    for (config, out) in [(&profile, dir.join("out-profile")), (&weather, dir.join("out-weather"))]
-    {
-        let output = run_campaign(config, &out, &["--quiet", "--no-timings"]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        runs.push(errors(&out));
-    }
-    let ((a, _), (b, summary)) = (&runs[0], &runs[1]);
-    for (a, b) in a.iter().zip(b) {
-        assert!((a - b).abs() <= 1e-9 * a.abs(), "{a} against {b}");
-    }
+    let warm = westerly(2, None).replacen("[truth]", "[truth]\nisa_dev_k = 5.0", 1);
+    let summary = same_flights(&dir, warm, westerly(2, Some(&csv)));
     let range = &summary["weather"]["isa_dev_k_range_along_route"];
     for bound in range.as_array().expect("a range") {
         assert!((bound.as_f64().expect("K") - 5.0).abs() < 1e-9, "{range}");
