@@ -77,8 +77,10 @@ impl Setup {
     /// text for a run's fingerprint: the procedure's waypoints, the truth's course, both
     /// aircraft and the truth's weather.
     pub fn described(&self) -> String {
-        // The weather file's wind as sampled along the route: what the truth flies.
-        let weather = self.config.weather.as_ref().map(|w| format!("{:?}", w.wind));
+        // The weather file's wind and temperature as sampled along the route: what the truth
+        // flies.
+        let weather =
+            self.config.weather.as_ref().map(|w| format!("{:?}{:?}", w.wind, w.temperature));
         format!(
             "{:?}{:?}{:?}{:?}{weather:?}",
             self.waypoints, self.config.truth.course, self.aircraft, self.truth_aircraft

@@ -186,6 +186,47 @@ fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
 }
 
 #[test]
+fn a_checkpoint_is_not_resumed_when_the_weather_files_temperature_changed() {
+    let dir = scratch("resume-weather");
+    // A calm table over PINAR1U whose air is `dt_k` off ISA (6.5 K/km, computed here).
+    let table = |dt_k: f64| {
+        let mut text = String::from("ts,latitude,longitude,h,u,v,t\n");
+        for h in [0.0_f64, 12_000.0] {
+            for i in 0..5 {
+                for j in 0..9 {
+                    let (lat, lon) = (40.0 + 0.5 * f64::from(i), -4.0 + 0.5 * f64::from(j));
+                    let t = 288.15 - 0.0065 * h.min(11_000.0) + dt_k;
+                    text.push_str(&format!("0,{lat},{lon},{h},0,0,{t}\n"));
+                }
+            }
+        }
+        text
+    };
+    let csv = dir.join("weather.csv");
+    std::fs::write(&csv, table(5.0)).expect("write");
+    let config = campaign_file(&dir, 6);
+    let text = std::fs::read_to_string(&config).expect("config");
+    let text = format!("{text}\n[truth.weather]\nfile = {:?}\n", csv.display().to_string());
+    std::fs::write(&config, text).expect("write");
+    let out = dir.join("out");
+    let args = [
+        "campaign",
+        config.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--quiet",
+    ];
+    assert!(run_and_kill(&args, &out, 2), "finished before the kill");
+    // The same file and wind, the air a kelvin warmer: another truth.
+    std::fs::write(&csv, table(6.0)).expect("write");
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let refused = ilc().args(&resume).output().expect("runs");
+    assert!(!refused.status.success());
+    assert!(stderr(&refused).contains("another run"), "{}", stderr(&refused));
+}
+
+#[test]
 fn the_same_seed_gives_the_same_bytes_on_one_and_two_threads() {
     let dir = scratch("resume-threads");
     let config = campaign_file(&dir, 3);
