@@ -272,11 +272,8 @@ impl Simulator {
             flight.stopped = Some(Stop { k: 0, reason });
             return flight;
         }
-        // The air's temperature: the truth's parameters do not change during the flight.
-        let params = model.truth().params.clone();
-        let isa_dev_at = |x: &[f64; NX]| params.isa_dev_at(x[X], x[H]);
         flight.states.push(x);
-        flight.isa_dev_k.push(isa_dev_at(&x));
+        flight.isa_dev_k.push(model.truth().params.isa_dev_at(x[X], x[H]));
         flight.measured.push(measure(&x));
 
         let mut log = EventLog::default();
@@ -310,7 +307,7 @@ impl Simulator {
             }
             x = next;
             flight.states.push(x);
-            flight.isa_dev_k.push(isa_dev_at(&x));
+            flight.isa_dev_k.push(model.truth().params.isa_dev_at(x[X], x[H]));
             flight.measured.push(measure(&x));
             flight.applied_inputs.push(u);
             flight.gusts.push([accel, turn]);

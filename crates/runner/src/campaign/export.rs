@@ -14,7 +14,6 @@ use ilc_dynamics::ModelParameters;
 use ilc_dynamics::vertical::{H, V};
 use ilc_planner::Reference;
 use ilc_planner::procedure::Route;
-use jiff::{SignedDuration, Timestamp};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -23,6 +22,8 @@ use std::path::Path;
 pub const TRAFFIC: &str = "traffic.csv";
 /// The GeoJSON file's name.
 pub const GEOJSON: &str = "flights.geojson";
+/// The files a run on a procedure writes beside the others: the exports and the map.
+pub const FILES: [&str; 3] = [TRAFFIC, GEOJSON, super::map::FIGURE];
 
 /// The columns of `traffic.csv`, in the `traffic` library's names and units.
 pub const TRAFFIC_COLUMNS: [&str; 14] = [
@@ -65,6 +66,14 @@ pub struct Sample {
     pub tas_m_s: f64,
     /// Calibrated airspeed, m/s.
     pub cas_m_s: f64,
+}
+
+impl Sample {
+    /// Whether the sample has a finite position and altitude (a flight that stopped on a
+    /// non-finite state has none there): a track holds only these.
+    fn has_position(&self) -> bool {
+        [self.lat_deg, self.lon_deg, self.alt_m].iter().all(|v| v.is_finite())
+    }
 }
 
 /// The samples of one flight, or of the reference, with what names it.
@@ -117,8 +126,7 @@ impl Track {
                     cas_m_s: c(9),
                 }
             })
-            // A flight that stopped on a non-finite state has no position there.
-            .filter(|s: &Sample| [s.lat_deg, s.lon_deg, s.alt_m].iter().all(|v| v.is_finite()))
+            .filter(Sample::has_position)
             .collect();
         Ok(Self {
             flight_id: format!("{}-{j}", config.name),
@@ -154,6 +162,7 @@ impl Track {
                     cas_m_s,
                 }
             })
+            .filter(Sample::has_position)
             .collect();
         Self {
             flight_id: format!("{}-reference", config.name),
@@ -185,59 +194,36 @@ fn for_each_track(
     Ok(())
 }
 
-/// Writes `traffic.csv` into `out`: one row per sample of the reference and of flights
-/// `1..=flights`, in the `traffic` library's columns and units: `timestamp` ISO 8601 UTC
-/// (`start_time` plus the track's gate time plus the sample's time; whole seconds when
-/// every one of them is, else milliseconds), position in degrees, altitude in ft (pressure
+/// The rows of `track` in `traffic.csv`, in the `traffic` library's columns and units:
+/// `timestamp` ISO 8601 UTC (`start_time` plus the track's gate time plus the sample's time,
+/// to `precision` decimals of a second), position in degrees, altitude in ft (pressure
 /// altitude), ground speed in kt, track in degrees true, vertical rate in ft/min, TAS and
 /// CAS in kt.
-pub fn write_traffic(
-    config: &CampaignConfig,
-    reference: &Reference,
-    route: &Route,
-    out: &Path,
-    flights: usize,
-) -> Result<()> {
-    let start = config.start_time;
-    let whole_seconds = reference.dt_s.fract() == 0.0
-        && config.departure_interval_s.fract() == 0.0
-        && start.subsec_nanosecond() == 0;
-    let precision = if whole_seconds { 0 } else { 3 };
-    crate::output::write_new_file_with(&out.join(TRAFFIC), true, |file| {
-        writeln!(file, "{}", TRAFFIC_COLUMNS.join(","))?;
-        for_each_track(config, reference, route, out, flights, |track| {
-            let mut rows = String::new();
-            for s in &track.samples {
-                let timestamp = timestamp(start, track.gate_s + s.t_s).with_context(|| {
-                    format!("the timestamp of {} at t = {} s", track.flight_id, s.t_s)
-                })?;
-                let _ = writeln!(
-                    rows,
-                    "{timestamp:.precision$},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                    track.flight_id,
-                    track.icao24,
-                    track.callsign,
-                    track.typecode,
-                    s.lat_deg,
-                    s.lon_deg,
-                    s.alt_m / FT_M,
-                    s.groundspeed_m_s / KT_M_S,
-                    s.track_deg,
-                    s.vertical_rate_m_s / FPM_M_S,
-                    s.mach,
-                    s.tas_m_s / KT_M_S,
-                    s.cas_m_s / KT_M_S,
-                );
-            }
-            Ok(file.write_all(rows.as_bytes())?)
-        })
-    })
-}
-
-/// `start` plus `offset_s` seconds.
-fn timestamp(start: Timestamp, offset_s: f64) -> Result<Timestamp> {
-    let offset = SignedDuration::try_from_secs_f64(offset_s)?;
-    Ok(start.checked_add(offset)?)
+fn traffic_rows(config: &CampaignConfig, track: &Track, precision: usize) -> Result<String> {
+    let mut rows = String::new();
+    for s in &track.samples {
+        let timestamp = config
+            .instant(track.gate_s + s.t_s)
+            .with_context(|| format!("the timestamp of {} at t = {} s", track.flight_id, s.t_s))?;
+        let _ = writeln!(
+            rows,
+            "{timestamp:.precision$},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            track.flight_id,
+            track.icao24,
+            track.callsign,
+            track.typecode,
+            s.lat_deg,
+            s.lon_deg,
+            s.alt_m / FT_M,
+            s.groundspeed_m_s / KT_M_S,
+            s.track_deg,
+            s.vertical_rate_m_s / FPM_M_S,
+            s.mach,
+            s.tas_m_s / KT_M_S,
+            s.cas_m_s / KT_M_S,
+        );
+    }
+    Ok(rows)
 }
 
 /// The GeoJSON Feature of a track: a LineString of `[longitude, latitude, altitude]` (deg,
@@ -247,9 +233,8 @@ fn track_feature(config: &CampaignConfig, track: &Track) -> Result<Option<Value>
     let (Some(first), Some(last)) = (track.samples.first(), track.samples.last()) else {
         return Ok(None);
     };
-    let time = |s: &Sample| -> Result<String> {
-        Ok(timestamp(config.start_time, track.gate_s + s.t_s)?.to_string())
-    };
+    let time =
+        |s: &Sample| -> Result<String> { Ok(config.instant(track.gate_s + s.t_s)?.to_string()) };
     Ok(Some(json!({
         "type": "Feature",
         "geometry": {
@@ -312,37 +297,49 @@ fn route_features(route: &Route) -> Vec<Value> {
     features
 }
 
-/// Writes `flights.geojson` into `out`: a FeatureCollection (RFC 7946) of the reference and
-/// flights `1..=flights` as LineStrings, then the route's Points; one Feature a line.
-pub fn write_geojson(
+/// Writes the exports into `out`, reading each trajectory file once: `traffic.csv`, one row
+/// per sample of the reference and of flights `1..=flights` ([`traffic_rows`]; timestamps in
+/// whole seconds when every offset is whole, else milliseconds, one format for the file),
+/// and `flights.geojson`, a FeatureCollection (RFC 7946) of the same tracks as LineStrings,
+/// then the route's Points, one Feature a line.
+pub fn write_exports(
     config: &CampaignConfig,
     reference: &Reference,
     route: &Route,
     out: &Path,
     flights: usize,
 ) -> Result<()> {
-    crate::output::write_new_file_with(&out.join(GEOJSON), true, |file| {
-        file.write_all(b"{\"type\": \"FeatureCollection\", \"features\": [\n")?;
-        let mut first = true;
-        let mut feature = |file: &mut dyn std::io::Write, value: &Value| -> Result<()> {
-            if !first {
-                file.write_all(b",\n")?;
+    let whole_seconds = reference.dt_s.fract() == 0.0
+        && config.departure_interval_s.fract() == 0.0
+        && config.start_time.subsec_nanosecond() == 0;
+    let precision = if whole_seconds { 0 } else { 3 };
+    use crate::output::write_new_file_with as write;
+    write(&out.join(TRAFFIC), true, |traffic: &mut dyn std::io::Write| {
+        write(&out.join(GEOJSON), true, |geojson: &mut dyn std::io::Write| {
+            writeln!(traffic, "{}", TRAFFIC_COLUMNS.join(","))?;
+            geojson.write_all(b"{\"type\": \"FeatureCollection\", \"features\": [\n")?;
+            let mut first = true;
+            let mut feature = |geojson: &mut dyn std::io::Write, value: &Value| -> Result<()> {
+                if !first {
+                    geojson.write_all(b",\n")?;
+                }
+                first = false;
+                serde_json::to_writer(&mut *geojson, value)?;
+                Ok(())
+            };
+            for_each_track(config, reference, route, out, flights, |track| {
+                traffic.write_all(traffic_rows(config, track, precision)?.as_bytes())?;
+                match track_feature(config, track)? {
+                    Some(value) => feature(&mut *geojson, &value),
+                    None => Ok(()),
+                }
+            })?;
+            for value in route_features(route) {
+                feature(&mut *geojson, &value)?;
             }
-            first = false;
-            serde_json::to_writer(&mut *file, value)?;
+            geojson.write_all(b"\n]}\n")?;
             Ok(())
-        };
-        for_each_track(config, reference, route, out, flights, |track| {
-            match track_feature(config, track)? {
-                Some(value) => feature(&mut *file, &value),
-                None => Ok(()),
-            }
-        })?;
-        for value in route_features(route) {
-            feature(&mut *file, &value)?;
-        }
-        file.write_all(b"\n]}\n")?;
-        Ok(())
+        })
     })
 }
 
@@ -356,7 +353,8 @@ pub fn weather_report(
     flights: usize,
 ) -> Result<Option<Value>> {
     let Some(weather) = &config.weather else { return Ok(None) };
-    let (lowest, highest) = (weather.levels_m[0], weather.levels_m[weather.levels_m.len() - 1]);
+    let levels_m = weather.wind.altitudes_m();
+    let (lowest, highest) = (levels_m[0], levels_m[levels_m.len() - 1]);
     let mut per_flight = Vec::with_capacity(flights);
     for j in 1..=flights {
         let file = TrajectoryFile::read(out, j)?;
@@ -370,19 +368,16 @@ pub fn weather_report(
         }));
     }
     let times: Vec<String> = weather
-        .times_s
+        .wind
+        .times_s()
         .iter()
-        .map(|s| timestamp(config.start_time, *s).map(|t| t.to_string()))
+        .map(|s| config.instant(*s).map(|t| t.to_string()))
         .collect::<Result<_>>()?;
-    let isa_dev = weather.isa_dev_k.as_ref().map(|d| {
-        let (low, high) =
-            d.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
-        json!([low, high])
-    });
+    let isa_dev = weather.isa_dev_range_k.map(|(low, high)| json!([low, high]));
     Ok(Some(json!({
         "source": weather.source,
         "times": times,
-        "levels_m": weather.levels_m,
+        "levels_m": levels_m,
         "covered_along_track_m": weather.covered_m,
         "isa_dev_k_range_along_route": isa_dev,
         "flights": per_flight,

@@ -109,12 +109,8 @@ impl Map<'_> {
             .tracks
             .iter()
             .map(|t| {
-                let points = t
-                    .samples
-                    .iter()
-                    .map(|s| (s.lon_deg, s.lat_deg))
-                    .filter(|(x, y)| x.is_finite() && y.is_finite())
-                    .collect();
+                // A track holds only samples with a position.
+                let points = t.samples.iter().map(|s| (s.lon_deg, s.lat_deg)).collect();
                 (t, points)
             })
             .collect();

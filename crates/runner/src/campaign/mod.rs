@@ -200,20 +200,16 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     if let Some(mc) = &monte_carlo {
         write("monte_carlo.csv", &output::monte_carlo_csv(mc))?;
     }
-    // On a procedure, the exports of every flight and of the reference, and the map.
+    plots::write(&out, &result, monte_carlo.as_ref(), true)?;
+    // On a procedure, the exports of every flight and of the reference, and the map of the
+    // reference and the flights Figs. 3 and 4 draw.
     if let Some(route) = &config.route {
         let flights = result.flights.len();
-        export::write_traffic(config, reference, route, &out, flights)?;
-        export::write_geojson(config, reference, route, &out, flights)?;
-    }
-    plots::write(&out, &result, monte_carlo.as_ref(), true)?;
-    if let Some(route) = &config.route {
-        // The reference, and the flights Figs. 3 and 4 draw.
+        export::write_exports(config, reference, route, &out, flights)?;
         let mut tracks = vec![export::Track::of_reference(config, reference, route)];
-        for i in plots::plotted_flights(result.flights.len()) {
+        for i in plots::plotted_flights(flights) {
             tracks.push(export::Track::of_flight(config, &out, i + 1)?);
         }
-        let flights = result.flights.len();
         let map = map::Map { route, tracks: &tracks, flights, reference, wind: &config.truth.wind };
         write(map::FIGURE, &map.render()?)?;
     }

@@ -3,7 +3,7 @@
 //! files a run removes (only those of its own names).
 
 use super::config::CampaignConfig;
-use super::{Options, checkpoint, export, map, plots};
+use super::{Options, checkpoint, export, plots};
 use crate::output;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -24,7 +24,7 @@ pub fn files(config: &CampaignConfig, seeds: usize) -> Vec<PathBuf> {
         files.push(plots::BANDS_FIGURE.into());
     }
     if config.route.is_some() {
-        files.extend([export::TRAFFIC, export::GEOJSON, map::FIGURE].map(PathBuf::from));
+        files.extend(export::FILES.map(PathBuf::from));
     }
     files.extend((1..=config.flights).map(|j| trajectory_path(Path::new(""), j)));
     files
@@ -49,7 +49,7 @@ fn remove_earlier_outputs(out: &Path, files: &[PathBuf]) -> Result<()> {
         .map(|j| trajectory_path(Path::new(""), j))
         .collect();
     // The exports of a run on a procedure.
-    earlier.extend([export::TRAFFIC, export::GEOJSON, map::FIGURE].map(PathBuf::from));
+    earlier.extend(export::FILES.map(PathBuf::from));
     if summary.as_ref().is_some_and(|s| s.get("monte_carlo").is_some())
         || checkpoint::state_path(out, 1).exists()
     {

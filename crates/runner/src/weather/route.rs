@@ -23,15 +23,10 @@ pub struct RouteWeather {
     /// The along-track distance up to which the grid covers the route, m (the field holds
     /// its last sample's wind beyond).
     pub covered_m: f64,
-    /// The levels' pressure altitudes, m.
-    pub levels_m: Vec<f64>,
-    /// The grid's times, s after the campaign's `start_time`.
-    pub times_s: Vec<f64>,
-    /// The temperature deviation from ISA along the route, K, per time, sample and level
-    /// (as `wind`'s layout), if the grid has a temperature.
-    pub isa_dev_k: Option<Vec<f64>>,
-    /// That deviation as a field along the route, if the grid has a temperature.
+    /// The temperature deviation from ISA along the route, if the grid has a temperature.
     pub temperature: Option<AlongTrackTemperature>,
+    /// The lowest and highest of that deviation over the samples, levels and times, K.
+    pub isa_dev_range_k: Option<(f64, f64)>,
     /// What the grid was read from.
     pub source: String,
 }
@@ -127,14 +122,18 @@ pub fn along_route(grid: &WeatherGrid, route: &Route) -> Result<RouteWeather> {
         }
     }
     let covered_m = along_track_m.last().copied().unwrap_or(0.0);
+    let isa_dev_range_k = isa_dev.as_ref().map(|deviations| {
+        deviations
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), d| (l.min(*d), h.max(*d)))
+    });
     let temperature = isa_dev
-        .as_ref()
         .map(|deviations| {
             AlongTrackTemperature::new(
                 along_track_m.clone(),
                 grid.levels_m.clone(),
                 grid.times_s.clone(),
-                deviations.clone(),
+                deviations,
             )
         })
         .transpose()
@@ -147,15 +146,7 @@ pub fn along_route(grid: &WeatherGrid, route: &Route) -> Result<RouteWeather> {
         east,
     )
     .map_err(|e| anyhow::anyhow!("{}: {e}", grid.source))?;
-    Ok(RouteWeather {
-        wind,
-        covered_m,
-        levels_m: grid.levels_m.clone(),
-        times_s: grid.times_s.clone(),
-        isa_dev_k: isa_dev,
-        temperature,
-        source: grid.source.clone(),
-    })
+    Ok(RouteWeather { wind, covered_m, temperature, isa_dev_range_k, source: grid.source.clone() })
 }
 
 #[cfg(test)]
@@ -224,8 +215,8 @@ mod tests {
                     assert!((wind.along_m_s - v).abs() < 1e-6, "{x} {h}: {} {v}", wind.along_m_s);
                 }
             }
-            let deviations = weather.isa_dev_k.expect("a temperature");
-            assert!(deviations.iter().all(|d| (-8.0..=-6.5).contains(d)), "{deviations:?}");
+            let (low, high) = weather.isa_dev_range_k.expect("a temperature");
+            assert!(low >= -8.0 && high <= -6.5, "{low} {high}");
         }
     }
 

@@ -381,6 +381,13 @@ impl CampaignConfig {
         (j - 1) as f64 * self.departure_interval_s
     }
 
+    /// The instant `offset_s` seconds after `start_time` (an error outside jiff's range of
+    /// years -9999 to 9999).
+    pub fn instant(&self, offset_s: f64) -> Result<jiff::Timestamp> {
+        let offset = jiff::SignedDuration::try_from_secs_f64(offset_s)?;
+        Ok(self.start_time.checked_add(offset)?)
+    }
+
     /// Flight `j`'s drift of the repetitive truth in the campaign of seed `seed`: the random
     /// walk of `[drift]`, and where the flight starts on the time axis of the truth's weather
     /// (its gate time).
@@ -411,19 +418,15 @@ impl CampaignConfig {
                 final_x_m / 1e3
             );
         }
-        let times = &weather.times_s;
+        let times = weather.wind.times_s();
         if times.len() > 1 {
             let first = self.gate_time_s(1);
             let last =
                 self.gate_time_s(self.flights) + reference.inputs.len() as f64 * reference.dt_s;
             let (t0, t1) = (times[0], times[times.len() - 1]);
             if first < t0 || last > t1 {
-                let utc = |s: f64| {
-                    jiff::SignedDuration::try_from_secs_f64(s)
-                        .ok()
-                        .and_then(|d| self.start_time.checked_add(d).ok())
-                        .map_or_else(|| format!("{s} s"), |t| t.to_string())
-                };
+                let utc =
+                    |s: f64| self.instant(s).map_or_else(|_| format!("{s} s"), |t| t.to_string());
                 anyhow::bail!(
                     "{source}: its times run from {} to {}, the flights from {} to {}: expected \
                      a weather file whose times cover every flight (start_time, \
