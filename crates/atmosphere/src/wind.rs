@@ -388,6 +388,9 @@ pub enum WindModel {
     BoundaryLayer(BoundaryLayerWind),
     /// A field tabulated along a route, in altitude and in time (a weather file's).
     AlongTrack(AlongTrackWind),
+    /// The sum of two fields, vector by vector (so their vertical gradients add too): a
+    /// known wind with a variation of another on top ([`WindModel::sum`]).
+    Sum(Box<[WindModel; 2]>),
 }
 
 impl Default for WindModel {
@@ -417,6 +420,19 @@ impl WindModel {
                 ..*b
             }),
             Self::AlongTrack(a) => Self::AlongTrack(a.scaled(factor)),
+            Self::Sum(parts) => {
+                let [a, b] = &**parts;
+                Self::Sum(Box::new([a.scaled(factor), b.scaled(factor)]))
+            }
+        }
+    }
+
+    /// The field of `a` plus `b`; a calm part is left out, so a sum with calm air is the
+    /// other field itself.
+    pub fn sum(a: Self, b: Self) -> Self {
+        match (a, b) {
+            (Self::Calm(_), other) | (other, Self::Calm(_)) => other,
+            (a, b) => Self::Sum(Box::new([a, b])),
         }
     }
 
@@ -428,13 +444,21 @@ impl WindModel {
             Self::AlongTrack(a) => {
                 Self::AlongTrack(AlongTrackWind { start_s, grid: a.grid.clone() })
             }
+            Self::Sum(parts) => {
+                let [a, b] = &**parts;
+                Self::Sum(Box::new([a.starting_at(start_s), b.starting_at(start_s)]))
+            }
             other => other.clone(),
         }
     }
 
     /// Whether the field changes with time.
     pub fn varies_in_time(&self) -> bool {
-        matches!(self, Self::AlongTrack(a) if a.times_s().len() > 1)
+        match self {
+            Self::AlongTrack(a) => a.times_s().len() > 1,
+            Self::Sum(parts) => parts.iter().any(Self::varies_in_time),
+            _ => false,
+        }
     }
 }
 
@@ -445,6 +469,15 @@ impl WindField for WindModel {
             Self::Profile(w) => w.wind(query),
             Self::BoundaryLayer(w) => w.wind(query),
             Self::AlongTrack(w) => w.wind(query),
+            Self::Sum(parts) => {
+                let (a, b) = (parts[0].wind(query), parts[1].wind(query));
+                Wind {
+                    along_m_s: a.along_m_s + b.along_m_s,
+                    cross_m_s: a.cross_m_s + b.cross_m_s,
+                    d_along_d_alt_per_s: a.d_along_d_alt_per_s + b.d_along_d_alt_per_s,
+                    d_cross_d_alt_per_s: a.d_cross_d_alt_per_s + b.d_cross_d_alt_per_s,
+                }
+            }
         }
     }
 }
@@ -476,7 +509,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use num_dual::{Dual64, first_derivative};
-    use std::f64::consts::{FRAC_PI_2, PI};
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
     fn deg(d: f64) -> f64 {
         d.to_radians()
@@ -761,6 +794,75 @@ mod tests {
             double.d_cross_d_alt_per_s,
             2.0 * single.d_cross_d_alt_per_s,
             max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn a_sum_of_fields_is_the_field_of_the_summed_components() {
+        // Two profiles on the same altitudes sum to the profile of the summed north and
+        // east components (interpolation is linear), whose gradient is the sum's too.
+        let west =
+            |alt_m, speed_m_s| ProfileRow { alt_m, speed_m_s, from_direction_rad: deg(270.0) };
+        let north = |alt_m, speed_m_s| ProfileRow { alt_m, speed_m_s, from_direction_rad: 0.0 };
+        let a = WindProfile::new(&[west(1000.0, 10.0), west(3000.0, 30.0)]).expect("valid");
+        let b = WindProfile::new(&[north(1000.0, 4.0), north(3000.0, 2.0)]).expect("valid");
+        // From 270 deg at 10 and from 0 deg at 4: east 10, north -4 (towards the south).
+        let hypot = |e: f64, n: f64| (e.hypot(n), (-e).atan2(-n).rem_euclid(TAU));
+        let (low, low_from) = hypot(10.0, -4.0);
+        let (high, high_from) = hypot(30.0, -2.0);
+        let expected = WindProfile::new(&[
+            ProfileRow { alt_m: 1000.0, speed_m_s: low, from_direction_rad: low_from },
+            ProfileRow { alt_m: 3000.0, speed_m_s: high, from_direction_rad: high_from },
+        ])
+        .expect("valid");
+        let sum = WindModel::sum(WindModel::Profile(a.clone()), WindModel::Profile(b.clone()));
+        for (h, course) in [(500.0, 0.3), (1500.0, 1.2), (2500.0, -2.0), (4000.0, 3.0)] {
+            let (got, want) = (
+                sum.wind(&WindQuery::at_altitude(h, course)),
+                expected.wind(&WindQuery::at_altitude(h, course)),
+            );
+            assert_relative_eq!(got.along_m_s, want.along_m_s, epsilon = 1e-12);
+            assert_relative_eq!(got.cross_m_s, want.cross_m_s, epsilon = 1e-12);
+            assert_relative_eq!(got.d_along_d_alt_per_s, want.d_along_d_alt_per_s, epsilon = 1e-15);
+            assert_relative_eq!(got.d_cross_d_alt_per_s, want.d_cross_d_alt_per_s, epsilon = 1e-15);
+        }
+        // Scaling scales both parts; a calm part is left out.
+        let q = WindQuery::at_altitude(2000.0, 0.7);
+        assert_relative_eq!(
+            sum.scaled(-1.5).wind(&q).along_m_s,
+            -1.5 * sum.wind(&q).along_m_s,
+            epsilon = 1e-12
+        );
+        assert_eq!(
+            WindModel::sum(WindModel::default(), WindModel::Profile(a.clone())),
+            WindModel::Profile(a.clone())
+        );
+        assert_eq!(
+            WindModel::sum(WindModel::Profile(b.clone()), WindModel::default()),
+            WindModel::Profile(b)
+        );
+        // A flight's start moves the time of every part; the sum varies in time if a part does.
+        let (field, _) = multilinear();
+        let timed =
+            WindModel::sum(WindModel::Profile(a.clone()), WindModel::AlongTrack(field.clone()));
+        assert!(timed.varies_in_time() && !sum.varies_in_time());
+        let query = |t: f64| WindQuery {
+            alt_m: 1_500.0,
+            along_track_m: 8_000.0,
+            time_s: t,
+            course_rad: 0.4,
+        };
+        let later = timed.starting_at(1_000.0).wind(&query(500.0));
+        let parts = (a.wind(&query(0.0)), field.wind(&query(1_500.0)));
+        assert_relative_eq!(
+            later.along_m_s,
+            parts.0.along_m_s + parts.1.along_m_s,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            later.cross_m_s,
+            parts.0.cross_m_s + parts.1.cross_m_s,
+            epsilon = 1e-12
         );
     }
 
