@@ -107,21 +107,18 @@ impl VerticalModel {
     pub fn new(aircraft: Aircraft, params: ModelParameters) -> Self {
         Self { aircraft, params }
     }
-}
 
-impl Dynamics<NX, NU> for VerticalModel {
-    const STATE_NAMES: [&'static str; NX] = ["V m/s", "gamma rad", "x m", "h m", "m kg"];
-    const INPUT_NAMES: [&'static str; NU] = ["T N", "C_L"];
-
-    /// Eq. (23) with wind, the crosswind held by the crab angle (see the module doc).
-    fn derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
+    /// [`Dynamics::derivative`] at a time `t_s` of the scalar type: for the planner, whose
+    /// time is a state, so that a wind that changes in time has its exact derivative in time
+    /// too (the trait's time is a plain number).
+    pub fn derivative_at<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: S) -> [S; NX] {
         let (v, gamma, h, m) = (x[V], x[GAMMA], x[H], x[M]);
         let f = forces(&self.aircraft, &self.params, v, x[X], h, u[THRUST], u[CL]);
         // A step in course at each fix: the branch is taken on the real part of x.
         let query = WindQuery {
             alt_m: h,
             along_track_m: x[X],
-            time_s: S::cst(t_s),
+            time_s: t_s,
             course_rad: self.params.course.at(x[X].value()),
         };
         let wind = self.params.wind.wind(&query);
@@ -148,5 +145,15 @@ impl Dynamics<NX, NU> for VerticalModel {
         dx[H] = h_dot;
         dx[M] = -f.fuel_flow_kg_s;
         dx
+    }
+}
+
+impl Dynamics<NX, NU> for VerticalModel {
+    const STATE_NAMES: [&'static str; NX] = ["V m/s", "gamma rad", "x m", "h m", "m kg"];
+    const INPUT_NAMES: [&'static str; NU] = ["T N", "C_L"];
+
+    /// Eq. (23) with wind, the crosswind held by the crab angle (see the module doc).
+    fn derivative<S: Scalar>(&self, x: &[S; NX], u: &[S; NU], t_s: f64) -> [S; NX] {
+        self.derivative_at(x, u, S::cst(t_s))
     }
 }

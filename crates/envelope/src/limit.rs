@@ -6,7 +6,6 @@ use ilc_atmosphere::num_dual::Dual64;
 use ilc_atmosphere::units::KT_M_S;
 use ilc_atmosphere::{Scalar, speed};
 use ilc_bada::Configuration;
-use ilc_dynamics::Dynamics;
 use ilc_dynamics::vertical::{self, CL, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
 
 /// One limit of Eq. (22), `g(x, u) <= 0` on the vertical model's state and input (SI),
@@ -131,6 +130,12 @@ impl Limit {
 
     /// `g(x, u)`, SI; feasible when `<= 0`. `t_s` is the time the wind field is read at.
     pub fn value<S: Scalar>(self, model: &VerticalModel, x: &[S; NX], u: &[S; NU], t_s: f64) -> S {
+        self.value_at(model, x, u, S::cst(t_s))
+    }
+
+    /// [`Limit::value`] at a time of the scalar type (the planner's time is a state; the
+    /// accelerations read a wind that may change in time).
+    pub fn value_at<S: Scalar>(self, model: &VerticalModel, x: &[S; NX], u: &[S; NU], t_s: S) -> S {
         let ac = &model.aircraft;
         let dev = model.params.isa_dev_at(x[X], x[H]);
         let (v, h, m) = (x[V], x[H], x[M]);
@@ -151,10 +156,10 @@ impl Limit {
             }
             Limit::MaxAltitude => h - ac.maximum_altitude(m, dev),
             Limit::AccelLong(sign, limit) => {
-                model.derivative(x, u, t_s)[vertical::V] * sign - limit
+                model.derivative_at(x, u, t_s)[vertical::V] * sign - limit
             }
             Limit::AccelNormal(sign, limit) => {
-                v * model.derivative(x, u, t_s)[GAMMA] * sign - limit
+                v * model.derivative_at(x, u, t_s)[GAMMA] * sign - limit
             }
         }
     }

@@ -25,7 +25,6 @@
 use crate::problem::ClimbProblem;
 use ilc_atmosphere::num_dual::{Dual64, HyperDual64};
 use ilc_atmosphere::{Scalar, speed};
-use ilc_dynamics::Dynamics;
 use ilc_dynamics::vertical::{self, VerticalModel};
 use ilc_envelope::Limit;
 
@@ -189,7 +188,11 @@ impl<'a> Nlp<'a> {
                 v
             }
             Element::Initial => point(0).collect(),
-            Element::Final => point(last).collect(),
+            Element::Final => {
+                let mut v: Vec<usize> = point(last).collect();
+                v.push(self.length_var());
+                v
+            }
             Element::Waypoint { index } => point(self.mesh.waypoint_points[index]).collect(),
             Element::FinalLength => vec![self.length_var()],
         }
@@ -222,7 +225,7 @@ impl<'a> Nlp<'a> {
         let model: &VerticalModel = &self.problem.model;
         let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
         let uu = [u[0], u[1]];
-        let d = model.derivative(&x, &uu, y[IT].value());
+        let d = model.derivative_at(&x, &uu, y[IT]);
         let ground = d[vertical::X];
         [
             d[vertical::V] / ground,
@@ -263,10 +266,9 @@ impl<'a> Nlp<'a> {
                 let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
                 let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
                 let u = [y[ITHRUST], y[ICL]];
-                let t = y[IT].value();
                 self.limits
                     .iter()
-                    .map(|limit| limit.value(&problem.model, &x, &u, t) / limit.scale())
+                    .map(|limit| limit.value_at(&problem.model, &x, &u, y[IT]) / limit.scale())
                     .collect()
             }
             Element::Initial => {
@@ -276,7 +278,10 @@ impl<'a> Nlp<'a> {
             }
             Element::Final => {
                 let y = unscale(&v[..NP], &POINT_SCALE);
-                let mach = speed::tas_to_mach(y[IV], y[IH], S::cst(problem.model.params.isa_dev_k));
+                // The cruise Mach at the air's temperature where the climb ends.
+                let s_m = self.mesh.position(self.mesh.points() - 1, v[NP] * LENGTH_SCALE);
+                let dev = problem.model.params.isa_dev_at(s_m, y[IH]);
+                let mach = speed::tas_to_mach(y[IV], y[IH], dev);
                 vec![
                     (y[IH] - problem.final_alt_m) / POINT_SCALE[IH],
                     y[IG] / POINT_SCALE[IG],
@@ -294,7 +299,7 @@ impl<'a> Nlp<'a> {
                     rows.push((y[IH] - max) / POINT_SCALE[IH]);
                 }
                 if let Some(max) = w.max_cas_m_s {
-                    let dev = S::cst(problem.model.params.isa_dev_k);
+                    let dev = problem.model.params.isa_dev_at(S::cst(w.along_track_m), y[IH]);
                     rows.push((speed::tas_to_cas(y[IV], y[IH], dev) - max) / 100.0);
                 }
                 rows
@@ -398,18 +403,68 @@ mod tests {
         z
     }
 
+    /// The problem in a wind and a temperature that change along the track, with altitude
+    /// and (the wind) in time, strongly enough that a missing derivative shows, with a
+    /// waypoint's CAS limit.
+    fn weather_problem() -> ClimbProblem {
+        use ilc_atmosphere::temperature::AlongTrackTemperature;
+        use ilc_atmosphere::wind::{AlongTrackWind, WindModel};
+        let (xs, hs, ts) = (vec![0.0, 80_000.0, 200_000.0], vec![0.0, 12_000.0], vec![0.0, 1800.0]);
+        // Layout (t * 3 + x) * 2 + h.
+        let node = |f: &dyn Fn(f64, f64, f64) -> f64| -> Vec<f64> {
+            let mut values = Vec::new();
+            for &t in &ts {
+                for &x in &xs {
+                    for &h in &hs {
+                        values.push(f(x, h, t));
+                    }
+                }
+            }
+            values
+        };
+        let north = node(&|x, h, t| 5.0 + 2e-3 * h - 4e-5 * x + 0.01 * t);
+        let east = node(&|x, h, t| -8.0 + 3e-3 * h + 2e-5 * x - 0.02 * t);
+        let wind =
+            AlongTrackWind::new(xs.clone(), hs.clone(), ts.clone(), north, east).expect("valid");
+        let deviation = node(&|x, h, _| -6.0 + 4e-4 * h - 1e-5 * x);
+        let temperature =
+            AlongTrackTemperature::new(xs, hs, vec![0.0], deviation[..6].to_vec()).expect("valid");
+        let mut problem = problem();
+        problem.model.params = ModelParameters {
+            wind: WindModel::AlongTrack(wind),
+            temperature: Some(temperature),
+            course: ilc_dynamics::Course::Fixed(0.7),
+            ..ModelParameters::nominal()
+        };
+        problem.waypoints = vec![crate::problem::Waypoint {
+            name: "W".into(),
+            along_track_m: 60_000.0,
+            min_alt_m: Some(5000.0),
+            max_alt_m: Some(8000.0),
+            max_cas_m_s: Some(140.0),
+        }];
+        problem
+    }
+
     #[test]
     fn jacobians_and_hessians_match_central_differences() {
-        let problem = problem();
-        let mesh = Mesh::new(0.0, &[], 150_000.0, 6);
-        let nlp = Nlp::new(&problem, mesh);
+        for (problem, stops) in [(problem(), vec![]), (weather_problem(), vec![60_000.0])] {
+            check_derivatives(&problem, &stops);
+        }
+    }
+
+    fn check_derivatives(problem: &ClimbProblem, stops: &[f64]) {
+        let mesh = Mesh::new(0.0, stops, 150_000.0, 6);
+        let nlp = Nlp::new(problem, mesh);
         let z = point(&nlp);
-        for element in [
+        let mut elements = vec![
             Element::Defect { interval: 1 },
             Element::Defect { interval: 4 },
             Element::Path { point: 5 },
             Element::Final,
-        ] {
+        ];
+        elements.extend((0..problem.waypoints.len()).map(|index| Element::Waypoint { index }));
+        for element in elements {
             let vars = nlp.vars(&element);
             let rows = nlp.rows(&element);
             let weights: Vec<f64> = (0..rows).map(|r| 1.0 + 0.3 * r as f64).collect();

@@ -145,7 +145,8 @@ fn initial_guess(
     let i = &problem.initial;
     let model = &problem.model;
     let mut settings = ClimbSettings::new(i.alt_m, problem.final_alt_m, i.mass_kg);
-    settings.isa_dev_k = model.params.isa_dev_k;
+    // The schedule climb is flown at one deviation: the air's at the start.
+    settings.isa_dev_k = model.params.isa_dev_at(i.along_track_m, i.alt_m);
     let climb = schedule_climb(&model.aircraft, &settings)
         .map_err(|e| PlannerError::InitialGuess(e.to_string()))?;
     let samples = &climb.samples;
@@ -180,7 +181,7 @@ fn initial_guess(
             interpolate(&s, &alt, at),
             interpolate(&s, &mass, at),
         );
-        let rho = isa::density(h, model.params.isa_dev_k);
+        let rho = isa::density(h, model.params.isa_dev_at(at, h));
         let cl = model.aircraft.lift_coefficient(m, v, rho, g.cos());
         let point = [v, g, h, m, interpolate(&s, &time, at), interpolate(&s, &thrust, at), cl];
         for j in 0..NP {
@@ -376,7 +377,6 @@ impl Plan {
         }
         let model = &self.problem.model;
         let ac = &model.aircraft;
-        let dev = model.params.isa_dev_k;
         let disc = Discretization::new(dt_s);
         let n = (self.time_s / dt_s).floor() as usize;
         let start = self.points[0];
@@ -393,6 +393,7 @@ impl Plan {
             let target = self.at_time(t);
             let (v, gamma, h, m) =
                 (x[vertical::V], x[vertical::GAMMA], x[vertical::H], x[vertical::M]);
+            let dev = model.params.isa_dev_at(x[vertical::X], h);
             let q_s = 0.5 * isa::density(h, dev) * v * v * ac.wing_area_m2();
             let mut cl = target.cl + m * v * 0.2 * (target.gamma_rad - gamma) / q_s;
             let (idle, max_climb) = (ac.thrust_idle(h, v, dev), ac.thrust_max_climb(h, v, dev));

@@ -122,7 +122,7 @@ impl ClimbProblem {
         let i = &self.initial;
         let x = [i.tas_m_s, i.gamma_rad, i.along_track_m, i.alt_m, i.mass_kg];
         let model = &self.model;
-        let dev = model.params.isa_dev_k;
+        let dev = model.params.isa_dev_at(i.along_track_m, i.alt_m);
         let cas_kt = speed::tas_to_cas(i.tas_m_s, i.alt_m, dev) / KT_M_S;
         for limit in limits(model, &self.envelope).into_iter().filter(|l| !l.uses_input()) {
             let value = limit.value(model, &x, &[0.0, 0.0], 0.0);

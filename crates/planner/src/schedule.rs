@@ -48,7 +48,6 @@ pub fn schedule_reference(
     }
     let model = &problem.model;
     let ac = &model.aircraft;
-    let dev = model.params.isa_dev_k;
     let fraction = problem.envelope.max_climb_thrust_fraction;
     let (a_l, a_n) = (ac.acc_long_max_m_s2(), ac.acc_norm_max_m_s2());
     let disc = Discretization::new(dt_s);
@@ -59,7 +58,7 @@ pub fn schedule_reference(
     // A climb at 2 m/s would take this long: far more than any real climb.
     let max_steps = ((problem.final_alt_m - i.alt_m) / 2.0 / dt_s).ceil() as usize + 1;
     let mut cl = {
-        let rho = isa::density(i.alt_m, dev);
+        let rho = isa::density(i.alt_m, model.params.isa_dev_at(i.along_track_m, i.alt_m));
         ac.lift_coefficient(i.mass_kg, i.tas_m_s, rho, i.gamma_rad.cos())
     };
     for k in 0..max_steps {
@@ -71,6 +70,8 @@ pub fn schedule_reference(
             ));
         }
         let t = k as f64 * dt_s;
+        // The air's temperature deviation here.
+        let dev = model.params.isa_dev_at(x[vertical::X], h);
         // Never slower than 2 % above the clean minimum speed: the schedule's low-altitude
         // speeds assume the take-off configuration, which the clean model does not fly.
         let floor_cas = 1.02 * ac.minimum_speed_cas(ilc_bada::Configuration::Cruise, m, h, dev);

@@ -5,8 +5,10 @@
 //! references' exact step map, and failures reported as such.
 
 use ilc_atmosphere::speed;
+use ilc_atmosphere::temperature::AlongTrackTemperature;
 use ilc_atmosphere::units::{FT_M, KT_M_S};
-use ilc_dynamics::{Discretization, ModelParameters, VerticalModel, step};
+use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
+use ilc_dynamics::{Course, Discretization, ModelParameters, VerticalModel, step};
 use ilc_envelope::EnvelopeSettings;
 use ilc_planner::{
     ClimbProblem, InitialState, Plan, PlanSettings, PlannerError, SqpSettings, Waypoint, plan,
@@ -245,10 +247,10 @@ fn max_climb_thrust(model: &VerticalModel, alt_m: f64) -> f64 {
 
 /// Calibrated airspeed from true airspeed in ISA (BADA manual Eq. 3.1-23, `mu = 1/3.5`), with
 /// `p0`, `rho0` the ISA sea-level values, m/s.
-fn cas(tas_m_s: f64, alt_m: f64) -> f64 {
+fn cas(tas_m_s: f64, alt_m: f64, isa_dev_k: f64) -> f64 {
     use ilc_atmosphere::isa;
     let (p0, rho0, mu) = (isa::pressure(0.0), isa::density(0.0, 0.0), 1.0 / 3.5);
-    let (p, rho) = (isa::pressure(alt_m), isa::density(alt_m, 0.0));
+    let (p, rho) = (isa::pressure(alt_m), isa::density(alt_m, isa_dev_k));
     let impact = (1.0 + mu / 2.0 * rho / p * tas_m_s * tas_m_s).powf(1.0 / mu) - 1.0;
     (2.0 / mu * p0 / rho0 * ((1.0 + p / p0 * impact).powf(mu) - 1.0)).sqrt()
 }
@@ -423,7 +425,7 @@ fn every_planned_point_is_inside_the_limits_written_here() {
         assert!(p.thrust_n <= max_thrust + 0.1, "thrust {} > {max_thrust} N {at}", p.thrust_n);
         assert!(p.thrust_n >= idle * max_thrust - 0.1, "thrust {} below idle {at}", p.thrust_n);
         let v_mo = ac.opf.envelope.v_mo * KT_M_S;
-        assert!(cas(p.tas_m_s, p.alt_m) <= v_mo + 1e-4, "CAS above V_MO {at}");
+        assert!(cas(p.tas_m_s, p.alt_m, 0.0) <= v_mo + 1e-4, "CAS above V_MO {at}");
         let mach = p.tas_m_s / ilc_atmosphere::isa::sound_speed(p.alt_m, 0.0);
         assert!(mach <= ac.opf.envelope.m_mo + 1e-6, "Mach {mach} above M_MO {at}");
         assert!((-1e-6..=cl_max + 1e-6).contains(&p.cl), "C_L {} {at}", p.cl);
@@ -468,4 +470,110 @@ fn an_initial_state_below_the_minimum_speed_is_named_not_left_to_the_qp() {
     // Just above it the problem is valid (the planner then converges, as from 235 kt).
     assert!(at(v_min_kt + 0.5).validated().is_ok());
     assert!(at(235.0).validated().is_ok());
+}
+
+/// The problem without its waypoints: nothing on it is fixed to the ground, so a uniform
+/// wind only moves it.
+fn free_problem(params: ModelParameters) -> ClimbProblem {
+    let mut problem = problem();
+    problem.waypoints.clear();
+    problem.model.params = params;
+    problem
+}
+
+#[test]
+fn in_a_uniform_tailwind_the_climb_is_the_calm_one_carried_by_the_air() {
+    // With no waypoint fixed to the ground and no wind gradient, the air-relative problem
+    // is the calm one: the same fuel and time, and the ground distance longer by W t.
+    let (w, course) = (15.0, 90.0_f64.to_radians());
+    let west =
+        |alt_m| ProfileRow { alt_m, speed_m_s: w, from_direction_rad: 270.0_f64.to_radians() };
+    let wind = WindProfile::new(&[west(0.0), west(20_000.0)]).expect("valid");
+    let windy = ModelParameters {
+        wind: WindModel::Profile(wind),
+        course: Course::Fixed(course),
+        ..ModelParameters::nominal()
+    };
+    let calm = solve(free_problem(ModelParameters::nominal()), 60);
+    let carried = solve(free_problem(windy), 60);
+    // The mesh is in ground distance, so the two discretise the air path a little
+    // differently: to well under the 0.1 % that refining the mesh changes (above); measured
+    // 5e-6 of the fuel, 3.6e-5 of the time and 5e-5 of the distance.
+    let relative = |a: f64, b: f64| (a - b).abs() / b;
+    assert!(relative(carried.fuel_kg, calm.fuel_kg) < 2e-4, "{} {}", carried.fuel_kg, calm.fuel_kg);
+    assert!(relative(carried.time_s, calm.time_s) < 2e-4, "{} {}", carried.time_s, calm.time_s);
+    let carried_by_air = calm.distance_m + w * calm.time_s;
+    assert!(
+        relative(carried.distance_m, carried_by_air) < 2e-4,
+        "{} against {carried_by_air}",
+        carried.distance_m
+    );
+    // The reference is the windy model's step map exactly.
+    let (reference, _) = carried.reference(2.0).expect("converged");
+    let disc = Discretization::new(2.0);
+    for k in 0..reference.inputs.len() {
+        let next =
+            step(&carried.problem().model, &disc, &reference.states[k], &reference.inputs[k], k);
+        assert_eq!(next, reference.states[k + 1], "sample {k}");
+    }
+}
+
+#[test]
+fn a_temperature_field_is_read_where_the_aircraft_is() {
+    // A field of +6 K everywhere is the uniform ISA+6 K (the interpolation's rounding apart:
+    // 1e-11 of the fuel measured).
+    let uniform = |dev: f64| {
+        AlongTrackTemperature::new(
+            vec![0.0, 400_000.0],
+            vec![0.0, 12_000.0],
+            vec![0.0],
+            vec![dev; 4],
+        )
+        .expect("valid")
+    };
+    let by_field = solve(
+        free_problem(ModelParameters {
+            temperature: Some(uniform(6.0)),
+            ..ModelParameters::nominal()
+        }),
+        60,
+    );
+    let by_dev =
+        solve(free_problem(ModelParameters { isa_dev_k: 6.0, ..ModelParameters::nominal() }), 60);
+    assert!((by_field.fuel_kg - by_dev.fuel_kg).abs() < 1e-9 * by_dev.fuel_kg);
+    // The free final distance is where the cost is flat (the Hamiltonian vanishes), so the
+    // solver's tolerance leaves it less tied: 1e-4 m of 141 km measured.
+    assert!((by_field.distance_m - by_dev.distance_m).abs() < 1e-8 * by_dev.distance_m);
+    // A field that cools with distance and warms with height: the cruise Mach and the
+    // waypoint's CAS limit hold at the air's own temperature there, by the ISA and pitot
+    // formulas written here.
+    let field = AlongTrackTemperature::new(
+        vec![0.0, 400_000.0],
+        vec![0.0, 12_000.0],
+        vec![0.0],
+        // (x, h) = (0, 0), (0, 12 km), (400 km, 0), (400 km, 12 km).
+        vec![-4.0, 8.0, -12.0, 2.0],
+    )
+    .expect("valid");
+    let mut problem = problem();
+    problem.model.params.temperature = Some(field.clone());
+    let max_cas = 250.0 * KT_M_S;
+    problem.waypoints[1].max_cas_m_s = Some(max_cas);
+    let plan = solve(problem, 60);
+    let dev_at = |x: f64, h: f64| field.deviation(x, h);
+    let last = plan.points[plan.points.len() - 1];
+    let sound = |h: f64, dev: f64| (1.4 * 287.052_87 * (288.15 - 0.0065 * h + dev)).sqrt();
+    let mach = last.tas_m_s / sound(last.alt_m, dev_at(last.along_track_m, last.alt_m));
+    assert!((mach - 0.78).abs() < 1e-6, "Mach {mach}");
+    // Against the uniform deviation at the start, it would be off by far more.
+    assert!((last.tas_m_s / sound(last.alt_m, -4.0) - 0.78).abs() > 1e-3);
+    let at_md051 = plan.waypoints.iter().find(|w| w.waypoint.name == "MD051").expect("MD051");
+    let point = plan
+        .points
+        .iter()
+        .find(|p| (p.along_track_m - at_md051.waypoint.along_track_m).abs() < 1e-6)
+        .expect("a node at MD051");
+    let dev = dev_at(point.along_track_m, point.alt_m);
+    let cas = cas(point.tas_m_s, point.alt_m, dev);
+    assert!(cas <= max_cas + 1e-6, "CAS {cas} m/s at MD051");
 }
