@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 17] = [
+pub const SCENARIOS: [&str; 18] = [
     "default",
     "l1",
     "linf",
@@ -30,6 +30,7 @@ pub const SCENARIOS: [&str; 17] = [
     "realistic",
     "cold-heavy",
     "realistic-weather",
+    "realistic-forecast",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are

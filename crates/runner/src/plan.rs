@@ -45,8 +45,17 @@ pub fn load_problem(config_path: &Path) -> Result<(PlanConfig, ilc_planner::Clim
 /// Reads `config_path` (and its procedure and aircraft) and plans; a plan that does not
 /// converge is an error carrying its residuals.
 pub fn run(config_path: &Path) -> Result<Planned> {
-    let file = config_path.display().to_string();
     let (config, problem) = load_problem(config_path)?;
+    solve(config_path, config, problem)
+}
+
+/// Plans `problem`, posed by the configuration `config` of the file `config_path`.
+pub fn solve(
+    config_path: &Path,
+    config: PlanConfig,
+    problem: ilc_planner::ClimbProblem,
+) -> Result<Planned> {
+    let file = config_path.display().to_string();
     let settings = PlanSettings { intervals: config.intervals, sqp: config.sqp.clone() };
     let start = Instant::now();
     let plan = ilc_planner::plan(problem, &settings)?;

@@ -9,7 +9,8 @@ pub struct FlightConditions {
     /// The flight's temperature deviation from ISA, K (the scenario's plus this flight's
     /// variation).
     pub isa_dev_k: f64,
-    /// The factor `1 + eps` on the scenario's wind speed.
+    /// The factor `1 + eps` on the scenario's wind speed (times the drift's); `eps` alone,
+    /// on the variation's wind, with [`crate::Simulator::with_wind_variation_of`].
     pub wind_scale: f64,
 }
 

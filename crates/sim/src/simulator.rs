@@ -9,6 +9,7 @@ use crate::model::FlightModel;
 use crate::noise::{GaussMarkov, standard_normal};
 use crate::seed::{Source, source_rng};
 use crate::settings::{NoiseSettings, Scenario, TruthEffects, validate_discretization};
+use ilc_atmosphere::wind::WindModel;
 use ilc_bada::Aircraft;
 use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
 use ilc_dynamics::{Discretization, Dynamics, step};
@@ -63,9 +64,9 @@ pub struct Simulator {
     disc: Discretization,
     limits: Vec<Limit>,
     hard_limits: HardLimits,
-    /// Whether flights fly only the per-flight variation of the scenario's wind
-    /// ([`Simulator::with_wind_variation_only`]).
-    wind_variation_only: bool,
+    /// The wind whose per-flight variation flights fly on top of the scenario's wind, in
+    /// place of the scenario wind's own ([`Simulator::with_wind_variation_of`]).
+    wind_variation: Option<WindModel>,
     effects: TruthEffects,
 }
 
@@ -91,19 +92,28 @@ impl Simulator {
             disc,
             limits,
             hard_limits: HardLimits::default(),
-            wind_variation_only: false,
+            wind_variation: None,
             effects: TruthEffects::none(),
         })
     }
 
-    /// The same simulator, whose flights fly only the per-flight variation of the scenario's
-    /// wind: the flight's wind is `eps` times the scenario's (`eps` drawn with
-    /// `noise.wind_scale_std`, as in every flight) instead of `1 + eps` times. That is the
-    /// non-repetitive part of the wind alone, which the noise floor's nominal aircraft flies:
-    /// the repetitive wind is the learner's to learn, its flight-to-flight variation is not.
-    pub fn with_wind_variation_only(mut self) -> Self {
-        self.wind_variation_only = true;
+    /// The same simulator, whose flights fly the scenario's wind as it is plus the per-flight
+    /// variation of `wind`: the flight's wind is the scenario's plus `eps` times `wind`
+    /// (`eps` drawn with `noise.wind_scale_std`, as in every flight), both on the scenario's
+    /// course, instead of `1 + eps` times the scenario's. With the wind a model knows as the
+    /// scenario's (calm, or a forecast) and the true wind as `wind`, that is the known wind
+    /// with the non-repetitive part of the true wind on top, which the noise floor's nominal
+    /// aircraft flies: the rest of the true wind is the learner's to learn, its
+    /// flight-to-flight variation is not.
+    pub fn with_wind_variation_of(mut self, wind: WindModel) -> Self {
+        self.wind_variation = Some(wind);
         self
+    }
+
+    /// The wind whose per-flight variation flights fly on top of the scenario's, if
+    /// [`Simulator::with_wind_variation_of`] gave one.
+    pub fn wind_variation(&self) -> Option<&WindModel> {
+        self.wind_variation.as_ref()
     }
 
     /// The same simulator with the true aircraft's `effects` (thrust lapse with Mach, drag
@@ -326,6 +336,12 @@ impl Simulator {
         // The wind is resolved on the course: veering it by a turns it a further from the
         // course, as turning the course back by a would.
         truth.params.course = truth.params.course.turned(-drift.wind_direction_rad);
+        let mut wind_scale = conditions.wind_scale;
+        if let Some(variation) = &self.wind_variation {
+            let known = std::mem::take(&mut truth.params.wind);
+            truth.params.wind = WindModel::sum(known, variation.scaled(wind_scale));
+            wind_scale = 1.0;
+        }
         // A wind that changes with time is read from the flight's own start on.
         if truth.params.wind.varies_in_time() {
             truth.params.wind = truth.params.wind.starting_at(drift.start_s);
@@ -333,7 +349,7 @@ impl Simulator {
         if let Some(field) = &truth.params.temperature {
             truth.params.temperature = Some(field.starting_at(drift.start_s));
         }
-        FlightModel::new(truth, conditions.wind_scale).with_effects(&self.effects)
+        FlightModel::new(truth, wind_scale).with_effects(&self.effects)
     }
 
     /// The repetitive truth of a flight drifted by `drift`: the true aircraft, its effects and
@@ -348,15 +364,15 @@ impl Simulator {
 
     /// A flight's atmosphere: the scenario's temperature deviation and wind drifted by
     /// `drift`, with the flight's own draws (`isa_dev_draw_k`, K, and the relative wind-speed
-    /// variation `wind_scale_draw`) on top; the wind's repetitive part is left out with
-    /// [`Simulator::with_wind_variation_only`].
+    /// variation `wind_scale_draw`) on top; with [`Simulator::with_wind_variation_of`] the
+    /// wind factor is that of the variation alone.
     fn conditions(
         &self,
         drift: &FlightDrift,
         isa_dev_draw_k: f64,
         wind_scale_draw: f64,
     ) -> FlightConditions {
-        let repetitive_wind = if self.wind_variation_only { 0.0 } else { 1.0 };
+        let repetitive_wind = if self.wind_variation.is_some() { 0.0 } else { 1.0 };
         FlightConditions {
             isa_dev_k: (self.truth.params.isa_dev_k + drift.isa_dev_k) + isa_dev_draw_k,
             wind_scale: drift.wind_scale * (repetitive_wind + wind_scale_draw),

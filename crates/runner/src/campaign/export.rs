@@ -8,13 +8,13 @@
 
 use super::config::CampaignConfig;
 use super::output::{AIR_DATA, GROUND_TRACK, TrajectoryFile, air_data, ground_track};
+use crate::weather::route::RouteWeather;
 use anyhow::{Context, Result};
 use ilc_atmosphere::units::{FPM_M_S, FT_M, KT_M_S};
-use ilc_dynamics::ModelParameters;
-use ilc_dynamics::vertical::{H, V};
+use ilc_dynamics::vertical::{H, V, X};
 use ilc_planner::Reference;
 use ilc_planner::procedure::Route;
-use serde_json::{Value, json};
+use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -139,15 +139,16 @@ impl Track {
         })
     }
 
-    /// The reference's track on `route`, as planned: the nominal aircraft in the nominal
-    /// atmosphere (ISA, calm air), at flight 1's gate time.
+    /// The reference's track on `route`, as planned: the learner's model in its atmosphere
+    /// (ISA and calm air, or its forecast's), at flight 1's gate time.
     pub fn of_reference(config: &CampaignConfig, reference: &Reference, route: &Route) -> Self {
-        let isa_dev_k = ModelParameters::nominal().isa_dev_k;
+        let params = &config.learner_model;
         let states = &reference.states;
         let samples = (0..states.len())
             .map(|k| {
                 let [lat_deg, lon_deg, track_deg, groundspeed_m_s, vertical_rate_m_s] =
                     ground_track(route, states, reference.dt_s, k);
+                let isa_dev_k = params.isa_dev_at(states[k][X], states[k][H]);
                 let [mach, cas_m_s] = air_data(&states[k], isa_dev_k);
                 Sample {
                     t_s: k as f64 * reference.dt_s,
@@ -353,20 +354,35 @@ pub fn weather_report(
     flights: usize,
 ) -> Result<Option<Value>> {
     let Some(weather) = &config.weather else { return Ok(None) };
-    let levels_m = weather.wind.altitudes_m();
-    let (lowest, highest) = (levels_m[0], levels_m[levels_m.len() - 1]);
     let mut per_flight = Vec::with_capacity(flights);
     for j in 1..=flights {
         let file = TrajectoryFile::read(out, j)?;
         let (h, x) = (file.column("true_h_m")?, file.column("true_x_m")?);
-        let count = |f: &dyn Fn(usize) -> bool| (0..h.len()).filter(|&k| f(k)).count();
-        per_flight.push(json!({
-            "j": j,
-            "samples_below_lowest_level": count(&|k| h[k] < lowest),
-            "samples_above_highest_level": count(&|k| h[k] > highest),
-            "samples_beyond_grid": count(&|k| x[k] > weather.covered_m),
-        }));
+        let mut edges = edge_counts(weather, &x, &h);
+        edges.insert("j".into(), json!(j));
+        per_flight.push(Value::Object(edges));
     }
+    let mut report = weather_description(config, weather)?;
+    report.insert("flights".into(), Value::Array(per_flight));
+    Ok(Some(Value::Object(report)))
+}
+
+/// `summary.json`'s `forecast`: the learner's forecast file (`[learning.weather]`) and what
+/// its edges did to the reference planned in it, as `weather` reports the flights'.
+pub fn forecast_report(config: &CampaignConfig, reference: &Reference) -> Result<Option<Value>> {
+    let Some(forecast) = &config.forecast else { return Ok(None) };
+    let column = |i: usize| -> Vec<f64> { reference.states.iter().map(|s| s[i]).collect() };
+    let mut report = weather_description(config, forecast)?;
+    report.insert("reference".into(), Value::Object(edge_counts(forecast, &column(X), &column(H))));
+    Ok(Some(Value::Object(report)))
+}
+
+/// A weather file as read: its source, times (UTC), levels, how far it covers the route and
+/// the range of its temperature's deviation from ISA there.
+fn weather_description(
+    config: &CampaignConfig,
+    weather: &RouteWeather,
+) -> Result<Map<String, Value>> {
     let times: Vec<String> = weather
         .wind
         .times_s()
@@ -374,14 +390,27 @@ pub fn weather_report(
         .map(|s| config.instant(*s).map(|t| t.to_string()))
         .collect::<Result<_>>()?;
     let isa_dev = weather.isa_dev_range_k.map(|(low, high)| json!([low, high]));
-    Ok(Some(json!({
-        "source": weather.source,
-        "times": times,
-        "levels_m": levels_m,
-        "covered_along_track_m": weather.covered_m,
-        "isa_dev_k_range_along_route": isa_dev,
-        "flights": per_flight,
-    })))
+    Ok(Map::from_iter([
+        ("source".to_owned(), json!(weather.source)),
+        ("times".to_owned(), json!(times)),
+        ("levels_m".to_owned(), json!(weather.wind.altitudes_m())),
+        ("covered_along_track_m".to_owned(), json!(weather.covered_m)),
+        ("isa_dev_k_range_along_route".to_owned(), json!(isa_dev)),
+    ]))
+}
+
+/// The samples of a path (along-track `x`, altitude `h`) below the weather's lowest level
+/// and above its highest (where the end level's values hold) and beyond the along-track
+/// distance the grid covers (where the last covered sample's hold).
+fn edge_counts(weather: &RouteWeather, x: &[f64], h: &[f64]) -> Map<String, Value> {
+    let levels_m = weather.wind.altitudes_m();
+    let (lowest, highest) = (levels_m[0], levels_m[levels_m.len() - 1]);
+    let count = |f: &dyn Fn(usize) -> bool| json!((0..h.len()).filter(|&k| f(k)).count());
+    Map::from_iter([
+        ("samples_below_lowest_level".to_owned(), count(&|k| h[k] < lowest)),
+        ("samples_above_highest_level".to_owned(), count(&|k| h[k] > highest)),
+        ("samples_beyond_grid".to_owned(), count(&|k| x[k] > weather.covered_m)),
+    ])
 }
 
 #[cfg(test)]

@@ -75,15 +75,23 @@ impl Setup {
 
     /// What the outputs depend on beside the campaign file's bytes and the reference, as
     /// text for a run's fingerprint: the procedure's waypoints, the truth's course, both
-    /// aircraft and the truth's weather.
+    /// aircraft, the truth's weather and the learner's model (its forecast's).
     pub fn described(&self) -> String {
         // The weather file's wind and temperature as sampled along the route: what the truth
         // flies.
         let weather =
             self.config.weather.as_ref().map(|w| format!("{:?}{:?}", w.wind, w.temperature));
+        // The learner's model only where a forecast makes it other than the nominal one, so
+        // that the fingerprints of runs without one stay as they were.
+        let learner =
+            self.config.forecast.as_ref().map(|_| format!("{:?}", self.config.learner_model));
         format!(
-            "{:?}{:?}{:?}{:?}{weather:?}",
-            self.waypoints, self.config.truth.course, self.aircraft, self.truth_aircraft
+            "{:?}{:?}{:?}{:?}{weather:?}{}",
+            self.waypoints,
+            self.config.truth.course,
+            self.aircraft,
+            self.truth_aircraft,
+            learner.unwrap_or_default()
         )
     }
 
@@ -139,7 +147,7 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         .with_context(|| format!("{}: cannot read the campaign", config_path.display()))?;
     let out =
         options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
-    let reference = reference::of(&config.reference)?;
+    let reference = reference::of(&config)?;
     let setup = Setup::new(config, reference, config_path)?;
     let (config, reference) = (&setup.config, &setup.reference);
     let fingerprint = checkpoint::fingerprint(
@@ -217,6 +225,9 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
     let mut summary = output::summary_json(config, &result, monte_carlo.as_ref(), timings)?;
     if let Some(report) = export::weather_report(config, &out, result.flights.len())? {
         summary["weather"] = report;
+    }
+    if let Some(report) = export::forecast_report(config, reference)? {
+        summary["forecast"] = report;
     }
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
     checkpoint::finish(&out, 0..seeds)?;

@@ -1,23 +1,52 @@
 //! The campaign's reference: read from a reference JSON (as `ilc plan` writes it), planned
-//! from a planner configuration, or the APF schedule climb of one.
+//! from a planner configuration, or the APF schedule climb of one; a planned one in the
+//! learner's model (its forecast's wind and temperature, if it has one).
 
-use super::config::ReferenceSource;
+use super::config::{CampaignConfig, ReferenceSource};
 use anyhow::{Context, Result, bail};
 use ilc_planner::Reference;
+use ilc_planner::procedure::Route;
 use std::path::Path;
 
-/// The reference of a campaign: read from its file, or planned from its configuration.
-pub fn of(source: &ReferenceSource) -> Result<Reference> {
-    match source {
-        ReferenceSource::File(path) => load(path),
-        ReferenceSource::Plan(path) => Ok(crate::plan::run(path)?.reference),
-        ReferenceSource::Schedule(path) => {
-            let (config, problem) = crate::plan::load_problem(path)?;
-            let (reference, _) = ilc_planner::schedule_reference(&problem, config.dt_s)
-                .with_context(|| format!("{}: the schedule reference", path.display()))?;
-            Ok(reference)
+/// The reference of a campaign: read from its file, or planned from its configuration in
+/// the learner's model (`config.learner_model`), so that it has no defect in that model.
+pub fn of(config: &CampaignConfig) -> Result<Reference> {
+    let path = match &config.reference {
+        ReferenceSource::File(path) => return load(path),
+        ReferenceSource::Plan(path) | ReferenceSource::Schedule(path) => path,
+    };
+    let (plan_config, mut problem) = crate::plan::load_problem(path)?;
+    problem.model.params = config.learner_model.clone();
+    if let (Some(_), Some(route)) = (&config.forecast, &config.route) {
+        same_fixes(path, &problem, route)?;
+    }
+    if let ReferenceSource::Schedule(_) = &config.reference {
+        let (reference, _) = ilc_planner::schedule_reference(&problem, plan_config.dt_s)
+            .with_context(|| format!("{}: the schedule reference", path.display()))?;
+        return Ok(reference);
+    }
+    Ok(crate::plan::solve(path, plan_config, problem)?.reference)
+}
+
+/// Checks that the waypoints of the planner configuration `path` lie where the campaign's
+/// route has its fixes of the same names (to 1 m): the forecast is sampled along the
+/// campaign's route, and the plan that flies through it must be planned on that route.
+fn same_fixes(path: &Path, problem: &ilc_planner::ClimbProblem, route: &Route) -> Result<()> {
+    for w in &problem.waypoints {
+        let fix = route.fixes.iter().find(|f| f.name == w.name);
+        if !fix.is_some_and(|f| (f.along_track_m - w.along_track_m).abs() <= 1.0) {
+            bail!(
+                "{}: its waypoint {} at {:.1} km along its route is {} on the campaign's \
+                 procedure: expected the campaign's procedure, along which [learning.weather] \
+                 is sampled",
+                path.display(),
+                w.name,
+                w.along_track_m / 1e3,
+                fix.map_or("not".to_owned(), |f| format!("at {:.1} km", f.along_track_m / 1e3))
+            );
         }
     }
+    Ok(())
 }
 
 /// Reads a reference JSON (`dt_s`, `states`, `inputs`; other keys, like the names

@@ -320,7 +320,7 @@ impl<'a> Learner<'a> {
     ) -> Result<Self> {
         let n = reference.inputs.len();
         let disc = Discretization::new(reference.dt_s);
-        let nominal = VerticalModel::new(aircraft.clone(), ModelParameters::nominal());
+        let nominal = VerticalModel::new(aircraft.clone(), config.learner_model.clone());
         let lin = linearize_along(&nominal, &disc, &reference.states, &reference.inputs)?;
         let learning = &config.learning;
         // Feedforward: the learner's decision is the input deviation u~ (n_u per sample).
@@ -377,23 +377,24 @@ impl<'a> Learner<'a> {
         )?
         .with_hard_limits(config.hard_limits.clone())?
         .with_effects(config.truth_effects.clone())?;
-        // The noise floor's aircraft: the nominal one under exactly the campaign's
-        // non-repetitive noise, which includes the per-flight variation of the true wind
-        // (`noise.wind_scale_std` on the truth's wind profile, on the truth's course) but not
-        // the repetitive wind itself.
+        // The noise floor's aircraft: the learner's model (in its forecast's wind and
+        // temperature, if it has one) under exactly the campaign's non-repetitive noise,
+        // which includes the per-flight variation of the true wind (`noise.wind_scale_std` on
+        // the truth's wind, on the truth's course, which is the forecast's route) but not the
+        // repetitive wind itself.
+        let course = match &config.forecast {
+            Some(_) => config.learner_model.course.clone(),
+            None => config.truth.course.clone(),
+        };
         let nominal_truth = Simulator::new(
             aircraft.clone(),
             Scenario {
-                truth: ModelParameters {
-                    wind: config.truth.wind.clone(),
-                    course: config.truth.course.clone(),
-                    ..ModelParameters::nominal()
-                },
+                truth: ModelParameters { course, ..config.learner_model.clone() },
                 noise: config.noise.clone(),
             },
             disc,
         )?
-        .with_wind_variation_only()
+        .with_wind_variation_of(config.truth.wind.clone())
         .with_hard_limits(config.hard_limits.clone())?;
         let x_desired = Col::from_fn(n * NX, |r| reference.states[r / NX + 1][r % NX]);
         let decision_desired = match &gains {
@@ -436,7 +437,7 @@ impl<'a> Learner<'a> {
         let reference = &self.reference;
         let model = VerticalModel::new(
             self.aircraft.clone(),
-            ModelParameters { thrust_factor: kappa, ..ModelParameters::nominal() },
+            ModelParameters { thrust_factor: kappa, ..self.config.learner_model.clone() },
         );
         let disc = Discretization::new(reference.dt_s);
         let lin = linearize_along(&model, &disc, &reference.states, &reference.inputs)?;
@@ -963,7 +964,7 @@ mod tests {
     fn the_truth_effects_reach_the_true_aircraft_and_not_the_noise_floors() {
         let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
         let config = CampaignConfig::load(&campaigns.join("spool-lag.toml")).expect("loads");
-        let reference = super::super::reference::of(&config.reference).expect("reference");
+        let reference = super::super::reference::of(&config).expect("reference");
         let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
         let learner =
             Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
@@ -986,7 +987,7 @@ mod tests {
 
     /// The records of a campaign of `config` and the Kalman estimate after each flight.
     fn run_campaign(config: &CampaignConfig) -> (Vec<FlightSummary>, Vec<Vec<f64>>) {
-        let reference = super::super::reference::of(&config.reference).expect("reference");
+        let reference = super::super::reference::of(config).expect("reference");
         let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
         let learner =
             Learner::new(config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
@@ -1074,21 +1075,18 @@ mod tests {
     fn the_noise_floor_flies_the_wind_variation_on_the_truths_route() {
         let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
         let config = CampaignConfig::load(&campaigns.join("westerly.toml")).expect("loads");
-        let reference = super::super::reference::of(&config.reference).expect("reference");
+        let reference = super::super::reference::of(&config).expect("reference");
         let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
         let learner =
             Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
         let (truth, floor) =
             (&learner.truth.scenario().truth, &learner.nominal_truth.scenario().truth);
         assert!(matches!(truth.course, ilc_dynamics::Course::Route(_)), "{:?}", truth.course);
-        assert_eq!((&floor.course, &floor.wind), (&truth.course, &truth.wind));
+        // The true wind's variation, on the truth's course, on top of the learner's calm air.
+        assert_eq!(learner.nominal_truth.wind_variation(), Some(&truth.wind));
         // Its aircraft is otherwise the nominal one.
         assert_eq!(
-            ModelParameters {
-                course: truth.course.clone(),
-                wind: truth.wind.clone(),
-                ..ModelParameters::nominal()
-            },
+            ModelParameters { course: truth.course.clone(), ..ModelParameters::nominal() },
             *floor
         );
     }

@@ -68,7 +68,7 @@ fn load(path: &Path) -> Result<Loaded> {
     let base = CampaignConfig::load(&sweep.campaign)?;
     let base_text = std::fs::read_to_string(&sweep.campaign)
         .with_context(|| format!("{}: cannot read the campaign", sweep.campaign.display()))?;
-    let reference = campaign::reference::of(&base.reference)?;
+    let reference = campaign::reference::of(&base)?;
     let setups = (0..sweep.points())
         .map(|p| {
             let config = sweep.point(&base_text, p)?;

@@ -1,6 +1,7 @@
-//! `[truth.weather]` through the `ilc` binary: a weather table that holds the westerly
-//! scenario's profile flies that scenario's flights; the report counts the samples below the
-//! lowest level; the errors name the files and what is missing.
+//! `[truth.weather]` and `[learning.weather]` through the `ilc` binary: a weather table that
+//! holds the westerly scenario's profile flies that scenario's flights; the report counts the
+//! samples below the lowest level; a forecast that is the truth's weather leaves the
+//! reference no defect on the true aircraft; the errors name the files and what is missing.
 
 use crate::common::{fixture_text, run_campaign, stderr, write};
 use crate::testing::scratch;
@@ -178,8 +179,8 @@ fn weather_errors_name_the_file_and_what_is_missing() {
     );
     fails(
         westerly(1, Some(&csv)).replacen("procedure = ", "# procedure = ", 1),
-        "truth.weather.file: the aircraft flies through the weather along the route's \
-         positions: expected a `procedure`",
+        "truth.weather.file: the weather is met along the route's positions: expected a \
+         `procedure`",
     );
     let other = dir.join("weather.txt");
     fails(westerly(1, Some(&other)), "weather.txt does not exist");
@@ -219,5 +220,135 @@ fn a_weather_tables_temperature_is_the_truths() {
     assert!(
         deviations.iter().all(|d| (d - deviations[0]).abs() < 1e-9 && (d - 5.0).abs() < 3.0),
         "{deviations:?}"
+    );
+}
+
+/// A noise-free campaign of `flights` flights in which the nominal aircraft flies the Madrid
+/// morning (`[truth.weather]`), its reference planned from `a320-pinar1u-margin.toml`, with
+/// `forecast` as the learner's `[learning.weather]` if given.
+fn madrid(flights: usize, forecast: Option<&str>) -> String {
+    let fixtures = crate::common::fixtures();
+    let at = |path: &str| format!("{:?}", fixtures.join(path).display().to_string());
+    let mut text = format!(
+        "name = \"madrid\"\nseed = 7\nflights = {flights}\nstart_time = 2026-01-15T07:00:00Z\n\
+         departure_interval_s = 600.0\nprocedure = {}\n[reference]\nplan = {}\n\
+         [aircraft]\ncode = \"A320\"\n[truth.weather]\nfile = {}\n[noise_floor]\nflights = 1\n",
+        at("procedures/LEMD-PINAR1U.toml"),
+        at("plans/a320-pinar1u-margin.toml"),
+        at("weather/LEMD-2026-01-15.grib2"),
+    );
+    if let Some(file) = forecast {
+        let _ = write!(text, "[learning.weather]\nfile = {}\n", at(file));
+    }
+    text
+}
+
+#[test]
+fn a_forecast_that_is_the_truths_weather_leaves_the_reference_no_defect() {
+    let dir = scratch("forecast-truth");
+    let run = |name: &str, text: String| {
+        let (config, out) = (dir.join(format!("{name}.toml")), dir.join(name));
+        write(&config, &text);
+        let output = run_campaign(&config, &out, &["--quiet", "--no-timings"]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        errors(&out)
+    };
+    // The reference planned in the truth's own wind and temperature, flown by the nominal
+    // aircraft without noise, is flown as planned: flight 1 is the reference to rounding,
+    // as is the noise floor's aircraft (the learner's model, in the forecast).
+    let (perfect, summary) = run("perfect", madrid(2, Some("weather/LEMD-2026-01-15.grib2")));
+    assert!(perfect[0] < 1e-9, "flight 1's e_w {}", perfect[0]);
+    assert!(summary["noise_floor"].as_f64().expect("floor") < 1e-9, "{}", summary["noise_floor"]);
+    // Ten minutes later the morning has changed: flight 2 is off the reference (e_w 10.7
+    // measured), the forecast's time axis read from flight 1's gate.
+    assert!(perfect[1] > 1.0, "flight 2's e_w {}", perfect[1]);
+    // Planned in calm ISA, the same reference is far off the same aircraft.
+    let (calm, _) = run("calm", madrid(1, None));
+    assert!(calm[0] > 100.0, "flight 1's e_w {}", calm[0]);
+    // The forecast of the morning, with its errors: its report, and flight 1 between the
+    // two.
+    let (forecast, summary) =
+        run("forecast", madrid(1, Some("weather/LEMD-2026-01-15-forecast.grib2")));
+    // Measured: e_w 0 (bit for bit the reference), 93 and 1480.
+    assert!(forecast[0] > 10.0 && forecast[0] < 0.1 * calm[0], "{forecast:?} {calm:?}");
+    let report = &summary["forecast"];
+    assert_eq!(report["source"], "LEMD-2026-01-15-forecast.grib2");
+    let times: Vec<&str> = report["times"]
+        .as_array()
+        .expect("times")
+        .iter()
+        .map(|t| t.as_str().expect("UTC"))
+        .collect();
+    assert_eq!(
+        times,
+        [
+            "2026-01-15T06:00:00Z",
+            "2026-01-15T07:00:00Z",
+            "2026-01-15T08:00:00Z",
+            "2026-01-15T09:00:00Z"
+        ]
+    );
+    for key in ["samples_below_lowest_level", "samples_above_highest_level", "samples_beyond_grid"]
+    {
+        assert_eq!(report["reference"][key], 0, "{key}");
+    }
+}
+
+#[test]
+fn forecast_errors_name_the_key_and_what_is_expected() {
+    let dir = scratch("forecast-errors");
+    let mut case = 0;
+    let mut fails = |text: String, expected: &str| {
+        case += 1;
+        let config = dir.join(format!("case-{case}.toml"));
+        write(&config, &text);
+        let out = dir.join(format!("out-{case}"));
+        let output = run_campaign(&config, &out, &["--quiet"]);
+        let message = stderr(&output);
+        assert!(!output.status.success(), "case {case} ran");
+        assert!(message.contains(expected), "case {case}: {message:?} lacks {expected:?}");
+        assert!(!out.exists(), "case {case} wrote {}", out.display());
+    };
+    let forecast = madrid(1, Some("weather/LEMD-2026-01-15-forecast.grib2"));
+    let margin = crate::common::fixtures().join("references/a320-pinar1u-margin.json");
+    let plan_line = forecast.lines().find(|l| l.starts_with("plan = ")).expect("plan");
+    fails(
+        forecast.replacen(plan_line, &format!("file = {:?}", margin.display().to_string()), 1),
+        "learning.weather.file: the reference is planned in the forecast, and reference.file",
+    );
+    fails(
+        forecast.replacen("[truth.weather]", "[truth]\ncourse_deg = 300.0\n[truth.weather]", 1),
+        "truth.course_deg: the forecast is met along the route's positions and resolved on its \
+         legs, and so is the true wind: expected no truth.course_deg with [learning.weather]",
+    );
+    let procedure_line =
+        forecast.lines().find(|l| l.starts_with("procedure = ")).expect("procedure");
+    fails(
+        forecast
+            .replacen(procedure_line, "", 1)
+            .replacen("[truth.weather]\nfile", "[truth.weather]\n# file", 1)
+            .replacen("[truth.weather]", "", 1),
+        "learning.weather.file: the forecast is met along the route's positions: expected a \
+         `procedure`",
+    );
+    fails(
+        forecast.replace("LEMD-2026-01-15-forecast.grib2", "nowhere.grib2"),
+        "nowhere.grib2 does not exist",
+    );
+    // A plan on another route than the campaign's, along which the forecast is sampled: its
+    // departure end 0.02 deg further north.
+    let procedure = crate::common::fixture_text("procedures/LEMD-PINAR1U.toml");
+    let moved = dir.join("moved-procedure.toml");
+    write(&moved, &procedure.replacen("lat = 40.47000", "lat = 40.49000", 1));
+    let plan = crate::common::fixture_text("plans/a320-pinar1u-margin.toml");
+    let plan_file = dir.join("moved-plan.toml");
+    let procedure_key = plan.lines().find(|l| l.starts_with("procedure = ")).expect("procedure");
+    write(
+        &plan_file,
+        &plan.replacen(procedure_key, &format!("procedure = {:?}", moved.display().to_string()), 1),
+    );
+    fails(
+        forecast.replacen(plan_line, &format!("plan = {:?}", plan_file.display().to_string()), 1),
+        "moved-plan.toml: its waypoint MD050 at ",
     );
 }

@@ -236,7 +236,7 @@ fn a_temperature_field_is_the_airs_temperature_at_each_state() {
 }
 
 #[test]
-fn with_the_wind_variation_only_a_flight_flies_eps_times_the_wind() {
+fn with_the_wind_variation_of_the_true_wind_a_calm_flight_flies_eps_times_it() {
     let reference = reference();
     let seed = flight_seed(3, 2);
     let fly = |sim: &ilc_sim::Simulator| sim.fly(&reference.states[0], &reference.inputs, seed);
@@ -244,14 +244,16 @@ fn with_the_wind_variation_only_a_flight_flies_eps_times_the_wind() {
     // Without a per-flight variation, the repetitive wind is gone: the calm flight, bit for
     // bit (gusts and sensors on).
     let noise = NoiseSettings { wind_scale_std: 0.0, ..all_noise() };
-    let variation = simulator(&reference, windy_truth(), noise.clone()).with_wind_variation_only();
-    let (a, b) = (bits(&fly(&variation)), bits(&fly(&simulator(&reference, calm, noise))));
+    let variation_of = |noise: NoiseSettings| {
+        simulator(&reference, calm.clone(), noise).with_wind_variation_of(windy_truth().wind)
+    };
+    let variation = variation_of(noise.clone());
+    let (a, b) = (bits(&fly(&variation)), bits(&fly(&simulator(&reference, calm.clone(), noise))));
     // Everything but the last entry, the wind factor itself (0 against the calm flight's 1).
     assert_eq!(a[..a.len() - 1], b[..b.len() - 1]);
     // With one, the flight's wind factor is the plain flight's less the repetitive 1.
     let plain = fly(&simulator(&reference, windy_truth(), all_noise()));
-    let variation =
-        fly(&simulator(&reference, windy_truth(), all_noise()).with_wind_variation_only());
+    let variation = fly(&variation_of(all_noise()));
     assert!(plain.conditions.wind_scale != 1.0);
     assert_relative_eq!(
         variation.conditions.wind_scale,
@@ -259,6 +261,22 @@ fn with_the_wind_variation_only_a_flight_flies_eps_times_the_wind() {
         epsilon = 1e-15
     );
     assert_ne!(bits(&variation), bits(&plain));
+    // On a known wind (a forecast's), the flight flies it plus eps times the true wind: bit
+    // for bit a flight whose scenario wind is that sum, with no variation of its own.
+    let known = ModelParameters { wind: windy_truth().wind.scaled(-0.4), ..calm.clone() };
+    let on_known = fly(&simulator(&reference, known.clone(), all_noise())
+        .with_wind_variation_of(windy_truth().wind));
+    let eps = on_known.conditions.wind_scale;
+    assert_eq!(eps.to_bits(), variation.conditions.wind_scale.to_bits());
+    let summed = ModelParameters {
+        wind: WindModel::sum(known.wind, windy_truth().wind.scaled(eps)),
+        ..calm
+    };
+    let direct =
+        fly(&simulator(&reference, summed, NoiseSettings { wind_scale_std: 0.0, ..all_noise() }));
+    let (a, b) = (bits(&on_known), bits(&direct));
+    assert_eq!(a[..a.len() - 1], b[..b.len() - 1]);
+    assert_ne!(bits(&on_known), bits(&variation));
 }
 
 #[test]

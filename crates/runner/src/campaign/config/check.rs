@@ -345,12 +345,33 @@ impl Checker<'_> {
             })
             .transpose()?;
         let weather = match &t.weather {
-            Some(raw) => Some(self.weather(
-                raw.get_ref(),
-                &t,
-                route.as_ref().map(|(r, _)| *r),
-                start_time,
-            )?),
+            Some(raw) => {
+                let raw = raw.get_ref();
+                if t.wind.is_some() {
+                    return Err(self.fail(
+                        Some(raw.file.span()),
+                        "truth.weather.file",
+                        "a truth.wind profile is given too: expected one of truth.wind and \
+                         [truth.weather]"
+                            .into(),
+                    ));
+                }
+                if let Some(course) = &t.course_deg {
+                    return Err(self.fail(
+                        Some(course.span()),
+                        "truth.course_deg",
+                        "the weather's wind is met along the route's positions and resolved on \
+                         its legs: expected no truth.course_deg with [truth.weather]"
+                            .into(),
+                    ));
+                }
+                Some(self.weather(
+                    raw,
+                    "truth.weather",
+                    route.as_ref().map(|(r, _)| *r),
+                    start_time,
+                )?)
+            }
             None => None,
         };
         let wind = match (&weather, &t.wind) {
@@ -470,49 +491,28 @@ impl Checker<'_> {
         Ok(Truth { truth, mass_offset_line, truth_aircraft, effects, weather })
     }
 
-    /// `[truth.weather]`: the weather file read (as `format`, else by its extension) and
-    /// sampled along the `route`, which it needs; not beside a `truth.wind` or a
-    /// `truth.course_deg`.
-    fn weather(
+    /// `[truth.weather]` or `[learning.weather]` (`key`): the weather file read (as
+    /// `format`, else by its extension) and sampled along the `route`, which it needs.
+    pub(super) fn weather(
         &self,
         raw: &RawWeather,
-        t: &RawTruth,
+        key: &str,
         route: Option<&Route>,
         start_time: jiff::Timestamp,
     ) -> Result<RouteWeather> {
         let span = Some(raw.file.span());
-        if t.wind.is_some() {
-            return Err(self.fail(
-                span,
-                "truth.weather.file",
-                "a truth.wind profile is given too: expected one of truth.wind and \
-                 [truth.weather]"
-                    .into(),
-            ));
-        }
-        if let Some(course) = &t.course_deg {
-            return Err(self.fail(
-                Some(course.span()),
-                "truth.course_deg",
-                "the weather's wind is met along the route's positions and resolved on its \
-                 legs: expected no truth.course_deg with [truth.weather]"
-                    .into(),
-            ));
-        }
         let Some(route) = route else {
             return Err(self.fail(
                 span,
-                "truth.weather.file",
-                "the aircraft flies through the weather along the route's positions: expected \
-                 a `procedure`"
-                    .into(),
+                &format!("{key}.file"),
+                "the weather is met along the route's positions: expected a `procedure`".into(),
             ));
         };
-        let path = self.path(&raw.file, "truth.weather.file", PathKind::File)?;
+        let path = self.path(&raw.file, &format!("{key}.file"), PathKind::File)?;
         let format = match &raw.format {
             Some(_) => self.choice(
                 &raw.format,
-                "truth.weather.format",
+                &format!("{key}.format"),
                 WeatherFormat::Grib2,
                 &[("grib2", WeatherFormat::Grib2), ("csv", WeatherFormat::Csv)],
             )?,
@@ -521,10 +521,10 @@ impl Checker<'_> {
                 None => {
                     return Err(self.fail(
                         span,
-                        "truth.weather.file",
+                        &format!("{key}.file"),
                         format!(
                             "{}: expected a file ending in .grib2, .grb2, .grib or .grb (GRIB2) \
-                             or .csv (a table), or a truth.weather.format",
+                             or .csv (a table), or a {key}.format",
                             raw.file.get_ref()
                         ),
                     ));
@@ -536,6 +536,67 @@ impl Checker<'_> {
             WeatherFormat::Grib2 => crate::weather::grib::read(&path, start_time)?,
         };
         crate::weather::route::along_route(&grid, route)
+    }
+
+    /// `[learning.weather]`: the learner's forecast, read and sampled along the `route` as
+    /// `[truth.weather]` is, and the learner's model parameters in it: the nominal aircraft in
+    /// the forecast's wind and temperature, its wind resolved on the route's legs. The
+    /// reference is planned in that model, so the reference must be planned
+    /// (`reference.plan` or `reference.schedule`), and the truth must fly the route
+    /// (`truth_course_deg`, the span of a `truth.course_deg`, absent): the noise floor's
+    /// aircraft flies the forecast with the true wind's variation on top, on one course.
+    pub(super) fn forecast(
+        &self,
+        raw: &Spanned<RawWeather>,
+        reference: &ReferenceSource,
+        truth_course_deg: Option<Range<usize>>,
+        route: Option<(&Route, Range<usize>)>,
+        start_time: jiff::Timestamp,
+    ) -> Result<(RouteWeather, ModelParameters)> {
+        let span = Some(raw.get_ref().file.span());
+        if let ReferenceSource::File(path) = reference {
+            return Err(self.fail(
+                span,
+                "learning.weather.file",
+                format!(
+                    "the reference is planned in the forecast, and reference.file = {} was \
+                     planned before it: expected reference.plan or reference.schedule (a \
+                     planner configuration)",
+                    path.display()
+                ),
+            ));
+        }
+        if let Some(course) = truth_course_deg {
+            return Err(self.fail(
+                Some(course),
+                "truth.course_deg",
+                "the forecast is met along the route's positions and resolved on its legs, \
+                 and so is the true wind: expected no truth.course_deg with [learning.weather]"
+                    .into(),
+            ));
+        }
+        let Some((route, procedure_span)) = route else {
+            return Err(self.fail(
+                span,
+                "learning.weather.file",
+                "the forecast is met along the route's positions: expected a `procedure`".into(),
+            ));
+        };
+        let weather = self.weather(raw.get_ref(), "learning.weather", Some(route), start_time)?;
+        let course = route.course().map_err(|e| {
+            self.fail(
+                Some(procedure_span),
+                "procedure",
+                format!("its route gives no course to resolve the forecast's wind on: {e}"),
+            )
+        })?;
+        let params = ModelParameters {
+            wind: WindModel::AlongTrack(weather.wind.clone()),
+            temperature: weather.temperature.clone(),
+            course,
+            ..ModelParameters::nominal()
+        };
+        Ok((weather, params))
     }
 
     /// The `[truth]` keys of the effects the nominal model lacks (ilc-sim's `TruthEffects`):

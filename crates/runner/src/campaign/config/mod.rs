@@ -171,6 +171,14 @@ pub struct CampaignConfig {
     /// The weather the true aircraft flies through (`[truth.weather]`), sampled along the
     /// route; its wind is `truth.wind`.
     pub weather: Option<RouteWeather>,
+    /// The learner's model parameters: the nominal aircraft (every factor 1) in ISA and calm
+    /// air, or in the wind and temperature of its forecast (`[learning.weather]`), the wind
+    /// resolved on the route's legs. Its lifted model, envelope rows and the reference's plan
+    /// are this model's; it reads the forecast from flight 1's gate time (`start_time`) on.
+    pub learner_model: ModelParameters,
+    /// The learner's forecast (`[learning.weather]`), sampled along the route; its wind and
+    /// temperature are `learner_model`'s.
+    pub forecast: Option<RouteWeather>,
     /// How the repetitive truth drifts between flights (`[drift]`).
     pub drift: ilc_sim::DriftSettings,
     /// The BADA 3 data set the true aircraft flies (`[truth.aircraft]`), when it is not the
@@ -299,7 +307,7 @@ impl CampaignConfig {
     /// directory its relative paths start from (the files they name must exist).
     pub(crate) fn from_text(file: &str, base: &Path, text: &str) -> Result<Self> {
         let source = Source { file, text };
-        let raw: Raw = toml::from_str(text).map_err(|e| source.toml_error(&e))?;
+        let mut raw: Raw = toml::from_str(text).map_err(|e| source.toml_error(&e))?;
         let checker = Checker { source, base };
         let name = checker.name(
             &raw.name,
@@ -335,6 +343,22 @@ impl CampaignConfig {
         )?;
         let (bada_dir, aircraft_code) = checker.aircraft(raw.aircraft, "aircraft")?;
         let procedure_span = raw.procedure.as_ref().map(Spanned::span).unwrap_or_default();
+        let truth_course_deg =
+            raw.truth.as_ref().and_then(|t| t.get_ref().course_deg.as_ref().map(Spanned::span));
+        let forecast = match raw.learning.as_mut().and_then(|l| l.get_mut().weather.take()) {
+            Some(weather) => Some(checker.forecast(
+                &weather,
+                &reference,
+                truth_course_deg,
+                route.as_ref().map(|r| (r, procedure_span.clone())),
+                start_time,
+            )?),
+            None => None,
+        };
+        let (forecast, learner_model) = match forecast {
+            Some((forecast, params)) => (Some(forecast), params),
+            None => (None, ModelParameters::nominal()),
+        };
         let Truth { truth, mass_offset_line, truth_aircraft, effects: truth_effects, weather } =
             checker.truth(raw.truth, route.as_ref().map(|r| (r, procedure_span)), start_time)?;
         let noise = checker.noise(raw.noise)?;
@@ -361,6 +385,8 @@ impl CampaignConfig {
             aircraft_code,
             truth,
             weather,
+            learner_model,
+            forecast,
             drift,
             truth_aircraft,
             truth_effects,
@@ -402,12 +428,35 @@ impl CampaignConfig {
             || (self.truth.wind.varies_in_time() && self.departure_interval_s > 0.0)
     }
 
-    /// Checks that the truth's weather covers every flight of `reference` (`dt_s` apart, its
-    /// last state at `final_x_m` along the track): the route to the reference's end, and,
-    /// where the weather has several times, the time from the first flight's gate to the
-    /// last flight's end. The error names the weather file and what is missing.
+    /// Checks that the truth's weather covers every flight of `reference`, and the learner's
+    /// forecast the reference itself: the route to the reference's end, and, where the
+    /// weather has several times, the time from the first flight's gate to the last flight's
+    /// end (the forecast: to the end of flight 1, which the reference is planned for). The
+    /// error names the weather file and what is missing.
     pub fn validate_weather(&self, reference: &ilc_planner::Reference) -> Result<()> {
-        let Some(weather) = &self.weather else { return Ok(()) };
+        let climb_s = reference.inputs.len() as f64 * reference.dt_s;
+        // The truth's weather from the first flight's gate to the last flight's end; the
+        // learner's forecast over the reference, planned from flight 1's gate.
+        let last_flight = self.gate_time_s(self.flights) + climb_s;
+        let truth = self.weather.as_ref().map(|w| (w, last_flight, "the flights"));
+        let planned = self.gate_time_s(1) + climb_s;
+        let forecast = self.forecast.as_ref().map(|w| (w, planned, "the reference's (flight 1)"));
+        for (weather, last, what) in truth.into_iter().chain(forecast) {
+            self.check_coverage(weather, reference, last, what)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that `weather` covers the route to the reference's end and, where it has
+    /// several times, the time from flight 1's gate to `last` (s after `start_time`), the
+    /// end of `what` (for the error).
+    fn check_coverage(
+        &self,
+        weather: &RouteWeather,
+        reference: &ilc_planner::Reference,
+        last: f64,
+        what: &str,
+    ) -> Result<()> {
         let source = &weather.source;
         let final_x_m = reference.states.last().map_or(0.0, |s| s[ilc_dynamics::vertical::X]);
         if final_x_m > weather.covered_m {
@@ -421,14 +470,12 @@ impl CampaignConfig {
         let times = weather.wind.times_s();
         if times.len() > 1 {
             let first = self.gate_time_s(1);
-            let last =
-                self.gate_time_s(self.flights) + reference.inputs.len() as f64 * reference.dt_s;
             let (t0, t1) = (times[0], times[times.len() - 1]);
             if first < t0 || last > t1 {
                 let utc =
                     |s: f64| self.instant(s).map_or_else(|_| format!("{s} s"), |t| t.to_string());
                 anyhow::bail!(
-                    "{source}: its times run from {} to {}, the flights from {} to {}: expected \
+                    "{source}: its times run from {} to {}, {what} from {} to {}: expected \
                      a weather file whose times cover every flight (start_time, \
                      departure_interval_s)",
                     utc(t0),

@@ -111,7 +111,8 @@ pub(super) struct RawTruth {
     pub(super) weather: Field<RawWeather>,
 }
 
-/// `[truth.weather]`: a GRIB2 file or a table in openap-top's convention.
+/// `[truth.weather]` or `[learning.weather]`: a GRIB2 file or a table in openap-top's
+/// convention.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawWeather {
@@ -151,6 +152,9 @@ pub(super) struct RawLearning {
     pub(super) measured_input: Field<String>,
     pub(super) model_error: Field<f64>,
     pub(super) thrust_effectiveness: Field<String>,
+    /// `[learning.weather]`: the learner's forecast, a weather file its model and the
+    /// reference's plan fly through.
+    pub(super) weather: Field<RawWeather>,
 }
 
 /// The learning defaults (`docs/campaigns.md`).

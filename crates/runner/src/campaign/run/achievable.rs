@@ -595,7 +595,7 @@ mod tests {
     fn with_learner(file: &str, test: impl FnOnce(&Learner<'_>)) {
         let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
         let config = CampaignConfig::load(&campaigns.join(file)).expect("loads");
-        let reference = crate::campaign::reference::of(&config.reference).expect("reference");
+        let reference = crate::campaign::reference::of(&config).expect("reference");
         let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
         let learner =
             Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");

@@ -20,8 +20,8 @@ pub const MAX_POINTS: usize = 100_000;
 /// The most seeds per point.
 pub const MAX_SEEDS: usize = 100_000;
 
-/// Keys a sweep may not vary, with the reason it says.
-const NOT_SWEPT: [(&str, &str); 6] = [
+/// Keys a sweep may not vary (with every key inside them), with the reason it says.
+const NOT_SWEPT: [(&str, &str); 7] = [
     ("name", "the points share the base campaign's name"),
     (
         "seed",
@@ -31,6 +31,10 @@ const NOT_SWEPT: [(&str, &str); 6] = [
     ("procedure", "a path"),
     ("reference", "a path (the points share the base campaign's reference)"),
     ("stream", "a [stream] table"),
+    (
+        "learning.weather",
+        "the points share the base campaign's reference, planned in the base's forecast",
+    ),
 ];
 
 #[derive(Deserialize)]
@@ -350,9 +354,10 @@ fn path_stem(file: &str) -> String {
 
 /// Why `key` may not be swept, if it may not.
 fn not_sweepable(key: &str) -> Option<String> {
-    let first = key.split('.').next().unwrap_or(key);
-    if let Some((_, reason)) = NOT_SWEPT.iter().find(|(name, _)| *name == first) {
-        return Some(format!("`{first}`: {reason}"));
+    let inside =
+        |name: &str| key.strip_prefix(name).is_some_and(|r| r.is_empty() || r.starts_with('.'));
+    if let Some((name, reason)) = NOT_SWEPT.iter().find(|(name, _)| inside(name)) {
+        return Some(format!("`{name}`: {reason}"));
     }
     if key.split('.').any(str::is_empty) {
         return Some("an empty part in the dotted key".into());

@@ -89,6 +89,8 @@ fn every_bad_sweep_is_reported_at_its_file_line_and_key() {
         ("\"reference.file\" = [\"x.json\"]", "\"reference", "sweep.\"reference.file\": not a key a sweep can vary: `reference`: a path"),
         ("\"aircraft.bada_dir\" = [\"x\"]", "\"aircraft", "sweep.\"aircraft.bada_dir\": not a key a sweep can vary: a path"),
         ("\"stream.mass_kg\" = [1.0]", "\"stream", "sweep.\"stream.mass_kg\": not a key a sweep can vary: `stream`: a [stream] table"),
+        ("\"learning.weather.file\" = [\"x.grib2\"]", "\"learning", "sweep.\"learning.weather.file\": not a key a sweep can vary: `learning.weather`: the points share the base campaign's reference"),
+        ("\"learning.weathers\" = [1.0]", "\"learning", "sweep.\"learning.weathers\"[0]: unknown field `weathers`"),
         ("\"truth.\" = [1.0]", "\"truth.\"", "sweep.\"truth.\": not a key a sweep can vary: an empty part"),
         // Values a numeric or enumerated key cannot hold, and lists that are no lists of values.
         ("\"truth.wind_scale\" = [0.0, 2.0]", "\"truth", "sweep.\"truth.wind_scale\"[0]: 0: there is no truth.wind or truth.weather to scale"),
