@@ -10,8 +10,12 @@ Checked:
   maximum altitude are those of its trajectory file;
 - every position lies on the route: on the WGS84 geodesic of its leg (pyproj's geodesics,
   not ilc's), at the along-track distance of its trajectory file;
-- the Flight's own distance flown (traffic's `cumulative_distance`) is the trajectory file's
-  change of along-track distance.
+- the Flight's own distance flown (traffic's `cumulative_distance`, the sum of the WGS84
+  chords between its samples) is the trajectory file's along-track distance with the corners
+  of the route's turns cut: a pair of samples on one leg counts its along-track change, a
+  pair on both sides of a fix the third side of the triangle its two along-track parts make
+  with the turn there (the law of cosines, computed here from the trajectory file and the
+  legs' azimuths).
 """
 
 import csv
@@ -31,6 +35,10 @@ NM_M = 1852.0
 # rounding alone, and at its along-track distance to the geodesics' precision.
 CROSS_TRACK_TOLERANCE_M = 0.01
 ALONG_TRACK_TOLERANCE_M = 0.01
+# The corners' chords are planar: over a chord of at most a kilometre the Earth's curvature
+# changes it by parts in 1e9 and the ellipsoid's azimuths by less; 1e-6 of a 100-NM flight is
+# 0.2 m.
+CHORD_TOLERANCE = 1e-6
 GEOD = pyproj.Geod(ellps="WGS84")
 
 
@@ -62,6 +70,37 @@ def route_legs(procedure):
     places = [procedure["departure_end"]] + procedure["fixes"]
     points = [(degrees(p["lat"]), degrees(p["lon"])) for p in places]
     return list(zip(points, points[1:]))
+
+
+def corners(legs):
+    """The route's fixes between legs as (along-track distance m, turn angle rad): where
+    each leg ends, and how far the next leg's course turns from the one it arrives on."""
+    out, start_m = [], 0.0
+    for (a, b), (_, c) in zip(legs, legs[1:]):
+        _, arrive_back, leg_m = GEOD.inv(a[1], a[0], b[1], b[0])
+        depart, _, _ = GEOD.inv(b[1], b[0], c[1], c[0])
+        start_m += leg_m
+        turn = math.radians((depart - (arrive_back + 180.0) + 180.0) % 360.0 - 180.0)
+        out.append((start_m, turn))
+    return out
+
+
+def chord_distance_m(turns, along):
+    """The sum of the chords between consecutive along-track distances `along` on a route
+    whose fixes are `turns` (along-track m, turn rad): a pair on one leg its change, a pair on
+    both sides of a fix the chord of the corner (planar, exact to the Earth's curvature over
+    a sample's few hundred metres)."""
+    total = 0.0
+    for x0, x1 in zip(along, along[1:]):
+        inside = [(x, t) for x, t in turns if x0 < x < x1]
+        if not inside:
+            total += x1 - x0
+            continue
+        # Samples 2 s apart straddle at most one fix.
+        (x_fix, turn), = inside
+        a, b = x_fix - x0, x1 - x_fix
+        total += math.sqrt(a * a + b * b + 2.0 * a * b * math.cos(turn))
+    return total
 
 
 def on_route(legs, lat, lon, along_m):
@@ -99,7 +138,8 @@ def main(out, campaign_path):
         fail(f"flight ids {sorted(traffic.flight_ids)}, expected {sorted(expected_ids)}")
 
     legs = route_legs(procedure)
-    worst_cross = worst_along = 0.0
+    turns = corners(legs)
+    worst_cross = worst_along = worst_chord = 0.0
     first = read_trajectory(out / "trajectories" / "flight_1.csv")
     cases = [(f"{name}-reference", 1, first, "reference")]
     for j in range(1, flights + 1):
@@ -127,12 +167,17 @@ def main(out, campaign_path):
         for (lat, lon), row in zip(zip(data["latitude"], data["longitude"]), rows):
             cross, along = on_route(legs, lat, lon, float(row[f"{prefix}_x_m"]))
             worst_cross, worst_along = max(worst_cross, cross), max(worst_along, abs(along))
-        flown_nm = (float(rows[-1][f"{prefix}_x_m"]) - float(rows[0][f"{prefix}_x_m"])) / NM_M
+        along = [float(r[f"{prefix}_x_m"]) for r in rows]
+        chords_nm = chord_distance_m(turns, along) / NM_M
         cumulative = flight.cumulative_distance(compute_gs=False).data["cumdist"].iloc[-1]
         # traffic's distance is the sum of the chords between samples, which cut the
-        # corners of the route's turns: a little shorter than the along-track distance.
-        if not (flown_nm * (1 - 1e-3) <= cumulative <= flown_nm * (1 + 1e-6)):
-            fail(f"{flight_id}: traffic's distance flown {cumulative} NM, ours {flown_nm} NM")
+        # corners of the route's turns.
+        if not math.isclose(cumulative, chords_nm, rel_tol=CHORD_TOLERANCE):
+            fail(
+                f"{flight_id}: traffic's distance flown {cumulative} NM, the chords of ours "
+                f"{chords_nm} NM (along track {(along[-1] - along[0]) / NM_M} NM)"
+            )
+        worst_chord = max(worst_chord, abs(cumulative / chords_nm - 1.0))
     if worst_cross > CROSS_TRACK_TOLERANCE_M:
         fail(f"a position lies {worst_cross} m off its leg's geodesic")
     if worst_along > ALONG_TRACK_TOLERANCE_M:
@@ -140,7 +185,8 @@ def main(out, campaign_path):
     print(
         f"traffic-check: {len(traffic)} flights load into traffic; start times, durations and "
         f"maximum altitudes agree; positions at most {worst_cross:.2e} m off the route's "
-        f"geodesics and {worst_along:.2e} m from their along-track distances"
+        f"geodesics and {worst_along:.2e} m from their along-track distances; distances flown "
+        f"{worst_chord:.1e} from the chords of ours"
     )
 
 
