@@ -5,9 +5,11 @@
 //! Along the reference `(x*(k), u*(k))` it becomes the row
 //! `grad_x g . x~(k) + grad_u g . u~(k) <= -g(x*(k), u*(k))`, with the gradient exact by
 //! forward-mode automatic differentiation (one pass per variable). Limits that involve the
-//! input (thrust, lift coefficient, accelerations) apply at samples `k = 0..N` with the
-//! state `x(k)` the input meets (`x~(0)` is the known initial deviation); limits on the
-//! state alone apply to the predicted states `k = 1..=N`.
+//! input (thrust, lift coefficient) apply at samples `k = 0..N` with the state `x(k)` the
+//! input meets (`x~(0)` is the known initial deviation); limits on the state alone apply to
+//! the predicted states `k = 1..=N`. The accelerations are the exception: each bounds the
+//! mean acceleration over sample `k` of the predicted trajectory, from the states `x(k)` and
+//! `x(k+1)` (`acceleration_rows`), which carry the learned disturbance.
 //!
 //! Every limit comes from the nominal model the learner uses (its aircraft and parameters),
 //! since that is the model of Eq. (15). The limits themselves, their values and gradients are
@@ -16,8 +18,8 @@
 
 use crate::UpdateError;
 use crate::constraints::{ConstraintSet, LinearConstraint, Var};
-use ilc_dynamics::vertical::{NU, NX, VerticalModel};
-use ilc_envelope::{EnvelopeSettings, limits};
+use ilc_dynamics::vertical::{GAMMA, NU, NX, V, VerticalModel};
+use ilc_envelope::{EnvelopeSettings, Limit, limits};
 use ilc_lifted::shape::mismatch;
 
 /// The rows of Eq. (22) along the reference `x*(0..=N)`, `u*(0..N)` sampled every `dt_s`,
@@ -47,6 +49,12 @@ pub fn envelope_constraints(
     }
     let mut set = ConstraintSet::new(n, NX, NU);
     for limit in limits(model, settings) {
+        if let Some(rows) = acceleration_rows(limit, dt_s, states) {
+            for row in rows {
+                set.push(row)?;
+            }
+            continue;
+        }
         let samples = if limit.uses_input() { 0..n } else { 1..n + 1 };
         for k in samples {
             let u = inputs[k.min(n - 1)];
@@ -84,4 +92,67 @@ pub fn envelope_constraints(
         set.input_rate_limits(&reference, dt_s, &settings.input_rate_per_s)?;
     }
     Ok(set)
+}
+
+/// The acceleration limits as rows on the predicted trajectory: the mean acceleration over
+/// sample `k`, from the predicted states `x*(k) + x~(k)` and `x*(k+1) + x~(k+1)`, within the
+/// limit, for `k = 0..N` (`x~(0)` the known initial deviation). `None` for the other limits.
+///
+/// - `sign dV/dt <= a_l`: `sign (V(k+1) - V(k)) / dt <= a_l`, linear in the deviations;
+/// - `sign V dgamma/dt <= a_n`: `sign V_m (gamma(k+1) - gamma(k)) / dt <= a_n` with `V_m` the
+///   mean of the two speeds, linearised along the reference.
+///
+/// The predicted states carry the learned disturbance (Eq. (15): `x~ = F u~ + d_hat`), so
+/// the rows bound the acceleration the true aircraft is predicted to fly. The nominal model's
+/// force balance at the commanded input, the rows of the other limits' kind, would not: where
+/// the plan accelerates at the limit, a true aircraft with less thrust or more drag than the
+/// model could not be given the thrust it needs to fly it.
+///
+/// The limit is on the acceleration at each instant; a reference whose acceleration is at
+/// the limit at the start of a sample can exceed it a little within the sample (the
+/// committed margin plan's mean over a sample reaches 0.616 m/s^2 against `a_l` = 0.610), so
+/// each row bounds the mean at the larger of the limit and the reference's own mean there:
+/// the reference, `u~ = 0` without a disturbance, always satisfies the rows.
+fn acceleration_rows(
+    limit: Limit,
+    dt_s: f64,
+    states: &[[f64; NX]],
+) -> Option<Vec<LinearConstraint>> {
+    let n = states.len() - 1;
+    let rows = match limit {
+        Limit::AccelLong(sign, a_l) => (0..n)
+            .map(|k| {
+                let mean = sign * (states[k + 1][V] - states[k][V]) / dt_s;
+                LinearConstraint {
+                    name: limit.name(),
+                    k,
+                    terms: vec![
+                        (Var::State { k: k + 1, i: V }, sign / dt_s),
+                        (Var::State { k, i: V }, -sign / dt_s),
+                    ],
+                    rhs: a_l.max(mean) - mean,
+                }
+            })
+            .collect(),
+        Limit::AccelNormal(sign, a_n) => (0..n)
+            .map(|k| {
+                let (a, b) = (&states[k], &states[k + 1]);
+                let (v_m, turn) = (0.5 * (a[V] + b[V]), b[GAMMA] - a[GAMMA]);
+                let mean = sign * v_m * turn / dt_s;
+                LinearConstraint {
+                    name: limit.name(),
+                    k,
+                    terms: vec![
+                        (Var::State { k: k + 1, i: GAMMA }, sign * v_m / dt_s),
+                        (Var::State { k, i: GAMMA }, -sign * v_m / dt_s),
+                        (Var::State { k: k + 1, i: V }, sign * 0.5 * turn / dt_s),
+                        (Var::State { k, i: V }, sign * 0.5 * turn / dt_s),
+                    ],
+                    rhs: a_n.max(mean) - mean,
+                }
+            })
+            .collect(),
+        _ => return None,
+    };
+    Some(rows)
 }

@@ -1,7 +1,9 @@
 //! The envelope rows of Eq. (22) (`envelope_constraints`) against the performance model:
 //! gradients by central finite differences of formulas written here from the ilc-bada and
-//! ilc-atmosphere functions, and the linearisation against the nonlinear limits at a
-//! perturbed state. (The limits' values and gradients themselves are ilc-envelope's tests.)
+//! ilc-atmosphere functions, the linearisation against the nonlinear limits at a perturbed
+//! state, and the acceleration rows against the mean acceleration of a perturbed trajectory
+//! and the model's acceleration at a sample's ends. (The limits' values and gradients
+//! themselves are ilc-envelope's tests.)
 
 use ilc_atmosphere::speed;
 use ilc_atmosphere::units::KT_M_S;
@@ -64,11 +66,104 @@ fn formulas() -> Vec<(&'static str, Formula)> {
                 - speed::tas_to_cas(x[0], x[3], 0.0)
         }),
         ("h <= h_max,act", |m, x, _| x[3] - m.aircraft.maximum_altitude(x[4], 0.0)),
-        ("dV/dt <= a_l", |m, x, u| m.derivative(x, u, 0.0)[0] - m.aircraft.acc_long_max_m_s2()),
-        ("V dgamma/dt >= -a_n", |m, x, u| {
-            -x[0] * m.derivative(x, u, 0.0)[1] - m.aircraft.acc_norm_max_m_s2()
+    ]
+}
+
+/// The acceleration rows' names with, for a sample's start and end states, the mean
+/// acceleration over the sample they bound as `g <= 0` (written here).
+type MeanFormula = fn(&VerticalModel, &[f64; NX], &[f64; NX]) -> f64;
+
+fn mean_accelerations() -> Vec<(&'static str, MeanFormula)> {
+    vec![
+        ("dV/dt <= a_l", |m, a, b| (b[0] - a[0]) / DT_S - m.aircraft.acc_long_max_m_s2()),
+        ("dV/dt >= -a_l", |m, a, b| -(b[0] - a[0]) / DT_S - m.aircraft.acc_long_max_m_s2()),
+        ("V dgamma/dt <= a_n", |m, a, b| {
+            0.5 * (a[0] + b[0]) * (b[1] - a[1]) / DT_S - m.aircraft.acc_norm_max_m_s2()
+        }),
+        ("V dgamma/dt >= -a_n", |m, a, b| {
+            -0.5 * (a[0] + b[0]) * (b[1] - a[1]) / DT_S - m.aircraft.acc_norm_max_m_s2()
         }),
     ]
+}
+
+/// The value of `row` at the state deviations `dx(k)` (`dx[k]`), its input terms at zero.
+fn row_value(row: &ilc_update::LinearConstraint, dx: &[[f64; NX]]) -> f64 {
+    let change: f64 = row
+        .terms
+        .iter()
+        .map(|&(var, c)| match var {
+            Var::State { k, i } => c * dx[k][i],
+            Var::Input { .. } => 0.0,
+        })
+        .sum();
+    change - row.rhs
+}
+
+#[test]
+fn a_reference_beyond_the_acceleration_limit_within_a_sample_satisfies_its_rows() {
+    // The climb with one sample's speed raised so that its mean acceleration is 1.01 a_l:
+    // the row there allows that mean and no more.
+    let n = 50;
+    let mut climb = climb(n);
+    let a_l = climb.model.aircraft.acc_long_max_m_s2();
+    let k = 20;
+    let raised = climb.states[k][0] + 1.01 * a_l * DT_S;
+    climb.states[k + 1][0] = raised;
+    let set = rows(&climb).expect("finite");
+    let row = set.rows().iter().find(|r| r.name == "dV/dt <= a_l" && r.k == k).expect("row");
+    assert_eq!(row.rhs, 0.0);
+    // A speed 0.01 m/s higher at the end of the sample (1 s: 0.01 m/s^2 more) breaks it by 0.01.
+    let mut dx = vec![[0.0; NX]; n + 1];
+    dx[k + 1][0] = 0.01 * DT_S;
+    assert!((row_value(row, &dx) - 0.01).abs() < 1e-12);
+}
+
+#[test]
+fn the_acceleration_rows_are_the_mean_acceleration_of_the_predicted_trajectory() {
+    let n = 400;
+    let climb = climb(n);
+    let set = rows(&climb).expect("finite along the reference");
+    let model = &climb.model;
+    // A deviation of the trajectory, smooth in k (a slower, steeper climb).
+    let deviation = |k: usize, scale: f64| -> [f64; NX] {
+        let t = k as f64 / n as f64;
+        [scale * (-3.0 * t + (7.0 * t).sin()), scale * 0.004 * (5.0 * t).cos(), 0.0, 0.0, 0.0]
+    };
+    for (name, g) in mean_accelerations() {
+        for k in [0, 1, 150, 399] {
+            let row = set.rows().iter().find(|r| r.name == name && r.k == k).expect("row");
+            let (a, b) = (climb.states[k], climb.states[k + 1]);
+            // Along the reference: the mean over the sample, within the limit or, where the
+            // reference's own mean is beyond it, at it (the reference satisfies every row);
+            // the model's own acceleration at the sample's two ends brackets the mean to the
+            // curvature of V(t).
+            let zero = vec![[0.0; NX]; n + 1];
+            let at_reference = g(model, &a, &b).min(0.0);
+            assert!((row_value(row, &zero) - at_reference).abs() < 1e-12, "{name} k {k}");
+            let at_ends = |x: &[f64; NX]| model.derivative(x, &climb.inputs[k], 0.0);
+            let (da, db) = (at_ends(&a), at_ends(&b));
+            let mean_v = 0.5 * (da[0] + db[0]);
+            assert!(((b[0] - a[0]) / DT_S - mean_v).abs() < 2e-3, "{name} k {k}: {mean_v}");
+            let mean_turn = 0.5 * (a[0] * da[1] + b[0] * db[1]);
+            let turn = 0.5 * (a[0] + b[0]) * (b[1] - a[1]) / DT_S;
+            assert!((turn - mean_turn).abs() < 2e-3, "{name} k {k}: {turn} vs {mean_turn}");
+            // Off the reference: the row's linearisation of the perturbed trajectory's mean
+            // acceleration, exact for dV/dt (linear), to second order for V dgamma/dt.
+            let error = |scale: f64| {
+                let dx: Vec<[f64; NX]> = (0..=n).map(|j| deviation(j, scale)).collect();
+                let moved = |j: usize| -> [f64; NX] {
+                    std::array::from_fn(|i| climb.states[j][i] + dx[j][i])
+                };
+                (row_value(row, &dx) - g(model, &moved(k), &moved(k + 1))).abs()
+            };
+            let (large, small) = (error(1.0), error(0.5));
+            if name.starts_with("dV") {
+                assert!(large < 1e-12, "{name} k {k}: {large}");
+            } else {
+                assert!((3.9..4.1).contains(&(large / small)), "{name} k {k}: {large} {small}");
+            }
+        }
+    }
 }
 
 #[test]
@@ -133,6 +228,10 @@ fn the_linearisation_predicts_the_limits_of_a_perturbed_state_to_second_order() 
     let (large, small) = (at(1.0), at(0.5));
     let mut curved = 0;
     for (i, (name, g0)) in base.iter().enumerate() {
+        // The acceleration rows are on two samples' states (the test above).
+        if mean_accelerations().iter().any(|(n, _)| n == name) {
+            continue;
+        }
         let Some(r) = set.rows().iter().find(|r| r.name == *name && r.k == k) else { continue };
         let linear = |scale: f64| {
             let change: f64 = r
@@ -154,8 +253,8 @@ fn the_linearisation_predicts_the_limits_of_a_perturbed_state_to_second_order() 
         assert!((3.0..5.0).contains(&ratio), "{name}: error ratio {ratio} ({e1} vs {e2})");
         curved += 1;
     }
-    // Thrust (2), speeds (3), altitude and accelerations (4) are nonlinear in the state.
-    assert!(curved >= 8, "only {curved} nonlinear limits checked");
+    // Thrust (2) and speeds (3) are nonlinear in the state.
+    assert!(curved >= 5, "only {curved} nonlinear limits checked");
 }
 
 #[test]

@@ -32,9 +32,10 @@
 //! flown trajectory ([`ilc_lifted::closed_loop`]) and the envelope rows pass through the
 //! feedback (`ConstraintSet::through_feedback`), as the learner's do.
 //!
-//! **Approximation.** The acceleration limits of the program are those of Eq. (22) on the
-//! true BADA model with the truth's factors; the thrust lapse with Mach and the drag rise of
-//! `[truth]` are in the dynamics (and so in the Jacobians) but not in those two limits.
+//! **The accelerations.** As in the learner's program, the acceleration limits bound the
+//! mean acceleration over each sample of the predicted trajectory (here the true aircraft's
+//! own, linearised about its flight), so the thrust lapse with Mach and the drag rise of
+//! `[truth]`, which are in its dynamics, are in those limits too.
 
 use super::{Learner, is_complete, lifted_deviation};
 use anyhow::{Context, Result};
@@ -51,8 +52,10 @@ use ilc_update::envelope::envelope_constraints;
 use ilc_update::{ConstraintSet, InputUpdate, LinearConstraint, Var};
 use std::sync::Arc;
 
-/// The most Gauss-Newton iterations of one floor.
-pub const MAX_ITERATIONS: usize = 50;
+/// The most Gauss-Newton iterations of one floor. `mach-lapse.toml`'s floor takes 56: its
+/// trust region stays small (about 0.01-0.04 of the input scale) and e_w creeps down by
+/// 1e-6 to 3e-5 per iteration before it settles.
+pub const MAX_ITERATIONS: usize = 100;
 /// The relative change of e_w between iterations below which the floor has converged.
 pub const TOLERANCE: f64 = 1e-6;
 /// The status of a floor whose program, linearised about its flight, predicts no decrease.
@@ -682,9 +685,13 @@ mod tests {
     }
 
     #[test]
-    fn a_thrust_deficit_within_the_planned_margin_is_made_up_exactly() {
+    fn a_thrust_deficit_within_the_planned_margin_is_made_up() {
         // The default truth: 3 % less thrust, 3 % more drag, 1 t heavier, ISA+5, in calm air,
-        // planned with a 15 % thrust margin. Without noise, some input flies the plan.
+        // planned with a 15 % thrust margin. Without noise, some input flies the plan, to
+        // what the program's smoothing term leaves: measured 0.053 against the plan's 1707
+        // (3.1e-5). Where the plan's own mean acceleration over a sample is at a_l, the
+        // acceleration rows bound the optimum's trade of tracking against smoothness to one
+        // side; with 0.001 m/s^2 of slack on them it is 0.001.
         with_learner("default.toml", |learner| {
             let quiet = learner.truth.without_noise();
             let start = Col::zeros(learner.n * learner.nd);
@@ -696,7 +703,7 @@ mod tests {
             assert!(solve.converged, "{}", solve.status);
             assert!(solve.iterations <= 10, "{} iterations", solve.iterations);
             assert!(
-                solve.noise_free_weighted_error < 1e-5 * plan_error,
+                solve.noise_free_weighted_error < 1e-4 * plan_error,
                 "e_w {} of the floor's decision against {plan_error} of the plan's",
                 solve.noise_free_weighted_error
             );
