@@ -142,11 +142,12 @@ fn the_report_counts_the_samples_below_the_lowest_level() {
     assert_eq!(flight["samples_below_lowest_level"], below);
 }
 
-#[test]
-fn weather_errors_name_the_file_and_what_is_missing() {
-    let dir = scratch("weather-errors");
+/// A check of campaign texts that must be refused: each call writes its text to `dir` as
+/// the next case, runs it, and asserts that it fails with a message containing `expected`
+/// and writes no output.
+fn refusals(dir: &Path) -> impl FnMut(String, &str) + '_ {
     let mut case = 0;
-    let mut fails = |text: String, expected: &str| {
+    move |text: String, expected: &str| {
         case += 1;
         let config = dir.join(format!("case-{case}.toml"));
         write(&config, &text);
@@ -156,7 +157,13 @@ fn weather_errors_name_the_file_and_what_is_missing() {
         assert!(!output.status.success(), "case {case} ran");
         assert!(message.contains(expected), "case {case}: {message:?} lacks {expected:?}");
         assert!(!out.exists(), "case {case} wrote {}", out.display());
-    };
+    }
+}
+
+#[test]
+fn weather_errors_name_the_file_and_what_is_missing() {
+    let dir = scratch("weather-errors");
+    let mut fails = refusals(&dir);
     let csv = dir.join("two-hours.csv");
     // 00:00 and 01:00: three flights two minutes apart end within; an hour apart they do not.
     write(&csv, &table(&WESTERLY, &[(0.0, 1.0), (3600.0, 1.2)]));
@@ -297,18 +304,7 @@ fn a_forecast_that_is_the_truths_weather_leaves_the_reference_no_defect() {
 #[test]
 fn forecast_errors_name_the_key_and_what_is_expected() {
     let dir = scratch("forecast-errors");
-    let mut case = 0;
-    let mut fails = |text: String, expected: &str| {
-        case += 1;
-        let config = dir.join(format!("case-{case}.toml"));
-        write(&config, &text);
-        let out = dir.join(format!("out-{case}"));
-        let output = run_campaign(&config, &out, &["--quiet"]);
-        let message = stderr(&output);
-        assert!(!output.status.success(), "case {case} ran");
-        assert!(message.contains(expected), "case {case}: {message:?} lacks {expected:?}");
-        assert!(!out.exists(), "case {case} wrote {}", out.display());
-    };
+    let mut fails = refusals(&dir);
     let forecast = madrid(1, Some("weather/LEMD-2026-01-15-forecast.grib2"));
     let margin = crate::common::fixtures().join("references/a320-pinar1u-margin.json");
     let plan_line = forecast.lines().find(|l| l.starts_with("plan = ")).expect("plan");
