@@ -153,27 +153,31 @@ fn killed_and_resumed(name: &str, learning: &str) {
     assert!(!done.status.success() && stderr(&done).contains("no checkpoint"), "{}", stderr(&done));
 }
 
-#[test]
-fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
-    let dir = scratch("resume-other");
-    let config = campaign_file(&dir, 6);
-    let out = dir.join("out");
-    let args = [
-        "campaign",
-        config.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-        "--quiet",
-    ];
-    assert!(run_and_kill(&args, &out, 2), "finished before the kill");
-    let text =
-        std::fs::read_to_string(&config).expect("config").replace("flights = 6", "flights = 1");
-    std::fs::write(&config, text).expect("write");
+/// The arguments of `ilc campaign CONFIG --out OUT --quiet`.
+fn campaign_args<'a>(config: &'a Path, out: &'a Path) -> [&'a str; 5] {
+    ["campaign", config.to_str().expect("utf-8"), "--out", out.to_str().expect("utf-8"), "--quiet"]
+}
+
+/// Checks that the run of `args` with `--resume` is refused: its checkpoint is another run's.
+fn assert_resume_refused(args: &[&str]) {
     let mut resume = args.to_vec();
     resume.push("--resume");
     let refused = ilc().args(&resume).output().expect("runs");
     assert!(!refused.status.success());
     assert!(stderr(&refused).contains("another run"), "{}", stderr(&refused));
+}
+
+#[test]
+fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
+    let dir = scratch("resume-other");
+    let config = campaign_file(&dir, 6);
+    let out = dir.join("out");
+    let args = campaign_args(&config, &out);
+    assert!(run_and_kill(&args, &out, 2), "finished before the kill");
+    let text =
+        std::fs::read_to_string(&config).expect("config").replace("flights = 6", "flights = 1");
+    std::fs::write(&config, text).expect("write");
+    assert_resume_refused(&args);
     // --force starts over: the checkpoint is replaced, the run completes.
     let mut force = args.to_vec();
     force.push("--force");
@@ -188,19 +192,13 @@ fn a_checkpoint_of_another_campaign_file_is_not_resumed() {
 #[test]
 fn a_checkpoint_is_not_resumed_when_the_weather_files_temperature_changed() {
     let dir = scratch("resume-weather");
-    // A calm table over PINAR1U whose air is `dt_k` off ISA (6.5 K/km, computed here).
+    // A calm table over PINAR1U, up to the tropopause, whose air is `dt_k` off ISA.
     let table = |dt_k: f64| {
-        let mut text = String::from("ts,latitude,longitude,h,u,v,t\n");
-        for h in [0.0_f64, 12_000.0] {
-            for i in 0..5 {
-                for j in 0..9 {
-                    let (lat, lon) = (40.0 + 0.5 * f64::from(i), -4.0 + 0.5 * f64::from(j));
-                    let t = 288.15 - 0.0065 * h.min(11_000.0) + dt_k;
-                    text.push_str(&format!("0,{lat},{lon},{h},0,0,{t}\n"));
-                }
-            }
-        }
-        text
+        crate::weather::table_with_t(
+            &[(0.0, 0.0, 0.0), (11_000.0, 0.0, 0.0)],
+            &[(0.0, 1.0)],
+            Some(dt_k),
+        )
     };
     let csv = dir.join("weather.csv");
     std::fs::write(&csv, table(5.0)).expect("write");
@@ -209,21 +207,11 @@ fn a_checkpoint_is_not_resumed_when_the_weather_files_temperature_changed() {
     let text = format!("{text}\n[truth.weather]\nfile = {:?}\n", csv.display().to_string());
     std::fs::write(&config, text).expect("write");
     let out = dir.join("out");
-    let args = [
-        "campaign",
-        config.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-        "--quiet",
-    ];
+    let args = campaign_args(&config, &out);
     assert!(run_and_kill(&args, &out, 2), "finished before the kill");
     // The same file and wind, the air a kelvin warmer: another truth.
     std::fs::write(&csv, table(6.0)).expect("write");
-    let mut resume = args.to_vec();
-    resume.push("--resume");
-    let refused = ilc().args(&resume).output().expect("runs");
-    assert!(!refused.status.success());
-    assert!(stderr(&refused).contains("another run"), "{}", stderr(&refused));
+    assert_resume_refused(&args);
 }
 
 #[test]

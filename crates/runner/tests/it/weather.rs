@@ -16,8 +16,8 @@ fn table(levels: &[(f64, f64, f64)], times: &[(f64, f64)]) -> String {
 }
 
 /// [`table`] with a temperature column `t` of ISA plus `isa_dev_k` (K) at every node, if
-/// given (ISA's troposphere, 288.15 K less 6.5 K/km, computed here).
-fn table_with_t(
+/// given (ISA's troposphere, 288.15 K less 6.5 K/km, computed here: levels up to 11 km).
+pub fn table_with_t(
     levels: &[(f64, f64, f64)],
     times: &[(f64, f64)],
     isa_dev_k: Option<f64>,
