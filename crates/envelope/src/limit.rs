@@ -136,8 +136,22 @@ impl Limit {
     /// [`Limit::value`] at a time of the scalar type (the planner's time is a state; the
     /// accelerations read a wind that may change in time).
     pub fn value_at<S: Scalar>(self, model: &VerticalModel, x: &[S; NX], u: &[S; NU], t_s: S) -> S {
+        self.value_in_air(model, x, u, t_s, model.params.isa_dev_at(x[X], x[H]))
+    }
+
+    /// [`Limit::value_at`] in air whose temperature deviation from ISA is `isa_dev_k` rather
+    /// than the model's own there: the speeds, thrusts and ceiling of the limit read it. The
+    /// accelerations are the model's dynamics and read the model's temperature.
+    pub fn value_in_air<S: Scalar>(
+        self,
+        model: &VerticalModel,
+        x: &[S; NX],
+        u: &[S; NU],
+        t_s: S,
+        isa_dev_k: S,
+    ) -> S {
         let ac = &model.aircraft;
-        let dev = model.params.isa_dev_at(x[X], x[H]);
+        let dev = isa_dev_k;
         let (v, h, m) = (x[V], x[H], x[M]);
         match self {
             Limit::ThrustIdle => ac.thrust_idle(h, v, dev) - u[THRUST],
