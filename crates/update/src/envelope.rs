@@ -18,7 +18,7 @@
 
 use crate::UpdateError;
 use crate::constraints::{ConstraintSet, LinearConstraint, Var};
-use ilc_dynamics::vertical::{GAMMA, NU, NX, V, VerticalModel};
+use ilc_dynamics::vertical::{GAMMA, H, NU, NX, V, VerticalModel, X};
 use ilc_envelope::{EnvelopeSettings, Limit, limits};
 use ilc_lifted::shape::mismatch;
 
@@ -92,6 +92,57 @@ pub fn envelope_constraints(
         set.input_rate_limits(&reference, dt_s, &settings.input_rate_per_s)?;
     }
     Ok(set)
+}
+
+/// How much each row of `set` tightens when the air at sample `k` is `delta_k[k]` warmer
+/// than the model's own there (`k = 0..=N`): `g(x*(k), u*(k))` of the row's limit in that
+/// air minus in the model's, so that `set`'s row `r` with [`InputUpdate::tighten`]'s
+/// `by[r]` is the linearisation of the limit in that air (its gradient kept). `set` is
+/// [`envelope_constraints`]'s for the same model, reference and settings, directly or
+/// through a feedback ([`ConstraintSet::through_feedback`] keeps its rows). Limits that do
+/// not read the temperature (the path angle, the lift coefficient, the accelerations, which
+/// are the model's dynamics) and rows of no limit (input rates) get zero.
+///
+/// This is how a learner that measures the air's temperature along the flights keeps the
+/// true aircraft's speed limits: `M_MO` and `V_MO` are limits on the Mach number and the
+/// calibrated airspeed, which at the same true airspeed differ with the temperature (on an
+/// ISA-15 day the Mach number is 2.6 % higher at FL 300 than the ISA model says).
+///
+/// [`InputUpdate::tighten`]: crate::InputUpdate::tighten
+///
+/// # Panics
+/// If `states` is not one longer than `inputs`, or `delta_k` not as long as `states`.
+#[track_caller]
+pub fn temperature_tightening(
+    model: &VerticalModel,
+    dt_s: f64,
+    states: &[[f64; NX]],
+    inputs: &[[f64; NU]],
+    settings: &EnvelopeSettings,
+    set: &ConstraintSet,
+    delta_k: &[f64],
+) -> Vec<f64> {
+    let n = inputs.len();
+    if states.len() != n + 1 || delta_k.len() != n + 1 {
+        mismatch(
+            "reference states and temperature offsets",
+            format_args!("{} each (samples 0..=N for {n} inputs)", n + 1),
+            format_args!("{} and {}", states.len(), delta_k.len()),
+        );
+    }
+    let limits = limits(model, settings);
+    set.rows()
+        .iter()
+        .map(|row| {
+            let Some(limit) = limits.iter().find(|l| l.name() == row.name) else {
+                return 0.0;
+            };
+            let (x, u, t) = (&states[row.k], &inputs[row.k.min(n - 1)], row.k as f64 * dt_s);
+            let dev = model.params.isa_dev_at(x[X], x[H]);
+            limit.value_in_air(model, x, u, t, dev + delta_k[row.k])
+                - limit.value_in_air(model, x, u, t, dev)
+        })
+        .collect()
 }
 
 /// The acceleration limits as rows on the predicted trajectory: the mean acceleration over

@@ -55,12 +55,21 @@ pub(crate) struct Program {
     /// `Q_d d_hat = qd_scale .* F^T (qd_weight .* d_hat)` on the input variables (condensed l2).
     pub qd: Option<(Col<f64>, Vec<f64>)>,
     pub cones: Vec<SupportedConeT<f64>>,
+    /// The row of `A` of the constraint set's first row; its rows follow in order.
+    pub constraints_start: usize,
+    /// The factor each constraint row was divided by (the row normalisation).
+    pub constraint_factor: Vec<f64>,
+    /// Each constraint row's tightening, normalised: `b` has `b0 - tightening` there.
+    pub tightening: Vec<f64>,
 }
 
 impl Program {
-    /// `b = b0 + B_d d_hat + B_0 x~(0)`.
+    /// `b = b0 - tightening + B_d d_hat + B_0 x~(0)`.
     pub fn b(&self, d_hat: ColRef<'_, f64>, x0: ColRef<'_, f64>) -> Vec<f64> {
         let mut b = self.b0.clone();
+        for (value, by) in b[self.constraints_start..].iter_mut().zip(&self.tightening) {
+            *value -= by;
+        }
         for (r, value) in b.iter_mut().enumerate() {
             for t in self.bd_start[r]..self.bd_start[r + 1] {
                 *value += self.bd_coef[t] * d_hat[self.bd_index[t]];
@@ -126,8 +135,9 @@ impl Rows {
         self.b0.len()
     }
 
-    /// Appends a row divided by its largest coefficient (a positive factor: the same set).
-    fn push(&mut self, row: Row) {
+    /// Appends a row divided by its largest coefficient (a positive factor: the same set);
+    /// returns the factor it was multiplied by.
+    fn push(&mut self, row: Row) -> f64 {
         let r = self.count();
         let largest = row.entries.iter().fold(0.0_f64, |m, &(_, c)| m.max(c.abs()));
         let factor = if largest > 0.0 { 1.0 / largest } else { 1.0 };
@@ -145,6 +155,7 @@ impl Rows {
         for (i, c) in row.rhs_x0 {
             self.b0_terms.push((r, i, c * factor));
         }
+        factor
     }
 }
 
@@ -210,7 +221,7 @@ pub(crate) fn assemble(inputs: &Inputs<'_>) -> Program {
         cones.push(SupportedConeT::ZeroConeT(rows.count()));
     }
     let n_eq = rows.count();
-    constraint_rows(inputs.constraints, &terms, &mut rows);
+    let constraint_factor = constraint_rows(inputs.constraints, &terms, &mut rows);
     if inputs.settings.norm != Norm::L2 {
         epigraph_rows(inputs.settings.norm, &variables, &terms, &mut rows);
     }
@@ -233,6 +244,9 @@ pub(crate) fn assemble(inputs: &Inputs<'_>) -> Program {
         b0_terms: rows.b0_terms,
         qd,
         cones,
+        constraints_start: n_eq,
+        tightening: vec![0.0; constraint_factor.len()],
+        constraint_factor,
     }
 }
 
@@ -369,13 +383,17 @@ fn dynamics_rows(lifted: &LiftedSystem, terms: &TermMap<'_>, rows: &mut Rows) {
     }
 }
 
-/// The rows `L u <= q_max` of the constraint set.
-fn constraint_rows(constraints: &ConstraintSet, terms: &TermMap<'_>, rows: &mut Rows) {
-    for constraint in constraints.rows() {
-        let mut row = Row { rhs: constraint.rhs, ..Row::default() };
-        terms.add(&constraint.terms, &mut row);
-        rows.push(row);
-    }
+/// The rows `L u <= q_max` of the constraint set; returns the factor of each.
+fn constraint_rows(constraints: &ConstraintSet, terms: &TermMap<'_>, rows: &mut Rows) -> Vec<f64> {
+    constraints
+        .rows()
+        .iter()
+        .map(|constraint| {
+            let mut row = Row { rhs: constraint.rhs, ..Row::default() };
+            terms.add(&constraint.terms, &mut row);
+            rows.push(row)
+        })
+        .collect()
 }
 
 /// The epigraph rows of l1 / l-inf: `+-(S x)_r - t <= 0` and `+-(D S_u u)_r - s <= 0`, one

@@ -152,6 +152,8 @@ pub struct InputUpdate {
     current: Col<f64>,
     /// The initial deviation `x~(0)` the solver's vectors were built for.
     current_x0: Col<f64>,
+    /// Whether the tightening changed since the solver's vectors were built.
+    stale: bool,
 }
 
 impl std::fmt::Debug for InputUpdate {
@@ -268,7 +270,39 @@ impl InputUpdate {
             solver,
             current: d_hat.to_owned(),
             current_x0: lifted.x0_deviation().to_owned(),
+            stale: false,
         })
+    }
+
+    /// Tightens the constraint rows: row `r` of [`InputUpdate::constraints`] holds as
+    /// `L_r u <= q_max,r - by[r]` in the solves from now on (a negative entry loosens it).
+    /// Replaces the previous tightening; zeros give back the rows as built. Only the
+    /// right-hand side changes, so the program keeps its structure (a vector update, as for
+    /// a new estimate).
+    ///
+    /// # Errors
+    /// [`UpdateError::Value`] for a non-finite entry.
+    ///
+    /// # Panics
+    /// If `by` is not one entry per row of the constraint set.
+    #[track_caller]
+    pub fn tighten(&mut self, by: &[f64]) -> Result<(), UpdateError> {
+        check_len("tightening (one entry per constraint row)", self.constraints.len(), by.len());
+        if let Some((r, &value)) = by.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(UpdateError::Value {
+                what: format!("tightening of row {r} ({})", self.constraints.rows()[r].name),
+                value,
+                expected: "a finite number",
+            });
+        }
+        let program = &mut self.program;
+        for ((scaled, &value), factor) in
+            program.tightening.iter_mut().zip(by).zip(&program.constraint_factor)
+        {
+            *scaled = value * factor;
+        }
+        self.stale = true;
+        Ok(())
     }
 
     /// The lifted model the update was built on.
@@ -351,9 +385,10 @@ impl InputUpdate {
         d: ColRef<'_, f64>,
         x0: ColRef<'_, f64>,
     ) -> Result<UpdateOutcome, UpdateError> {
-        if d != self.current.as_ref() || x0 != self.current_x0.as_ref() {
+        if self.stale || d != self.current.as_ref() || x0 != self.current_x0.as_ref() {
             let b = self.program.b(d, x0);
             self.solver.update_b(&b).map_err(|e| UpdateError::Solver(e.to_string()))?;
+            self.stale = false;
             if self.program.qd.is_some() {
                 let q = self.program.q(&self.lifted, d);
                 self.solver.update_q(&q).map_err(|e| UpdateError::Solver(e.to_string()))?;

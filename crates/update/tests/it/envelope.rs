@@ -13,7 +13,7 @@ use ilc_dynamics::Dynamics;
 use ilc_dynamics::reference::{EXAMPLE_TARGETS, ExampleClimb, example_climb};
 use ilc_dynamics::vertical::{NU, NX, VerticalModel};
 use ilc_envelope::{EnvelopeSettings, limit_values};
-use ilc_update::envelope::envelope_constraints;
+use ilc_update::envelope::{envelope_constraints, temperature_tightening};
 use ilc_update::{ConstraintSet, Var};
 
 const DT_S: f64 = 1.0;
@@ -277,4 +277,74 @@ fn a_reference_outside_the_model_domain_is_an_error() {
     climb.states[7][0] = f64::NAN;
     let error = rows(&climb).expect_err("NaN state");
     assert!(error.to_string().contains("sample 7"), "{error}");
+}
+
+#[test]
+fn the_temperature_tightening_is_the_rows_of_the_model_in_that_air() {
+    let n = 300;
+    let climb = climb(n);
+    let set = rows(&climb).expect("ok");
+    let settings = EnvelopeSettings::default();
+    let tightening = |delta: &[f64]| {
+        temperature_tightening(
+            &climb.model,
+            DT_S,
+            &climb.states,
+            &climb.inputs,
+            &settings,
+            &set,
+            delta,
+        )
+    };
+    // Uniform air 7 K colder: each row's tightening is its right-hand side less that of the
+    // rows built for the model on an ISA-7 day, except the accelerations, whose rows are
+    // the model's dynamics (which the colder model changes) and are not tightened.
+    let cold = -7.0;
+    let by = tightening(&vec![cold; n + 1]);
+    let mut model = climb.model.clone();
+    model.params.isa_dev_k += cold;
+    let rebuilt =
+        envelope_constraints(&model, DT_S, &climb.states, &climb.inputs, &settings).expect("ok");
+    assert_eq!(rebuilt.len(), set.len());
+    let accelerations: Vec<&str> = mean_accelerations().iter().map(|(name, _)| *name).collect();
+    let mut compared = std::collections::BTreeSet::new();
+    for ((row, other), by) in set.rows().iter().zip(rebuilt.rows()).zip(&by) {
+        assert_eq!((row.name, row.k), (other.name, other.k));
+        if accelerations.contains(&row.name) {
+            assert_eq!(*by, 0.0, "{} at {}", row.name, row.k);
+            continue;
+        }
+        let expected = row.rhs - other.rhs;
+        assert!(
+            (by - expected).abs() <= 1e-9 * (1.0 + expected.abs()),
+            "{} at {}: {by} against {expected}",
+            row.name,
+            row.k
+        );
+        if by.abs() > 0.0 {
+            compared.insert(row.name);
+        }
+    }
+    // The speeds read the temperature; the thrusts and the ceiling of BADA 3 do not on a
+    // day colder than ISA (their corrections act above the threshold `C_Tc,4`).
+    for name in ["CAS <= V_MO", "Mach <= M_MO", "CAS >= C_v V_stall"] {
+        assert!(compared.contains(name), "{name} not tightened: {compared:?}");
+    }
+    // Air that varies along the climb: the Mach row at sample k is tightened by the Mach
+    // number of its reference speed in its own air less that in the model's (ISA).
+    let delta: Vec<f64> = (0..=n).map(|k| -15.0 + 0.1 * k as f64).collect();
+    let by = tightening(&delta);
+    let mut checked = 0;
+    for (row, by) in set.rows().iter().zip(&by) {
+        if row.name == "Mach <= M_MO" {
+            let x = &climb.states[row.k];
+            let expected =
+                speed::tas_to_mach(x[0], x[3], delta[row.k]) - speed::tas_to_mach(x[0], x[3], 0.0);
+            assert!((by - expected).abs() <= 1e-12, "sample {}: {by} against {expected}", row.k);
+            // Colder air than the model's: a higher Mach number at the same speed.
+            assert_eq!(*by > 0.0, delta[row.k] < 0.0, "sample {}", row.k);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, n);
 }

@@ -377,6 +377,87 @@ fn update_then_solve_equals_a_fresh_solve() {
 }
 
 #[test]
+fn a_tightened_update_solves_the_program_whose_rows_have_the_lower_right_hand_sides() {
+    let n = 20;
+    let mut rng = Rng::new(31);
+    let lifted = stable_ltv(&mut rng, n, NX, NU);
+    let d_hat = disturbance(&mut rng, n * NX, 1.0);
+    let (s, su) = costs(n);
+    let (set, _) = tight_constraints(&lifted, &d_hat, 32);
+    // Tighten some rows by two amounts, leave the rest: the tightened set lies inside.
+    let by: Vec<f64> = (0..set.len()).map(|r| [0.02, 0.0, 0.01][r % 3]).collect();
+    let mut lowered = ConstraintSet::new(n, NX, NU);
+    for (row, by) in set.rows().iter().zip(&by) {
+        lowered.push(LinearConstraint { rhs: row.rhs - by, ..row.clone() }).expect("valid row");
+    }
+    for norm in [Norm::L1, Norm::L2, Norm::Linf] {
+        for formulation in [Formulation::Sparse, Formulation::Condensed] {
+            let settings = settings(norm, 0.1, Difference::First, formulation);
+            let mut tightened =
+                InputUpdate::new(&lifted, set.clone(), &s, &su, &settings).expect("valid");
+            // A solve before the tightening, so that the tightened one is a vector update.
+            tightened.solve(d_hat.as_ref()).expect("valid");
+            tightened.tighten(&by).expect("finite");
+            let a = tightened.solve(d_hat.as_ref()).expect("valid").solution.expect("solved");
+            let b = InputUpdate::new(&lifted, lowered.clone(), &s, &su, &settings)
+                .expect("valid")
+                .solve(d_hat.as_ref())
+                .expect("valid")
+                .solution
+                .expect("solved");
+            assert!(
+                (a.objective - b.objective).abs() <= 1e-9 * b.objective,
+                "{norm:?} {formulation:?}: {} vs {}",
+                a.objective,
+                b.objective
+            );
+            let (u, x): (Vec<f64>, Vec<f64>) =
+                (a.input.iter().copied().collect(), a.predicted.iter().copied().collect());
+            let (violation, _) = lowered.max_violation(&u, &x, &[0.0; NX]);
+            assert!(violation < 1e-6, "{norm:?} {formulation:?}: violation {violation:e}");
+            // The untightened program's optimum is no higher (and for l2, whose every
+            // error counts, lower: the tightening is active).
+            let untightened = InputUpdate::new(&lifted, set.clone(), &s, &su, &settings)
+                .expect("valid")
+                .solve(d_hat.as_ref())
+                .expect("valid")
+                .solution
+                .expect("solved");
+            assert!(
+                untightened.objective <= a.objective * (1.0 + 1e-9),
+                "{norm:?} {formulation:?}"
+            );
+            if norm == Norm::L2 {
+                assert!(untightened.objective < a.objective * (1.0 - 1e-6), "{formulation:?}");
+            }
+            // Zeros give back the program as built.
+            tightened.tighten(&vec![0.0; set.len()]).expect("finite");
+            let c = tightened.solve(d_hat.as_ref()).expect("valid").solution.expect("solved");
+            assert!(
+                (c.objective - untightened.objective).abs() <= 1e-9 * untightened.objective,
+                "{norm:?} {formulation:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_tightening_that_is_not_finite_is_an_error_naming_its_row() {
+    let n = 4;
+    let mut rng = Rng::new(33);
+    let lifted = stable_ltv(&mut rng, n, NX, NU);
+    let (s, su) = costs(n);
+    let mut set = ConstraintSet::new(n, NX, NU);
+    set.input_bounds(&U_LO.map(Some), &U_HI.map(Some)).expect("valid");
+    let settings = settings(Norm::L2, 0.1, Difference::First, Formulation::Sparse);
+    let mut update = InputUpdate::new(&lifted, set.clone(), &s, &su, &settings).expect("valid");
+    let mut by = vec![0.0; set.len()];
+    by[3] = f64::NAN;
+    let error = update.tighten(&by).expect_err("NaN");
+    assert!(error.to_string().contains("tightening of row 3 (lower bound)"), "{error}");
+}
+
+#[test]
 fn an_iteration_limit_is_a_status_not_a_panic() {
     let n = 15;
     let mut rng = Rng::new(3);
