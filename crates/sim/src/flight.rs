@@ -223,6 +223,10 @@ pub struct Flight {
     /// everywhere, plus a weather file's field where the truth has one
     /// (`ilc_dynamics::ModelParameters::isa_dev_at`).
     pub isa_dev_k: Vec<f64>,
+    /// The static air temperature the aircraft reports at each sample, K: the true air's at
+    /// its true state plus the error of [`crate::NoiseSettings::temperature_std_k`]. With the
+    /// measured altitude it gives the learner the air's temperature along the flight.
+    pub measured_temperature_k: Vec<f64>,
     /// Saturations and envelope exceedances, in order of their first sample.
     pub events: Vec<EnvelopeEvent>,
     /// Why the flight stopped early, if it did (`None`: all inputs flown).

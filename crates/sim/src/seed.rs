@@ -39,6 +39,8 @@ pub(crate) enum Source {
     /// The flight's initial-state deviation at the gate
     /// ([`crate::NoiseSettings::initial_state_std`]).
     InitialState,
+    /// The error of the reported air temperature ([`crate::NoiseSettings::temperature_std_k`]).
+    AirData,
 }
 
 impl Source {
@@ -53,6 +55,8 @@ impl Source {
             // And the 64 bits after those. A new source gets a new tag and a generator of its
             // own, so the draws of the others do not change.
             Source::InitialState => 0xA409_3822_299F_31D0,
+            // And the 64 after those.
+            Source::AirData => 0x082E_FA98_EC4E_6C89,
         }
     }
 }

@@ -39,6 +39,11 @@ pub struct NoiseSettings {
     /// (with the scenario's mass offset) plus this flight's draw
     /// ([`crate::Simulator::gate`]). The gate state is measured like every other state.
     pub initial_state_std: [f64; 5],
+    /// Standard deviation of the error of the static air temperature the aircraft reports
+    /// at each sample ([`crate::Flight::measured_temperature_k`]), K: its air-data system's
+    /// total-temperature probe, and the downlink's resolution (Mode-S EHS reports it in
+    /// 0.25 K steps).
+    pub temperature_std_k: f64,
 }
 
 impl NoiseSettings {
@@ -60,6 +65,7 @@ impl NoiseSettings {
         for (i, (&std, name)) in self.initial_state_std.iter().zip(MEASURED_NAMES).enumerate() {
             non_negative(&format!("noise.initial_state_std[{i}] ({name})"), std)?;
         }
+        non_negative("noise.temperature_std_k", self.temperature_std_k)?;
         Ok(())
     }
 }

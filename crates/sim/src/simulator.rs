@@ -9,6 +9,7 @@ use crate::model::FlightModel;
 use crate::noise::{GaussMarkov, standard_normal};
 use crate::seed::{Source, source_rng};
 use crate::settings::{NoiseSettings, Scenario, TruthEffects, validate_discretization};
+use ilc_atmosphere::isa;
 use ilc_atmosphere::wind::WindModel;
 use ilc_bada::Aircraft;
 use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
@@ -259,6 +260,11 @@ impl Simulator {
                 x[i] + noise.measurement_std[i] * standard_normal(&mut measurement_rng)
             })
         };
+        let mut air_data_rng = source_rng(seed, Source::AirData);
+        let mut measure_temperature = |x: &[f64; NX], isa_dev_k: f64| -> f64 {
+            isa::temperature(x[H], isa_dev_k)
+                + noise.temperature_std_k * standard_normal(&mut air_data_rng)
+        };
 
         let mut flight = Flight {
             states: Vec::with_capacity(n + 1),
@@ -267,6 +273,7 @@ impl Simulator {
             gusts: Vec::with_capacity(n),
             conditions,
             isa_dev_k: Vec::with_capacity(n + 1),
+            measured_temperature_k: Vec::with_capacity(n + 1),
             events: Vec::new(),
             stopped: None,
         };
@@ -283,7 +290,9 @@ impl Simulator {
             return flight;
         }
         flight.states.push(x);
-        flight.isa_dev_k.push(model.truth().params.isa_dev_at(x[X], x[H]));
+        let isa_dev_k = model.truth().params.isa_dev_at(x[X], x[H]);
+        flight.isa_dev_k.push(isa_dev_k);
+        flight.measured_temperature_k.push(measure_temperature(&x, isa_dev_k));
         flight.measured.push(measure(&x));
 
         let mut log = EventLog::default();
@@ -317,7 +326,9 @@ impl Simulator {
             }
             x = next;
             flight.states.push(x);
-            flight.isa_dev_k.push(model.truth().params.isa_dev_at(x[X], x[H]));
+            let isa_dev_k = model.truth().params.isa_dev_at(x[X], x[H]);
+            flight.isa_dev_k.push(isa_dev_k);
+            flight.measured_temperature_k.push(measure_temperature(&x, isa_dev_k));
             flight.measured.push(measure(&x));
             flight.applied_inputs.push(u);
             flight.gusts.push([accel, turn]);

@@ -17,6 +17,7 @@ fn all_noise() -> NoiseSettings {
         isa_dev_std_k: 2.0,
         wind_scale_std: 0.1,
         initial_state_std: [2.0, 4e-3, 300.0, 30.0, 300.0],
+        temperature_std_k: 0.5,
     }
 }
 
@@ -37,6 +38,7 @@ fn bits(flight: &Flight) -> Vec<u64> {
     let inputs =
         flight.applied_inputs.iter().chain(&flight.gusts).flat_map(|u| u.map(f64::to_bits));
     rows.chain(inputs)
+        .chain(flight.measured_temperature_k.iter().map(|t| t.to_bits()))
         .chain([flight.conditions.isa_dev_k.to_bits(), flight.conditions.wind_scale.to_bits()])
         .collect()
 }

@@ -28,6 +28,7 @@ fn noise() -> NoiseSettings {
         isa_dev_std_k: 1.0,
         wind_scale_std: 0.05,
         initial_state_std: [0.0; 5],
+        temperature_std_k: 0.5,
     }
 }
 

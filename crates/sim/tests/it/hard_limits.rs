@@ -316,6 +316,7 @@ fn nominal_climbs_with_disturbances_and_strong_gusts_are_not_stopped() {
         isa_dev_std_k: 2.0,
         wind_scale_std: 0.1,
         initial_state_std: [0.0; 5],
+        temperature_std_k: 0.5,
     };
     let truth = ModelParameters {
         thrust_factor: 0.92,

@@ -61,6 +61,40 @@ fn measurement_noise_has_the_configured_std_zero_mean_and_no_memory() {
 }
 
 #[test]
+fn the_reported_temperature_is_the_true_airs_with_the_configured_error_and_no_memory() {
+    let sigma = 0.5;
+    // A flight's own temperature deviation varies too: the report follows the true air.
+    let noise =
+        NoiseSettings { temperature_std_k: sigma, isa_dev_std_k: 3.0, ..NoiseSettings::none() };
+    let flown = flights(&noise, 40, 300, 13);
+    let sequences: Vec<Vec<f64>> = flown
+        .iter()
+        .map(|f| {
+            assert_eq!(f.measured_temperature_k.len(), f.states.len());
+            f.measured_temperature_k
+                .iter()
+                .zip(&f.states)
+                .zip(&f.isa_dev_k)
+                .map(|((t, x), dev)| {
+                    // ISA's temperature at the true pressure altitude (below the tropopause).
+                    t - (288.15 - 0.0065 * x[3] + dev)
+                })
+                .collect()
+        })
+        .collect();
+    let (mean, sample_std, lag1, n) = moments(&sequences);
+    assert_eq!(n, 40 * 301);
+    let n = n as f64;
+    assert!((sample_std / sigma - 1.0).abs() < 5.0 / (2.0 * n).sqrt(), "s = {sample_std}");
+    assert!(mean.abs() < 5.0 * sigma / n.sqrt(), "mean = {mean}");
+    assert!(lag1.abs() < 5.0 / n.sqrt(), "lag-1 = {lag1}");
+    // Its own generator: the states and their measurements are those of a flight without it.
+    let without = flights(&NoiseSettings { temperature_std_k: 0.0, ..noise }, 2, 300, 13);
+    assert_eq!(without[1].states, flown[1].states);
+    assert_eq!(without[1].measured, flown[1].measured);
+}
+
+#[test]
 fn gauss_markov_gust_has_the_stationary_std_and_lag_one_correlation() {
     let (sigma_a, sigma_q, tau_s, dt_s) = (0.05, 2e-4, 10.0, 1.0);
     let noise = NoiseSettings {
