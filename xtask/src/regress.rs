@@ -5,6 +5,8 @@
 //! (one that stopped early) fails its scenario, and the default campaign's criteria fail when
 //! a flight failed in any seed of their Monte Carlo: the bands leave failed flights out, so
 //! the failures are counted (`monte_carlo.flights[].failed`) and reported beside the means.
+//! Over 8 seeds of the default and cold-heavy campaigns, no true aircraft of flights 3-10 may
+//! reach the overspeed warning (`V_MO` + 4 kt or `M_MO` + 0.006).
 
 use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
@@ -217,12 +219,64 @@ pub fn run(root: &Path) -> Result<()> {
             }
         }
     }
-    failures.extend(paper_criteria(root)?);
+    let (criteria, default) = paper_criteria(root)?;
+    failures.extend(criteria);
+    failures.extend(envelope_criteria(root, default)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
     }
-    eprintln!("regress: every curve within its band, the default campaign meets its criteria");
+    eprintln!(
+        "regress: every curve within its band, the default campaign meets its criteria, and \
+         no true aircraft reaches the overspeed warning from flight {ENVELOPE_FROM_FLIGHT}"
+    );
     Ok(())
+}
+
+/// The scenarios whose true aircraft must keep below the overspeed warning: the default
+/// campaign and the aircraft whose learner met its speed limits only by overspeeding (a cold
+/// day, in air whose Mach number the model's ISA puts lower). `realistic-forecast.toml`,
+/// whose speed at the level-off the learner predicts worst, does not meet it yet (one of its
+/// 64 flights 3-10 over 8 seeds, `docs/campaigns.md`), and is not checked.
+const ENVELOPE_SCENARIOS: [&str; 2] = ["default", "cold-heavy"];
+/// The flights from which they must: the learning issue's envelope target.
+const ENVELOPE_FROM_FLIGHT: u64 = 3;
+/// ... to which.
+const ENVELOPE_TO_FLIGHT: u64 = 10;
+
+/// The envelope criterion of the learning issue: over the criteria's Monte Carlo of each of
+/// [`ENVELOPE_SCENARIOS`], no true aircraft of flights 3-10 reaches the overspeed warning
+/// (`V_MO` + 4 kt or `M_MO` + 0.006: `monte_carlo.flights[].overspeed_warning`, counted
+/// over the seeds). `default` is the default campaign's summary, which the paper's criteria
+/// ran.
+fn envelope_criteria(root: &Path, default: Value) -> Result<Vec<String>> {
+    let mut failures = Vec::new();
+    for scenario in ENVELOPE_SCENARIOS {
+        let summary = match scenario {
+            "default" => default.clone(),
+            _ => run_seeds(root, scenario, CRITERIA_SEEDS)?,
+        };
+        let flights = summary["monte_carlo"]["flights"].as_array().context("no Monte Carlo")?;
+        let mut counts = Vec::new();
+        for flight in flights {
+            let j = flight["j"].as_u64().context("flight without j")?;
+            let warnings =
+                flight["overspeed_warning"].as_u64().context("no count of overspeed warnings")?;
+            let overspeed = flight["overspeed"].as_u64().context("no count of overspeeds")?;
+            counts.push(format!("{j}: {overspeed}/{warnings}"));
+            if (ENVELOPE_FROM_FLIGHT..=ENVELOPE_TO_FLIGHT).contains(&j) && warnings > 0 {
+                failures.push(format!(
+                    "envelope: {scenario}: flight {j} reached the overspeed warning in \
+                     {warnings} of {CRITERIA_SEEDS} campaigns"
+                ));
+            }
+        }
+        println!(
+            "envelope: {scenario} over {CRITERIA_SEEDS} seeds, per flight the campaigns over \
+             V_MO/M_MO / at the warning: {}",
+            counts.join(", ")
+        );
+    }
+    Ok(failures)
 }
 
 /// Seeds of the criteria's Monte Carlo (the README's figures come from the same run).
@@ -241,7 +295,8 @@ const CRITERIA_FIRST_SHORTFALL_M: f64 = 1000.0;
 /// flights themselves spread widely about their mean (the figures are in
 /// `docs/campaigns.md`), so no learning could keep every single flight within 1.2 of it.
 /// Every flight of every seed must complete (the means leave failed flights out).
-fn paper_criteria(root: &Path) -> Result<Vec<String>> {
+/// Returns the failures and the summary of the Monte Carlo.
+fn paper_criteria(root: &Path) -> Result<(Vec<String>, Value)> {
     let summary = run_seeds(root, "default", CRITERIA_SEEDS)?;
     let mc = &summary["monte_carlo"];
     let floor = mc["noise_floor"]["mean"].as_f64().context("no Monte Carlo noise floor")?;
@@ -299,5 +354,5 @@ fn paper_criteria(root: &Path) -> Result<Vec<String>> {
             ));
         }
     }
-    Ok(failures)
+    Ok((failures, summary))
 }

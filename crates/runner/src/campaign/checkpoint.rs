@@ -12,7 +12,7 @@
 //! stored as the bits of its `f64` (`u64`), so that a resumed campaign continues bit for
 //! bit, NaN included, and every state and record carries a checksum of its content.
 
-use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary};
+use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors};
 use crate::output;
 use anyhow::{Context, Result, bail};
 use ilc_dynamics::vertical::NX;
@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-4";
+const FORMAT: &str = "ilc-campaign-checkpoint-5";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -286,10 +286,11 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
         "flights": state.records.len(),
         "decision": bits(&state.decision),
         "last_good_decision": bits(&state.last_good_decision),
-        "kalman": {
-            "flights": state.kalman.flights,
-            "estimate": bits(&state.kalman.estimate),
-            "covariance": bits(&state.kalman.covariance),
+        "kalman": filter_json(&state.kalman),
+        "temperature": state.temperature.as_ref().map(filter_json),
+        "speed_errors": {
+            "flights": state.speed_errors.flights,
+            "sums": state.speed_errors.sums.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>(),
         },
         "effectiveness": state.effectiveness.as_ref().map(|e| json!({
             "kappa": e.kappa.to_bits(),
@@ -300,6 +301,15 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
         })),
     });
     output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
+}
+
+/// A filter's learned state, its numbers as bit patterns.
+fn filter_json(filter: &FilterState) -> Value {
+    json!({
+        "flights": filter.flights,
+        "estimate": bits(&filter.estimate),
+        "covariance": bits(&filter.covariance),
+    })
 }
 
 /// Reads a checkpoint's JSON values back, naming the file and the key that is wrong.
@@ -327,6 +337,29 @@ impl Reader<'_> {
     /// Numbers stored as their bits.
     pub fn floats(&self, v: &Value, key: &str) -> Result<Vec<f64>> {
         v.as_array().ok_or_else(|| self.bad(key))?.iter().map(|x| self.f64(x, key)).collect()
+    }
+
+    /// A filter's learned state (`key.flights`, `key.estimate`, `key.covariance`).
+    fn filter(&self, v: &Value, key: &str) -> Result<FilterState> {
+        let flights = format!("{key}.flights");
+        Ok(FilterState {
+            flights: usize::try_from(self.u64(&v["flights"], &flights)?)
+                .map_err(|_| self.bad(&flights))?,
+            estimate: self.floats(&v["estimate"], &format!("{key}.estimate"))?,
+            covariance: self.floats(&v["covariance"], &format!("{key}.covariance"))?,
+        })
+    }
+
+    /// The flights' prediction errors of the speeds (`speed_errors`).
+    fn speed_errors(&self, v: &Value) -> Result<SpeedErrors> {
+        let flights = usize::try_from(self.u64(&v["flights"], "speed_errors.flights")?)
+            .map_err(|_| self.bad("speed_errors.flights"))?;
+        let sums = self.floats(&v["sums"], "speed_errors.sums")?;
+        if sums.len() % 2 != 0 {
+            return Err(self.bad("speed_errors.sums"));
+        }
+        let sums = sums.chunks_exact(2).map(|pair| [pair[0], pair[1]]).collect();
+        Ok(SpeedErrors { flights, sums })
     }
 
     fn state(&self, v: &Value, key: &str) -> Result<[f64; NX]> {
@@ -473,17 +506,16 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
     if text.len() != lines.iter().map(|l| l.len()).sum::<usize>() {
         output::write_new_file(&records_file, lines.concat().as_bytes(), true)?;
     }
-    let k = &json["kalman"];
     Ok(Some(CampaignState {
         records,
         decision: r.floats(&json["decision"], "decision")?,
         last_good_decision: r.floats(&json["last_good_decision"], "last_good_decision")?,
-        kalman: FilterState {
-            flights: usize::try_from(r.u64(&k["flights"], "kalman.flights")?)
-                .map_err(|_| r.bad("kalman.flights"))?,
-            estimate: r.floats(&k["estimate"], "kalman.estimate")?,
-            covariance: r.floats(&k["covariance"], "kalman.covariance")?,
+        kalman: r.filter(&json["kalman"], "kalman")?,
+        temperature: match &json["temperature"] {
+            Value::Null => None,
+            t => Some(r.filter(t, "temperature")?),
         },
+        speed_errors: r.speed_errors(&json["speed_errors"])?,
         effectiveness: match &json["effectiveness"] {
             Value::Null => None,
             e => Some(EffectivenessState {
@@ -548,6 +580,12 @@ mod tests {
                 estimate: vec![1.0 / 3.0, 2.0 / 3.0],
                 covariance: vec![0.1, 0.2, 0.2, 0.7],
             },
+            temperature: Some(FilterState {
+                flights: 2,
+                estimate: vec![-14.25, -1.0 / 3.0, 0.0],
+                covariance: vec![0.5, 0.25, 1.0 / 7.0],
+            }),
+            speed_errors: SpeedErrors { flights: 2, sums: vec![[0.0, 1e-5 / 3.0], [2.5, 0.0]] },
             effectiveness: Some(EffectivenessState {
                 kappa: 0.9535,
                 numerator: -1.25e3,
@@ -576,6 +614,8 @@ mod tests {
         assert_eq!(bits(&loaded.decision), bits(&saved.decision));
         assert_eq!(bits(&loaded.last_good_decision), bits(&saved.last_good_decision));
         assert_eq!(loaded.kalman, saved.kalman);
+        assert_eq!(loaded.temperature, saved.temperature);
+        assert_eq!(loaded.speed_errors, saved.speed_errors);
         assert_eq!(loaded.effectiveness, saved.effectiveness);
         assert_eq!(loaded.records.len(), 3);
         for (a, b) in loaded.records.iter().zip(&saved.records) {

@@ -115,6 +115,9 @@ pub fn air_data(state: &[f64; NX], isa_dev_k: f64) -> [f64; 2] {
 /// and CAS, and the air's temperature deviation they are computed in.
 pub const AIR_DATA: [&str; 3] = ["true_mach", "true_cas_m_s", "true_isa_dev_k"];
 
+/// The name of the column of the static air temperature the aircraft reported, K.
+pub const MEASURED_TEMPERATURE: &str = "measured_temperature_k";
+
 /// The names of the ground-track columns of a trajectory file.
 pub const GROUND_TRACK: [&str; 5] = [
     "true_latitude_deg",
@@ -129,7 +132,7 @@ const STATE_BLOCKS: [&str; 4] = ["true", "measured", "reference", "handed_refere
 
 /// `trajectories/flight_<j>.csv`: the flight's true and measured states, applied inputs, the
 /// planned reference it is judged against and the reference handed to it at its gate; the
-/// true aircraft's Mach number and CAS; and its ground track on the procedure's `route`
+/// true aircraft's Mach number and CAS; the temperature it reported; and its ground track on the procedure's `route`
 /// (empty without one).
 pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> String {
     let mut out = String::from("t_s");
@@ -139,7 +142,7 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> S
         }
     }
     out.push_str(",thrust_n,cl,reference_thrust_n,reference_cl");
-    for name in AIR_DATA.iter().chain(&GROUND_TRACK) {
+    for name in AIR_DATA.iter().chain(&[MEASURED_TEMPERATURE]).chain(&GROUND_TRACK) {
         let _ = write!(out, ",{name}");
     }
     out.push('\n');
@@ -158,7 +161,8 @@ pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> S
         let _ = write!(out, ",{},{},{},{}", input[0], input[1], planned[0], planned[1]);
         let dev = f.isa_dev_k.get(k).copied().unwrap_or(f64::NAN);
         let [mach, cas] = air_data(&f.true_states[k], dev);
-        let _ = write!(out, ",{mach},{cas},{dev}");
+        let reported = f.measured_temperature_k.get(k).copied().unwrap_or(f64::NAN);
+        let _ = write!(out, ",{mach},{cas},{dev},{reported}");
         match route {
             Some(route) => {
                 for v in ground_track(route, &f.true_states, r.dt_s, k) {
@@ -241,6 +245,7 @@ pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory>
     let file = TrajectoryFile::read(out, flight.j)?;
     let inputs = [file.column("thrust_n")?, file.column("cl")?];
     let isa_dev_k = file.column(AIR_DATA[2])?;
+    let measured_temperature_k = file.column(MEASURED_TEMPERATURE)?;
     Ok(Trajectory {
         true_states: file.states(STATE_BLOCKS[0])?,
         measured: file.states(STATE_BLOCKS[1])?,
@@ -253,6 +258,7 @@ pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory>
             None
         },
         isa_dev_k,
+        measured_temperature_k,
     })
 }
 
@@ -330,20 +336,22 @@ pub fn summary_json(
 }
 
 /// `monte_carlo.csv`: per flight, the mean and 10/90 % band of e_w, the final altitude
-/// error and the fuel over the campaigns, the campaigns in which the flight failed and in
-/// which its true aircraft overspeeded (exceeded its own `V_MO` or `M_MO`), and the band of
-/// the flight's achievable floor.
+/// error and the fuel over the campaigns, the campaigns in which the flight failed, in
+/// which its true aircraft overspeeded (exceeded its own `V_MO` or `M_MO`) and in which it
+/// reached the overspeed warning (by 4 kt or 0.006), and the band of the flight's achievable
+/// floor.
 pub fn monte_carlo_csv(mc: &MonteCarlo) -> String {
     let mut out = String::from(
         "j,weighted_error_mean,weighted_error_p10,weighted_error_p90,final_alt_error_m_mean,\
          final_alt_error_m_p10,final_alt_error_m_p90,fuel_kg_mean,fuel_kg_p10,fuel_kg_p90,\
-         failed,overspeed,achievable_floor_mean,achievable_floor_p10,achievable_floor_p90\n",
+         failed,overspeed,overspeed_warning,achievable_floor_mean,achievable_floor_p10,\
+         achievable_floor_p90\n",
     );
     for f in &mc.flights {
         let (e, a, q, g) = (f.weighted_error, f.final_alt_error_m, f.fuel_kg, f.achievable_floor);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             f.j,
             e.mean,
             e.p10,
@@ -356,6 +364,7 @@ pub fn monte_carlo_csv(mc: &MonteCarlo) -> String {
             q.p90,
             f.failed,
             f.overspeed,
+            f.overspeed_warning,
             g.mean,
             g.p10,
             g.p90,

@@ -834,6 +834,7 @@ mod tests {
             true_states,
             applied_inputs,
             isa_dev_k: vec![0.0; reference.states.len()],
+            measured_temperature_k: vec![f64::NAN; reference.states.len()],
         };
         FlightRecord { summary, trajectory: Some(trajectory) }
     }

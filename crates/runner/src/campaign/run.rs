@@ -4,10 +4,12 @@
 //! floor.
 
 use super::config::{
-    CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, MeasuredInput, ThrustEffectiveness,
+    AirTemperature, CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, MeasuredInput,
+    ThrustEffectiveness,
 };
 use anyhow::{Context, Result, bail};
 use faer::Col;
+use ilc_atmosphere::units::KT_M_S;
 use ilc_dynamics::linearize::{Matrix, linearize_along};
 use ilc_dynamics::vertical::{H, M, NU, NX, THRUST, X};
 use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
@@ -20,12 +22,21 @@ use ilc_planner::Reference;
 use ilc_sim::{
     Feedforward, Flight, FlightDrift, Scenario, Simulator, Tracking, flight_seed, lqr_gains,
 };
-use ilc_update::envelope::envelope_constraints;
+use ilc_update::envelope::{envelope_constraints, temperature_tightening};
 use ilc_update::{InputUpdate, next_reference, next_reference_at_gate};
 use std::time::Instant;
 
 mod achievable;
+mod margin;
+mod temperature;
 pub use achievable::{AchievableFloor, FloorSolve};
+pub use margin::SpeedErrors;
+
+/// How far above `V_MO` the overspeed warning sounds, kt: the A320's (its FCOM: the warning
+/// at `V_MO` + 4 kt or `M_MO` + 0.006), which the outputs count the flights that reached.
+pub const OVERSPEED_WARNING_KT: f64 = 4.0;
+/// How far above `M_MO` the overspeed warning sounds (the A320's).
+pub const OVERSPEED_WARNING_MACH: f64 = 0.006;
 
 /// The range an identified thrust effectiveness is kept in: a fit outside it says more about
 /// the flights than about the engine.
@@ -120,6 +131,18 @@ impl EventRecord {
     pub fn is_overspeed(&self) -> bool {
         self.kind == Self::KINDS[0] && (self.limit == "V_MO" || self.limit == "M_MO")
     }
+
+    /// Whether this overspeed reached the overspeed warning: `V_MO` +
+    /// [`OVERSPEED_WARNING_KT`] or `M_MO` + [`OVERSPEED_WARNING_MACH`].
+    pub fn is_overspeed_warning(&self) -> bool {
+        self.is_overspeed()
+            && self.worst_excess
+                >= if self.limit == "V_MO" {
+                    OVERSPEED_WARNING_KT * KT_M_S
+                } else {
+                    OVERSPEED_WARNING_MACH
+                }
+    }
 }
 
 /// The trajectory of one flight: true states, measured states, applied inputs, and the
@@ -146,6 +169,8 @@ pub struct Trajectory {
     /// with this flight's variation, plus a weather file's field (the Mach number and CAS of
     /// its trajectory file are in it).
     pub isa_dev_k: Vec<f64>,
+    /// The static air temperature the aircraft reported at each sample, K.
+    pub measured_temperature_k: Vec<f64>,
 }
 
 /// What one flight gave: its summary and, where it is held, its trajectory.
@@ -174,6 +199,11 @@ pub struct CampaignState {
     pub last_good_decision: Vec<f64>,
     /// The Kalman filter's learned state.
     pub kalman: ilc_estimation::FilterState,
+    /// The learned state of the air's temperature along the reference
+    /// (`learning.air_temperature = "measured"`).
+    pub temperature: Option<ilc_estimation::FilterState>,
+    /// The flights' prediction errors of the speeds, for the margin on `V_MO` and `M_MO`.
+    pub speed_errors: SpeedErrors,
     /// The identification of the thrust effectiveness, when the campaign identifies it.
     pub effectiveness: Option<EffectivenessState>,
 }
@@ -248,6 +278,9 @@ pub struct Learner<'a> {
     /// The learner's model aircraft, which the model of an identified thrust effectiveness
     /// is made from.
     aircraft: ilc_bada::Aircraft,
+    /// The learner's model (its aircraft in its atmosphere), whose envelope rows the learned
+    /// air temperature tightens.
+    nominal: VerticalModel,
     /// The tracking controller's gains `K(k)` in reference mode.
     gains: Option<Vec<Matrix<NU, NX>>>,
     state_cost: Scaling,
@@ -280,6 +313,9 @@ struct AtGate {
     ms: f64,
     /// The reference handed to the aircraft, if the update succeeded.
     handed: Option<Vec<[f64; NX]>>,
+    /// The CAS and Mach number the update predicted for the aircraft, samples `1..=N`, if
+    /// it succeeded.
+    predicted_speeds: Option<Vec<[f64; 2]>>,
 }
 
 /// The learning state of one campaign between flights.
@@ -295,6 +331,11 @@ struct Campaign {
     /// With an identified thrust effectiveness: its identification and the lifted model it
     /// gives (the campaign's own; else every campaign uses the learner's).
     identified: Option<(EffectivenessState, LiftedSystem)>,
+    /// The filter of the air's temperature along the reference
+    /// (`learning.air_temperature = "measured"`).
+    temperature: Option<KalmanFilter>,
+    /// The flights' prediction errors of the speeds.
+    speed_errors: SpeedErrors,
 }
 
 /// The lifted model of a campaign: its own with an identified thrust effectiveness, else the
@@ -413,6 +454,7 @@ impl<'a> Learner<'a> {
             nd,
             lifted,
             aircraft: aircraft.clone(),
+            nominal,
             gains,
             state_cost,
             input_cost,
@@ -518,6 +560,50 @@ impl<'a> Learner<'a> {
         })
     }
 
+    /// Tightens the envelope rows for the next update: the rows of the limits that read the
+    /// air's temperature (`V_MO`, `M_MO`, the minimum speed, the thrusts, the ceiling) by the
+    /// offset learned so far ([`temperature`]; none with `learning.air_temperature =
+    /// "model"` or before a flight is measured), and `V_MO` and `M_MO` by the margin for the
+    /// prediction's error ([`margin`]). Returns the offset, `k = 0..=N` (zeros without one).
+    fn tighten_rows(&self, campaign: &mut Campaign) -> Result<Vec<f64>> {
+        let reference = &self.reference;
+        let offset: Vec<f64> = match &campaign.temperature {
+            Some(filter) if filter.flights() > 0 => filter.estimate().iter().copied().collect(),
+            _ => vec![0.0; self.n + 1],
+        };
+        let constraints = campaign.update.constraints();
+        let mut by = temperature_tightening(
+            &self.nominal,
+            reference.dt_s,
+            &reference.states,
+            &reference.inputs,
+            &EnvelopeSettings::default(),
+            constraints,
+            &offset,
+        );
+        let learning = &self.config.learning;
+        let z = learning.speed_margin_sigma;
+        if z > 0.0 {
+            let flown = campaign.speed_errors.margins(1.0, margin::window_samples(reference.dt_s));
+            let names = margin::limit_names();
+            for (by, row) in by.iter_mut().zip(constraints.rows()) {
+                let Some(i) = names.iter().position(|name| *name == row.name) else { continue };
+                // The speed rows are on the states k = 1..=N; block k - 1 is x~(k)'s.
+                let p =
+                    campaign.kalman.covariance_block(row.k - 1).context("a speed row's sample")?;
+                let model = margin::predicted_spread(
+                    row,
+                    p,
+                    &learning.omega_std,
+                    &learning.kalman_measurement_std,
+                );
+                *by += z * model.max(flown[row.k - 1][i]);
+            }
+        }
+        campaign.update.tighten(&by).context("the envelope rows' tightening")?;
+        Ok(offset)
+    }
+
     /// The reference handed to an aircraft that flies the decision `decision` from the
     /// initial deviation `x0` (as the learner uses it; samples `0..=N`, see
     /// [`Trajectory::handed_reference`]).
@@ -612,6 +698,8 @@ impl<'a> Learner<'a> {
                 decision: to_vec(&campaign.decision),
                 last_good_decision: to_vec(&campaign.last_good),
                 kalman: campaign.kalman.state(),
+                temperature: campaign.temperature.as_ref().map(KalmanFilter::state),
+                speed_errors: campaign.speed_errors.clone(),
                 effectiveness: campaign.identified.as_ref().map(|(s, _)| s.clone()),
             };
             let summary = state.records.last().context("the flight just recorded")?;
@@ -660,6 +748,13 @@ impl<'a> Learner<'a> {
             last_good: zero,
             records: Vec::with_capacity(self.config.flights),
             identified: None,
+            temperature: match self.config.learning.air_temperature {
+                AirTemperature::Measured => {
+                    Some(temperature::filter(n + 1, &self.config.learning.temperature_std_k)?)
+                }
+                AirTemperature::Model => None,
+            },
+            speed_errors: SpeedErrors::new(n),
         };
         let identifies =
             self.config.learning.thrust_effectiveness == ThrustEffectiveness::Identified;
@@ -703,6 +798,25 @@ impl<'a> Learner<'a> {
                 );
             }
             campaign.kalman.restore(&state.kalman).context("the checkpoint's Kalman state")?;
+            match (&mut campaign.temperature, &state.temperature) {
+                (Some(filter), Some(saved)) => filter
+                    .restore(saved)
+                    .context("the checkpoint's state of the air's temperature")?,
+                (None, None) => {}
+                (filter, _) => bail!(
+                    "the checkpoint {} the air's temperature, which this campaign {}                      (learning.air_temperature; a damaged checkpoint?)",
+                    if filter.is_some() { "does not learn" } else { "learns" },
+                    if filter.is_some() { "learns" } else { "does not learn" },
+                ),
+            }
+            if !state.speed_errors.fits(n) {
+                bail!(
+                    "the checkpoint's prediction errors of the speeds are not this campaign's \
+                     ({} samples, the campaign's {n}; a damaged checkpoint?)",
+                    state.speed_errors.sums.len()
+                );
+            }
+            campaign.speed_errors = state.speed_errors;
             campaign.decision = Col::from_fn(len, |r| state.decision[r]);
             campaign.last_good = Col::from_fn(len, |r| state.last_good_decision[r]);
             campaign.records = state.records;
@@ -741,11 +855,12 @@ impl<'a> Learner<'a> {
     /// aircraft flies what `flight.on_failure` kept.
     fn at_gate(&self, x0: &Col<f64>, campaign: &mut Campaign) -> Result<AtGate> {
         let start = Instant::now();
-        let (mut iterations, mut handed) = (0, None);
+        let (mut iterations, mut handed, mut predicted_speeds) = (0, None, None);
         let status = match campaign.records.last() {
             None => "none: the first flight flies the plan".to_string(),
             Some(previous) if previous.failed => format!("skipped: flight {} failed", previous.j),
             Some(_) => {
+                let offset = self.tighten_rows(campaign)?;
                 let estimate = campaign.kalman.estimate();
                 let outcome = match self.config.learning.initial_deviation {
                     InitialDeviation::Ignored => campaign.update.solve(estimate)?,
@@ -756,6 +871,14 @@ impl<'a> Learner<'a> {
                 iterations = outcome.iterations;
                 // A failed update keeps the previous input (and says so in the status).
                 if let Some(solution) = outcome.solution {
+                    let states: Vec<[f64; NX]> = (0..self.n)
+                        .map(|k| {
+                            std::array::from_fn(|i| {
+                                self.reference.states[k + 1][i] + solution.predicted[k * NX + i]
+                            })
+                        })
+                        .collect();
+                    predicted_speeds = Some(margin::predicted(&self.nominal, &states, &offset));
                     campaign.decision = solution.input;
                     let lifted = model(&campaign.identified, &self.lifted);
                     handed = Some(self.handed_reference(lifted, &campaign.decision, x0)?);
@@ -763,7 +886,8 @@ impl<'a> Learner<'a> {
                 outcome.status.name().to_string()
             }
         };
-        Ok(AtGate { status, iterations, ms: start.elapsed().as_secs_f64() * 1e3, handed })
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(AtGate { status, iterations, ms, handed, predicted_speeds })
     }
 
     /// Learns from flight `j`, which started from the initial deviation `x0` (as the learner
@@ -851,9 +975,24 @@ impl<'a> Learner<'a> {
                 .kalman
                 .update(z.as_ref())
                 .with_context(|| format!("Kalman update after flight {j}"))?;
+            if let Some(filter) = &mut campaign.temperature {
+                filter
+                    .update(temperature::measurement(&self.nominal, &flight).as_ref())
+                    .with_context(|| format!("the air's temperature after flight {j}"))?;
+            }
+            if let Some(predicted) = &at_gate.predicted_speeds {
+                campaign.speed_errors.add(
+                    predicted,
+                    &flight.measured,
+                    &flight.measured_temperature_k,
+                );
+            }
         } else {
             // No measurement: the filter's time update alone (its drift is not forgotten).
             campaign.kalman.skip();
+            if let Some(filter) = &mut campaign.temperature {
+                filter.skip();
+            }
             let why = flight.stopped.as_ref().map_or_else(
                 || "it ended before its last sample".to_string(),
                 |stop| stop.to_string(),
@@ -904,6 +1043,7 @@ impl<'a> Learner<'a> {
             applied_inputs: flight.applied_inputs,
             handed_reference: at_gate.handed,
             isa_dev_k: flight.isa_dev_k,
+            measured_temperature_k: flight.measured_temperature_k,
         };
         Ok((summary, trajectory))
     }

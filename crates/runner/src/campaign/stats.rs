@@ -56,6 +56,9 @@ pub struct FlightBands {
     pub failed: usize,
     /// The campaigns in which this flight's true aircraft exceeded its own `V_MO` or `M_MO`.
     pub overspeed: usize,
+    /// ... and in which it reached the overspeed warning (`V_MO` + 4 kt or `M_MO` + 0.006,
+    /// [`crate::campaign::run::EventRecord::is_overspeed_warning`]).
+    pub overspeed_warning: usize,
     /// The achievable floor of this flight (of its repetitive truth, which differs from
     /// flight to flight only when the truth drifts).
     pub achievable_floor: Band,
@@ -141,6 +144,16 @@ impl MonteCarlo {
                         .iter()
                         .filter(|r| {
                             r.flights[i].summary.envelope_events.iter().any(|e| e.is_overspeed())
+                        })
+                        .count(),
+                    overspeed_warning: runs
+                        .iter()
+                        .filter(|r| {
+                            r.flights[i]
+                                .summary
+                                .envelope_events
+                                .iter()
+                                .any(|e| e.is_overspeed_warning())
                         })
                         .count(),
                     achievable_floor: band(&|r| r.achievable_floor.of_flight(i + 1)),

@@ -233,6 +233,7 @@ mod tests {
                     update_ms: band(1.0),
                     failed: 0,
                     overspeed: 0,
+                    overspeed_warning: 0,
                     achievable_floor: band(100.0),
                 })
                 .collect(),

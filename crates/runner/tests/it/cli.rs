@@ -718,7 +718,7 @@ fn the_model_errors_process_noise_lets_a_noise_free_campaign_converge_sooner() {
     // Flights 1 and 2 are the same: the first measured flight flew the plan, so the decision
     // had not changed before it.
     assert_eq!(without[..2], with[..2]);
-    // Measured: 53.2 without and 33.0 with on the third flight.
+    // Measured: 48.4 without and 26.1 with on the third flight.
     assert!(with[2] < 0.75 * without[2], "{without:?} against {with:?}");
 }
 
@@ -729,14 +729,21 @@ fn an_identified_thrust_effectiveness_lets_a_noise_free_campaign_pass_the_models
     // aircraft, short of thrust, is not at its limit. With the thrust effectiveness
     // identified from flights 1 and 2 the model, its rows and its update are the true
     // aircraft's as far as its thrust goes.
+    // Without the margin on the speed limits, which a noise-free campaign does not need and
+    // which would bind near M_MO for both learners alike.
     let dir = scratch("cli-effectiveness");
-    let model = noise_free_flights(&dir, 4, "", "model");
-    let identified =
-        noise_free_flights(&dir, 4, "\nthrust_effectiveness = \"identified\"", "identified");
+    let no_margin = "\nspeed_margin_sigma = 0";
+    let model = noise_free_flights(&dir, 4, no_margin, "model");
+    let identified = noise_free_flights(
+        &dir,
+        4,
+        &format!("{no_margin}\nthrust_effectiveness = \"identified\""),
+        "identified",
+    );
     let (without, with) = (weighted_errors(&model), weighted_errors(&identified));
     // Flights 1 and 2 are the same: the fit needs two measured flights.
     assert_eq!(without[..2], with[..2]);
-    // Measured: 53.2 and 41.8 with the model, 6.9 and 4.6 identified.
+    // Measured: 44.5 and 30.0 with the model, 7.5 and 5.0 identified.
     assert!(
         with[2] < 0.2 * without[2] && with[3] < 0.2 * without[3],
         "{without:?} against {with:?}"

@@ -3,9 +3,9 @@
 
 use super::schema::*;
 use super::{
-    AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R, FailurePolicy,
-    FlightMode, InitialDeviation, Learning, MeasuredInput, ReferenceSource, ThrustEffectiveness,
-    Truth, WeatherFormat,
+    AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
+    FailurePolicy, FlightMode, InitialDeviation, Learning, MeasuredInput, ReferenceSource,
+    ThrustEffectiveness, Truth, WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
 use anyhow::Result;
@@ -672,6 +672,7 @@ impl Checker<'_> {
                 finite_nonnegative,
                 expected,
             )?,
+            temperature_std_k: std(&n.temperature_std_k, "noise.temperature_std_k")?,
         })
     }
 
@@ -908,7 +909,30 @@ impl Checker<'_> {
             reference_mode,
             "the thrust",
         )?;
+        let air_temperature = self.choice(
+            &l.air_temperature,
+            "learning.air_temperature",
+            AirTemperature::Measured,
+            &[("measured", AirTemperature::Measured), ("model", AirTemperature::Model)],
+        )?;
+        let temperature_std_k = self.numbers(
+            &l.temperature_std_k,
+            "learning.temperature_std_k",
+            DEFAULT_TEMPERATURE_STD_K,
+            positive,
+            "a finite number > 0",
+        )?;
+        let speed_margin_sigma = self.number(
+            &l.speed_margin_sigma,
+            "learning.speed_margin_sigma",
+            DEFAULT_SPEED_MARGIN_SIGMA,
+            finite_nonnegative,
+            "a finite number >= 0",
+        )?;
         Ok(Learning {
+            air_temperature,
+            temperature_std_k,
+            speed_margin_sigma,
             thrust_effectiveness,
             omega_schedule,
             initial_deviation,

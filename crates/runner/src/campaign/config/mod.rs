@@ -111,6 +111,21 @@ pub enum ThrustEffectiveness {
     Identified,
 }
 
+/// Which air the learner's envelope rows of Eq. (22) take their temperature from
+/// (`learning.air_temperature`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AirTemperature {
+    /// `measured` (the default): its model's temperature plus the offset learned from the
+    /// static air temperature the flights report along the reference
+    /// ([`ilc_sim::Flight::measured_temperature_k`]), a repetitive disturbance of its own,
+    /// estimated per sample by the filter of Eqs. (13)-(14) with `C = 1`
+    /// (`learning.temperature_std_k`). The speed limits `V_MO` and `M_MO` hold for the
+    /// Mach number and the airspeed of the air the aircraft flies in.
+    Measured,
+    /// `model`: its model's own, ISA or the forecast's (`[learning.weather]`).
+    Model,
+}
+
 /// The `[truth]` table, checked.
 pub(super) struct Truth {
     truth: ModelParameters,
@@ -269,6 +284,14 @@ pub struct Learning {
     pub model_error: f64,
     /// What the lifted model takes for the thrust's effect (`learning.thrust_effectiveness`).
     pub thrust_effectiveness: ThrustEffectiveness,
+    /// Where the envelope rows take the air's temperature from (`learning.air_temperature`).
+    pub air_temperature: AirTemperature,
+    /// The standard deviations `P0`, `Omega`, `M` of the filter of the learned temperature
+    /// offset, K (`learning.temperature_std_k`).
+    pub temperature_std_k: [f64; 3],
+    /// `z` of the margin on `V_MO` and `M_MO`, in upper semi-deviations of the flights'
+    /// prediction errors of the speeds (`learning.speed_margin_sigma`; 0: none).
+    pub speed_margin_sigma: f64,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.

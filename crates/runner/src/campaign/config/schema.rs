@@ -131,6 +131,7 @@ pub(super) struct RawNoise {
     pub(super) isa_dev_std_k: Field<f64>,
     pub(super) wind_scale_std: Field<f64>,
     pub(super) initial_state_std: Field<[Spanned<f64>; 5]>,
+    pub(super) temperature_std_k: Field<f64>,
 }
 
 #[derive(Deserialize, Default)]
@@ -152,6 +153,9 @@ pub(super) struct RawLearning {
     pub(super) measured_input: Field<String>,
     pub(super) model_error: Field<f64>,
     pub(super) thrust_effectiveness: Field<String>,
+    pub(super) air_temperature: Field<String>,
+    pub(super) temperature_std_k: Field<[Spanned<f64>; 3]>,
+    pub(super) speed_margin_sigma: Field<f64>,
     /// `[learning.weather]`: the learner's forecast, a weather file its model and the
     /// reference's plan fly through.
     pub(super) weather: Field<RawWeather>,
@@ -164,6 +168,14 @@ pub(super) const DEFAULT_INPUT_SCALE: [f64; 2] = [10_000.0, 0.01];
 pub(super) const DEFAULT_P0_STD: [f64; 5] = [5.0, 0.02, 500.0, 200.0, 200.0];
 pub(super) const DEFAULT_OMEGA_STD: [f64; 5] = [0.5, 0.002, 50.0, 20.0, 20.0];
 pub(super) const DEFAULT_KALMAN_MEASUREMENT_STD: [f64; 5] = [0.3, 0.001, 10.0, 5.0, 10.0];
+/// `P0`, `Omega`, `M` of the learned temperature offset, K: a first guess that may be a
+/// cold or a hot day off ISA, a drift of a morning's warming (1-2 K an hour) over flights
+/// minutes apart, and a flight's own variation with the sensor's error.
+pub(super) const DEFAULT_TEMPERATURE_STD_K: [f64; 3] = [10.0, 0.1, 1.0];
+/// The margin on `V_MO` and `M_MO` in standard deviations of the prediction's error: a normal
+/// error exceeds it with the one-sided probability 2.3 % (the measured trade of 1, 2 and 3 is
+/// in `docs/campaigns.md`, *Learning at the limits*).
+pub(super) const DEFAULT_SPEED_MARGIN_SIGMA: f64 = 2.0;
 /// Noise-floor flights when `noise_floor.flights` is absent.
 pub(super) const DEFAULT_NOISE_FLOOR_FLIGHTS: usize = 5;
 

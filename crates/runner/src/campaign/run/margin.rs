@@ -1,0 +1,288 @@
+//! The speed limits' margin for what the learner cannot predict
+//! (`learning.speed_margin_sigma`): a chance constraint on `V_MO` and `M_MO`.
+//!
+//! At each gate the update predicts the aircraft's trajectory, `x*(k) + x~(k)` of Eq. (15).
+//! A row `g(x~(k)) <= q` of a speed limit is exceeded on the flight by the part of the
+//! prediction's error that the row's gradient `c` sees, and the row is tightened by `z s(k)`,
+//! `s(k)` the larger of two standard deviations of that error:
+//!
+//! - **the learner's own noise model**: the next flight's measurement of the disturbance
+//!   scatters about the estimate with the covariance `P_j + Omega + M` of Eqs. (13)-(14)
+//!   (the estimate's uncertainty, a flight's drift, the non-repetitive noise), so
+//!   `s_model(k)^2 = c^T (P_j(k) + Omega + M) c` (`predicted_spread`). It needs no flight
+//!   and holds from the first update on; it is as right as `learning.kalman_measurement_std`.
+//! - **what the flights showed**: each flight reports its speeds (its measured true airspeed
+//!   and altitude, with the temperature it reported) against those the update predicted
+//!   for it (in the air's temperature the learner had learned, [`super::temperature`]). The
+//!   error `e(k) = q_flown(k) - q_predicted(k)` holds the non-repetitive noise, what the
+//!   estimate had not learned yet, and the model's error in the response to the change of
+//!   input, which the noise model leaves out. Only its positive part overspeeds: its upper
+//!   semi-deviation about zero, `s_flown(k)^2 = 2 mean(max(e, 0)^2)` over the flights with a
+//!   prediction and the samples within [`WINDOW_S`] of `k` ([`SpeedErrors`]), is the
+//!   standard deviation of a zero-mean normal error (whose positive part has half its
+//!   variance), and larger where the errors lean positive.
+//!
+//! With a normal error of that spread, the predicted speed at the tightened limit is
+//! exceeded with the one-sided probability of `z` (2.3 % at the default `z = 2`).
+
+use faer::MatRef;
+use ilc_atmosphere::{isa, speed};
+use ilc_dynamics::VerticalModel;
+use ilc_dynamics::vertical::{H, NX, V, X};
+use ilc_envelope::Limit;
+use ilc_update::{LinearConstraint, Var};
+
+/// The rows a margin tightens, in the order of [`SpeedErrors::sums`]' entries.
+pub(super) fn limit_names() -> [&'static str; 2] {
+    [Limit::MaxOperatingCas(0.0).name(), Limit::MaxOperatingMach(0.0).name()]
+}
+
+/// The half width of the window of samples a margin pools, s: a minute, some 4-7 km of the
+/// climb, over which the spread of the speed's error changes little.
+pub(super) const WINDOW_S: f64 = 30.0;
+
+/// `s_model` of a row: the standard deviation of `c . x~(k)`, `c` its terms on the state at
+/// its own sample, under the covariance `P_k + Omega + M` (`p` the filter's block of the
+/// sample, `omega_std` and `measurement_std` the standard deviations of `Omega` and `M`).
+pub(super) fn predicted_spread(
+    row: &LinearConstraint,
+    p: MatRef<'_, f64>,
+    omega_std: &[f64; NX],
+    measurement_std: &[f64; NX],
+) -> f64 {
+    let c: Vec<(usize, f64)> = row
+        .terms
+        .iter()
+        .filter_map(|&(var, c)| match var {
+            Var::State { k, i } if k == row.k => Some((i, c)),
+            _ => None,
+        })
+        .collect();
+    let mut variance = 0.0;
+    for &(i, ci) in &c {
+        for &(j, cj) in &c {
+            let diagonal =
+                if i == j { omega_std[i].powi(2) + measurement_std[i].powi(2) } else { 0.0 };
+            variance += ci * cj * (p[(i, j)] + diagonal);
+        }
+    }
+    variance.max(0.0).sqrt()
+}
+
+/// The calibrated airspeed (m/s) and Mach number of a state in air `isa_dev_k` from ISA.
+fn speeds(state: &[f64; NX], isa_dev_k: f64) -> [f64; 2] {
+    [
+        speed::tas_to_cas(state[V], state[H], isa_dev_k),
+        speed::tas_to_mach(state[V], state[H], isa_dev_k),
+    ]
+}
+
+/// The speeds the learner predicts at samples `k = 1..=N` of the predicted states (absolute),
+/// in its model's air plus the learned offset `offset_k` (`k = 0..=N`; zeros without one).
+pub(super) fn predicted(
+    model: &VerticalModel,
+    states: &[[f64; NX]],
+    offset_k: &[f64],
+) -> Vec<[f64; 2]> {
+    states
+        .iter()
+        .enumerate()
+        .map(|(i, x)| speeds(x, model.params.isa_dev_at(x[X], x[H]) + offset_k[i + 1]))
+        .collect()
+}
+
+/// The sums of the squared positive prediction errors of the flights so far: what a
+/// campaign keeps (and checkpoints) to set its margins.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedErrors {
+    /// The flights whose errors are summed (those flown with a prediction that completed).
+    pub flights: usize,
+    /// Per sample `k = 1..=N`, the sum over those flights of `max(e, 0)^2` of the CAS (m/s)
+    /// and the Mach number.
+    pub sums: Vec<[f64; 2]>,
+}
+
+impl SpeedErrors {
+    /// No flight yet, for `n` samples.
+    pub fn new(n: usize) -> Self {
+        Self { flights: 0, sums: vec![[0.0; 2]; n] }
+    }
+
+    /// Adds a complete flight's errors: its measured states `measured` (`k = 0..=N`) and
+    /// reported temperatures (K) against the speeds `predicted` for it (`k = 1..=N`).
+    pub(super) fn add(
+        &mut self,
+        predicted: &[[f64; 2]],
+        measured: &[[f64; NX]],
+        temperature_k: &[f64],
+    ) {
+        for (k, (sum, predicted)) in self.sums.iter_mut().zip(predicted).enumerate() {
+            let (x, t) = (&measured[k + 1], temperature_k[k + 1]);
+            let flown = speeds(x, t - isa::temperature(x[H], 0.0));
+            for i in 0..2 {
+                sum[i] += (flown[i] - predicted[i]).max(0.0).powi(2);
+            }
+        }
+        self.flights += 1;
+    }
+
+    /// The margins `z s(k)` of the CAS (m/s) and Mach rows at samples `k = 1..=N`, pooling
+    /// `window` samples either side; zeros before any flight.
+    pub(super) fn margins(&self, z: f64, window: usize) -> Vec<[f64; 2]> {
+        let n = self.sums.len();
+        (0..n)
+            .map(|k| {
+                let (lo, hi) = (k.saturating_sub(window), (k + window).min(n - 1));
+                let count = (self.flights * (hi - lo + 1)) as f64;
+                std::array::from_fn(|i| {
+                    if self.flights == 0 {
+                        return 0.0;
+                    }
+                    let sum: f64 = self.sums[lo..=hi].iter().map(|s| s[i]).sum();
+                    z * (2.0 * sum / count).sqrt()
+                })
+            })
+            .collect()
+    }
+
+    /// Whether the state fits a campaign of `n` samples: finite sums `>= 0`.
+    pub(super) fn fits(&self, n: usize) -> bool {
+        self.sums.len() == n && self.sums.iter().flatten().all(|s| s.is_finite() && *s >= 0.0)
+    }
+}
+
+/// [`WINDOW_S`] in samples of `dt_s`.
+pub(super) fn window_samples(dt_s: f64) -> usize {
+    (WINDOW_S / dt_s).round() as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_margin_of_normal_errors_is_z_times_their_standard_deviation() {
+        // Errors N(0, sigma^2) on the Mach number and N(0, (10 sigma)^2) on the CAS, drawn by
+        // a fixed generator: the upper semi-deviation recovers sigma.
+        let (n, flights, sigma) = (40, 200, 0.004);
+        let mut errors = SpeedErrors::new(n);
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut normal = || {
+            // Box-Muller on a xorshift generator.
+            let mut uniform = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (a, b) = (uniform().max(1e-300), uniform());
+            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+        };
+        // A state at FL 300 in ISA, and its measured speeds shifted by the draws.
+        let x = [240.0, 0.0, 0.0, 9144.0, 6e4];
+        let t = isa::temperature(x[H], 0.0);
+        let base = speeds(&x, 0.0);
+        for _ in 0..flights {
+            let predicted: Vec<[f64; 2]> = (0..n)
+                .map(|_| [base[0] - 10.0 * sigma * normal(), base[1] - sigma * normal()])
+                .collect();
+            errors.add(&predicted, &vec![x; n + 1], &vec![t; n + 1]);
+        }
+        let margins = errors.margins(2.0, n);
+        // 8000 draws: the standard error of s is about 1 / sqrt(2 * 4000) of it.
+        for m in &margins {
+            assert!((m[1] / (2.0 * sigma) - 1.0).abs() < 0.05, "{m:?}");
+            assert!((m[0] / (20.0 * sigma) - 1.0).abs() < 0.05, "{m:?}");
+        }
+        // Only overspeeds count: errors that are all negative give no margin.
+        let mut slow = SpeedErrors::new(n);
+        let ahead: Vec<[f64; 2]> = (0..n).map(|_| [base[0] + 1.0, base[1] + 0.01]).collect();
+        slow.add(&ahead, &vec![x; n + 1], &vec![t; n + 1]);
+        assert!(slow.margins(2.0, 3).iter().flatten().all(|m| *m == 0.0));
+        assert!(SpeedErrors::new(n).margins(2.0, 3).iter().flatten().all(|m| *m == 0.0));
+    }
+
+    #[test]
+    fn the_predicted_spread_is_the_standard_deviation_of_the_rows_value() {
+        // A row on V and h at sample 3 (and a term on sample 4, which is not its own):
+        // c^T (P + Omega + M) c against the sample variance of c . x over draws of x with
+        // that covariance (P correlated: x = L w, L L^T = P, plus independent Omega and M).
+        let row = LinearConstraint {
+            name: "Mach <= M_MO",
+            k: 3,
+            terms: vec![
+                (Var::State { k: 3, i: V }, 1.0 / 295.0),
+                (Var::State { k: 3, i: H }, 2.0e-5),
+                (Var::State { k: 4, i: V }, 7.0),
+            ],
+            rhs: 0.0,
+        };
+        let l = [[1.2, 0.0], [30.0, 40.0]];
+        let p = faer::Mat::from_fn(NX, NX, |i, j| {
+            let at = |i: usize| match i {
+                V => Some(0),
+                H => Some(1),
+                _ => None,
+            };
+            match (at(i), at(j)) {
+                (Some(a), Some(b)) => (0..2).map(|m| l[a][m] * l[b][m]).sum(),
+                _ => {
+                    if i == j {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
+            }
+        });
+        let omega = [0.2, 0.001, 20.0, 5.0, 5.0];
+        let measurement = [1.5, 0.008, 150.0, 40.0, 20.0];
+        let spread = predicted_spread(&row, p.as_ref(), &omega, &measurement);
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut normal = || {
+            let mut uniform = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (a, b) = (uniform().max(1e-300), uniform());
+            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+        };
+        let draws = 40_000;
+        let values: Vec<f64> = (0..draws)
+            .map(|_| {
+                let (w0, w1) = (normal(), normal());
+                let v = l[0][0] * w0 + omega[V] * normal() + measurement[V] * normal();
+                let h =
+                    l[1][0] * w0 + l[1][1] * w1 + omega[H] * normal() + measurement[H] * normal();
+                v / 295.0 + 2.0e-5 * h
+            })
+            .collect();
+        let sample = (values.iter().map(|v| v * v).sum::<f64>() / draws as f64).sqrt();
+        // The standard error of a standard deviation from n draws is 1 / sqrt(2 n) of it.
+        assert!(
+            (spread / sample - 1.0).abs() < 5.0 / (2.0 * draws as f64).sqrt(),
+            "{spread} {sample}"
+        );
+    }
+
+    #[test]
+    fn the_window_pools_its_neighbours_only() {
+        let x = [240.0, 0.0, 0.0, 9144.0, 6e4];
+        let t = isa::temperature(x[H], 0.0);
+        let base = speeds(&x, 0.0);
+        // One error of 0.01 Mach at sample 10 (k = 11) of 30.
+        let predicted: Vec<[f64; 2]> =
+            (0..30).map(|k| if k == 10 { [base[0], base[1] - 0.01] } else { base }).collect();
+        let mut errors = SpeedErrors::new(30);
+        errors.add(&predicted, &vec![x; 31], &vec![t; 31]);
+        let margins = errors.margins(1.0, 2);
+        // Within two samples: 5 samples pooled, sqrt(2 * 1e-4 / 5).
+        for (k, m) in margins.iter().enumerate() {
+            let expected = if (8..=12).contains(&k) { (2.0e-4_f64 / 5.0).sqrt() } else { 0.0 };
+            assert!((m[1] - expected).abs() < 1e-12, "sample {k}: {m:?}");
+            assert!(m[0].abs() < 1e-9, "sample {k}: {m:?}");
+        }
+    }
+}
