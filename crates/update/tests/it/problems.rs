@@ -399,12 +399,7 @@ fn a_tightened_update_solves_the_program_whose_rows_have_the_lower_right_hand_si
             tightened.solve(d_hat.as_ref()).expect("valid");
             tightened.tighten(&by).expect("finite");
             let a = tightened.solve(d_hat.as_ref()).expect("valid").solution.expect("solved");
-            let b = InputUpdate::new(&lifted, lowered.clone(), &s, &su, &settings)
-                .expect("valid")
-                .solve(d_hat.as_ref())
-                .expect("valid")
-                .solution
-                .expect("solved");
+            let b = solve(&lifted, lowered.clone(), &settings, &d_hat).solution.expect("solved");
             assert!(
                 (a.objective - b.objective).abs() <= 1e-9 * b.objective,
                 "{norm:?} {formulation:?}: {} vs {}",
@@ -417,12 +412,8 @@ fn a_tightened_update_solves_the_program_whose_rows_have_the_lower_right_hand_si
             assert!(violation < 1e-6, "{norm:?} {formulation:?}: violation {violation:e}");
             // The untightened program's optimum is no higher (and for l2, whose every
             // error counts, lower: the tightening is active).
-            let untightened = InputUpdate::new(&lifted, set.clone(), &s, &su, &settings)
-                .expect("valid")
-                .solve(d_hat.as_ref())
-                .expect("valid")
-                .solution
-                .expect("solved");
+            let untightened =
+                solve(&lifted, set.clone(), &settings, &d_hat).solution.expect("solved");
             assert!(
                 untightened.objective <= a.objective * (1.0 + 1e-9),
                 "{norm:?} {formulation:?}"

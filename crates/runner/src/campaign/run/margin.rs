@@ -160,15 +160,9 @@ pub(super) fn window_samples(dt_s: f64) -> usize {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_margin_of_normal_errors_is_z_times_their_standard_deviation() {
-        // Errors N(0, sigma^2) on the Mach number and N(0, (10 sigma)^2) on the CAS, drawn by
-        // a fixed generator: the upper semi-deviation recovers sigma.
-        let (n, flights, sigma) = (40, 200, 0.004);
-        let mut errors = SpeedErrors::new(n);
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut normal = || {
-            // Box-Muller on a xorshift generator.
+    /// Standard normal draws, Box-Muller on a xorshift generator seeded by `seed` (not 0).
+    fn normal_draws(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
             let mut uniform = || {
                 state ^= state << 13;
                 state ^= state >> 7;
@@ -177,7 +171,16 @@ mod tests {
             };
             let (a, b) = (uniform().max(1e-300), uniform());
             (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-        };
+        }
+    }
+
+    #[test]
+    fn the_margin_of_normal_errors_is_z_times_their_standard_deviation() {
+        // Errors N(0, sigma^2) on the Mach number and N(0, (10 sigma)^2) on the CAS, drawn by
+        // a fixed generator: the upper semi-deviation recovers sigma.
+        let (n, flights, sigma) = (40, 200, 0.004);
+        let mut errors = SpeedErrors::new(n);
+        let mut normal = normal_draws(0x2545_f491_4f6c_dd1d);
         // A state at FL 300 in ISA, and its measured speeds shifted by the draws.
         let x = [240.0, 0.0, 0.0, 9144.0, 6e4];
         let t = isa::temperature(x[H], 0.0);
@@ -238,17 +241,7 @@ mod tests {
         let omega = [0.2, 0.001, 20.0, 5.0, 5.0];
         let measurement = [1.5, 0.008, 150.0, 40.0, 20.0];
         let spread = predicted_spread(&row, p.as_ref(), &omega, &measurement);
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut normal = || {
-            let mut uniform = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
-            let (a, b) = (uniform().max(1e-300), uniform());
-            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-        };
+        let mut normal = normal_draws(0x9e37_79b9_7f4a_7c15);
         let draws = 40_000;
         let values: Vec<f64> = (0..draws)
             .map(|_| {
