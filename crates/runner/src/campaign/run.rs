@@ -804,7 +804,8 @@ impl<'a> Learner<'a> {
                     .context("the checkpoint's state of the air's temperature")?,
                 (None, None) => {}
                 (filter, _) => bail!(
-                    "the checkpoint {} the air's temperature, which this campaign {}                      (learning.air_temperature; a damaged checkpoint?)",
+                    "the checkpoint {} the air's temperature, which this campaign {} \
+                     (learning.air_temperature; a damaged checkpoint?)",
                     if filter.is_some() { "does not learn" } else { "learns" },
                     if filter.is_some() { "learns" } else { "does not learn" },
                 ),

@@ -289,8 +289,9 @@ pub struct Learning {
     /// The standard deviations `P0`, `Omega`, `M` of the filter of the learned temperature
     /// offset, K (`learning.temperature_std_k`).
     pub temperature_std_k: [f64; 3],
-    /// `z` of the margin on `V_MO` and `M_MO`, in upper semi-deviations of the flights'
-    /// prediction errors of the speeds (`learning.speed_margin_sigma`; 0: none).
+    /// `z` of the margin on `V_MO` and `M_MO`, in standard deviations of the prediction's
+    /// error there, the Kalman filter's or the flights' measured one, whichever is larger
+    /// (`learning.speed_margin_sigma`; 0: none).
     pub speed_margin_sigma: f64,
 }
 
