@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 18] = [
+pub const SCENARIOS: [&str; 22] = [
     "default",
     "l1",
     "linf",
@@ -33,6 +33,10 @@ pub const SCENARIOS: [&str; 18] = [
     "cold-heavy",
     "realistic-weather",
     "realistic-forecast",
+    "default-reference",
+    "wind-reference",
+    "realistic-reference",
+    "cold-heavy-reference",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
