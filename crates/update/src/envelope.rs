@@ -106,7 +106,7 @@ pub fn envelope_constraints(
 /// This is how a learner that measures the air's temperature along the flights keeps the
 /// true aircraft's speed limits: `M_MO` and `V_MO` are limits on the Mach number and the
 /// calibrated airspeed, which at the same true airspeed differ with the temperature (on an
-/// ISA-15 day the Mach number is 2.6 % higher at FL 300 than the ISA model says).
+/// ISA-15 day the Mach number is 3.4 % higher at FL 300 than the ISA model says).
 ///
 /// [`InputUpdate::tighten`]: crate::InputUpdate::tighten
 ///

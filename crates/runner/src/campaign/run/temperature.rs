@@ -16,9 +16,9 @@
 //! Before a solve, the rows of the limits that read the temperature take the estimate
 //! (`ilc_update::envelope::temperature_tightening`): `M_MO` and `V_MO` then bound the Mach
 //! number and the airspeed in the air the aircraft flies in. On a day 15 K colder than the
-//! model the Mach number at the reference's top of climb is 2.6 % higher than the model's,
-//! 0.021 at `M_MO` = 0.82: the true aircraft overspeeds by that where the learner, in its
-//! model's air, is at the limit.
+//! model the Mach number at the reference's top of climb (10 km) is 3.5 % higher than the
+//! model's, 0.029 at `M_MO` = 0.82: the true aircraft overspeeds by that where the learner,
+//! in its model's air, is at the limit.
 
 use anyhow::{Context, Result};
 use faer::Col;
