@@ -225,7 +225,7 @@ pub fn run(root: &Path) -> Result<()> {
     }
     let (criteria, default) = paper_criteria(root)?;
     failures.extend(criteria);
-    failures.extend(envelope_criteria(root, default)?);
+    failures.extend(envelope_criteria(root, &default)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
     }
@@ -252,12 +252,16 @@ const ENVELOPE_TO_FLIGHT: u64 = 10;
 /// (`V_MO` + 4 kt or `M_MO` + 0.006: `monte_carlo.flights[].overspeed_warning`, counted
 /// over the seeds). `default` is the default campaign's summary, which the paper's criteria
 /// ran.
-fn envelope_criteria(root: &Path, default: Value) -> Result<Vec<String>> {
+fn envelope_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
     let mut failures = Vec::new();
     for scenario in ENVELOPE_SCENARIOS {
+        let run;
         let summary = match scenario {
-            "default" => default.clone(),
-            _ => run_seeds(root, scenario, CRITERIA_SEEDS)?,
+            "default" => default,
+            _ => {
+                run = run_seeds(root, scenario, CRITERIA_SEEDS)?;
+                &run
+            }
         };
         let flights = summary["monte_carlo"]["flights"].as_array().context("no Monte Carlo")?;
         let mut counts = Vec::new();

@@ -290,7 +290,7 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
         "temperature": state.temperature.as_ref().map(filter_json),
         "speed_errors": {
             "flights": state.speed_errors.flights,
-            "sums": state.speed_errors.sums.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "sums": bits(&state.speed_errors.sums.concat()),
         },
         "effectiveness": state.effectiveness.as_ref().map(|e| json!({
             "kappa": e.kappa.to_bits(),

@@ -132,8 +132,8 @@ const STATE_BLOCKS: [&str; 4] = ["true", "measured", "reference", "handed_refere
 
 /// `trajectories/flight_<j>.csv`: the flight's true and measured states, applied inputs, the
 /// planned reference it is judged against and the reference handed to it at its gate; the
-/// true aircraft's Mach number and CAS; the temperature it reported; and its ground track on the procedure's `route`
-/// (empty without one).
+/// true aircraft's Mach number and CAS; the temperature it reported; and its ground track on
+/// the procedure's `route` (empty without one).
 pub fn trajectory_csv(r: &Reference, f: &Trajectory, route: Option<&Route>) -> String {
     let mut out = String::from("t_s");
     for prefix in STATE_BLOCKS {

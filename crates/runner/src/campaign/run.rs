@@ -584,7 +584,7 @@ impl<'a> Learner<'a> {
         let learning = &self.config.learning;
         let z = learning.speed_margin_sigma;
         if z > 0.0 {
-            let flown = campaign.speed_errors.margins(1.0, margin::window_samples(reference.dt_s));
+            let flown = campaign.speed_errors.spreads(margin::window_samples(reference.dt_s));
             let names = margin::limit_names();
             for (by, row) in by.iter_mut().zip(constraints.rows()) {
                 let Some(i) = names.iter().position(|name| *name == row.name) else { continue };

@@ -1,7 +1,7 @@
 //! Monte Carlo statistics over independent campaigns: the mean and the 10 % and 90 %
 //! quantiles of each per-flight metric.
 
-use super::run::{AchievableFloor, CampaignResult, FlightRecord};
+use super::run::{AchievableFloor, CampaignResult, EventRecord, FlightRecord, FlightSummary};
 
 /// Mean and 10/90 % band of one metric at one flight.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -133,30 +133,25 @@ impl MonteCarlo {
         Self {
             seeds: runs.len(),
             flights: (0..flights)
-                .map(|i| FlightBands {
-                    j: i + 1,
-                    weighted_error: band(&|r| r.flights[i].summary.weighted_error),
-                    final_alt_error_m: band(&|r| r.flights[i].summary.final_alt_error_m),
-                    fuel_kg: band(&|r| r.flights[i].summary.fuel_kg),
-                    update_ms: band(&|r| r.flights[i].summary.update_ms),
-                    failed: runs.iter().filter(|r| r.flights[i].summary.failed).count(),
-                    overspeed: runs
-                        .iter()
-                        .filter(|r| {
-                            r.flights[i].summary.envelope_events.iter().any(|e| e.is_overspeed())
-                        })
-                        .count(),
-                    overspeed_warning: runs
-                        .iter()
-                        .filter(|r| {
-                            r.flights[i]
-                                .summary
-                                .envelope_events
-                                .iter()
-                                .any(|e| e.is_overspeed_warning())
-                        })
-                        .count(),
-                    achievable_floor: band(&|r| r.achievable_floor.of_flight(i + 1)),
+                .map(|i| {
+                    // The number of campaigns whose flight i satisfies `f`.
+                    let count = |f: &dyn Fn(&FlightSummary) -> bool| {
+                        runs.iter().filter(|r| f(&r.flights[i].summary)).count()
+                    };
+                    let any_event = |f: fn(&EventRecord) -> bool| {
+                        count(&|s: &FlightSummary| s.envelope_events.iter().any(f))
+                    };
+                    FlightBands {
+                        j: i + 1,
+                        weighted_error: band(&|r| r.flights[i].summary.weighted_error),
+                        final_alt_error_m: band(&|r| r.flights[i].summary.final_alt_error_m),
+                        fuel_kg: band(&|r| r.flights[i].summary.fuel_kg),
+                        update_ms: band(&|r| r.flights[i].summary.update_ms),
+                        failed: count(&|s: &FlightSummary| s.failed),
+                        overspeed: any_event(EventRecord::is_overspeed),
+                        overspeed_warning: any_event(EventRecord::is_overspeed_warning),
+                        achievable_floor: band(&|r| r.achievable_floor.of_flight(i + 1)),
+                    }
                 })
                 .collect(),
             noise_floor: band(&|r| r.noise_floor),

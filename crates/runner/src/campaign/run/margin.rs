@@ -126,9 +126,9 @@ impl SpeedErrors {
         self.flights += 1;
     }
 
-    /// The margins `z s(k)` of the CAS (m/s) and Mach rows at samples `k = 1..=N`, pooling
+    /// `s_flown(k)` of the CAS (m/s) and the Mach number at samples `k = 1..=N`, pooling
     /// `window` samples either side; zeros before any flight.
-    pub(super) fn margins(&self, z: f64, window: usize) -> Vec<[f64; 2]> {
+    pub(super) fn spreads(&self, window: usize) -> Vec<[f64; 2]> {
         let n = self.sums.len();
         (0..n)
             .map(|k| {
@@ -139,7 +139,7 @@ impl SpeedErrors {
                         return 0.0;
                     }
                     let sum: f64 = self.sums[lo..=hi].iter().map(|s| s[i]).sum();
-                    z * (2.0 * sum / count).sqrt()
+                    (2.0 * sum / count).sqrt()
                 })
             })
             .collect()
@@ -191,18 +191,18 @@ mod tests {
                 .collect();
             errors.add(&predicted, &vec![x; n + 1], &vec![t; n + 1]);
         }
-        let margins = errors.margins(2.0, n);
+        let spreads = errors.spreads(n);
         // 8000 draws: the standard error of s is about 1 / sqrt(2 * 4000) of it.
-        for m in &margins {
-            assert!((m[1] / (2.0 * sigma) - 1.0).abs() < 0.05, "{m:?}");
-            assert!((m[0] / (20.0 * sigma) - 1.0).abs() < 0.05, "{m:?}");
+        for s in &spreads {
+            assert!((s[1] / sigma - 1.0).abs() < 0.05, "{s:?}");
+            assert!((s[0] / (10.0 * sigma) - 1.0).abs() < 0.05, "{s:?}");
         }
         // Only overspeeds count: errors that are all negative give no margin.
         let mut slow = SpeedErrors::new(n);
         let ahead: Vec<[f64; 2]> = (0..n).map(|_| [base[0] + 1.0, base[1] + 0.01]).collect();
         slow.add(&ahead, &vec![x; n + 1], &vec![t; n + 1]);
-        assert!(slow.margins(2.0, 3).iter().flatten().all(|m| *m == 0.0));
-        assert!(SpeedErrors::new(n).margins(2.0, 3).iter().flatten().all(|m| *m == 0.0));
+        assert!(slow.spreads(3).iter().flatten().all(|s| *s == 0.0));
+        assert!(SpeedErrors::new(n).spreads(3).iter().flatten().all(|s| *s == 0.0));
     }
 
     #[test]
@@ -270,9 +270,9 @@ mod tests {
             (0..30).map(|k| if k == 10 { [base[0], base[1] - 0.01] } else { base }).collect();
         let mut errors = SpeedErrors::new(30);
         errors.add(&predicted, &vec![x; 31], &vec![t; 31]);
-        let margins = errors.margins(1.0, 2);
+        let spreads = errors.spreads(2);
         // Within two samples: 5 samples pooled, sqrt(2 * 1e-4 / 5).
-        for (k, m) in margins.iter().enumerate() {
+        for (k, m) in spreads.iter().enumerate() {
             let expected = if (8..=12).contains(&k) { (2.0e-4_f64 / 5.0).sqrt() } else { 0.0 };
             assert!((m[1] - expected).abs() < 1e-12, "sample {k}: {m:?}");
             assert!(m[0].abs() < 1e-9, "sample {k}: {m:?}");
