@@ -15,7 +15,6 @@
 use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors};
 use crate::output;
 use anyhow::{Context, Result, bail};
-use ilc_dynamics::vertical::NX;
 use ilc_estimation::FilterState;
 use ilc_planner::Reference;
 use serde_json::{Value, json};
@@ -24,7 +23,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-5";
+const FORMAT: &str = "ilc-campaign-checkpoint-6";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -208,6 +207,7 @@ pub fn record_json(r: &FlightSummary) -> Value {
         "max_abs": bits(&r.max_abs),
         "final_alt_error_m": r.final_alt_error_m.to_bits(),
         "fuel_kg": r.fuel_kg.to_bits(),
+        "input_variation": bits(&r.input_variation),
         "waypoint_time_errors_s": r.waypoint_time_errors_s.iter()
             .map(|(name, e)| json!([name, e.to_bits()])).collect::<Vec<_>>(),
         "update_status": r.update_status,
@@ -362,7 +362,8 @@ impl Reader<'_> {
         Ok(SpeedErrors { flights, sums })
     }
 
-    fn state(&self, v: &Value, key: &str) -> Result<[f64; NX]> {
+    /// `K` numbers (one per state, or per input), as their bits.
+    fn array<const K: usize>(&self, v: &Value, key: &str) -> Result<[f64; K]> {
         let values = self.floats(v, key)?;
         values.try_into().map_err(|_| self.bad(key))
     }
@@ -411,10 +412,11 @@ impl Reader<'_> {
         Ok(FlightSummary {
             j: usize::try_from(self.u64(&v["j"], "j")?).map_err(|_| self.bad("j"))?,
             weighted_error: self.f64(&v["weighted_error"], "weighted_error")?,
-            rms: self.state(&v["rms"], "rms")?,
-            max_abs: self.state(&v["max_abs"], "max_abs")?,
+            rms: self.array(&v["rms"], "rms")?,
+            max_abs: self.array(&v["max_abs"], "max_abs")?,
             final_alt_error_m: self.f64(&v["final_alt_error_m"], "final_alt_error_m")?,
             fuel_kg: self.f64(&v["fuel_kg"], "fuel_kg")?,
+            input_variation: self.array(&v["input_variation"], "input_variation")?,
             waypoint_time_errors_s,
             update_status: self.string(&v["update_status"], "update_status")?,
             update_iterations: u32::try_from(
@@ -551,6 +553,7 @@ mod tests {
             max_abs: [1.5, -0.0, 2.5, f64::INFINITY, 1e-300],
             final_alt_error_m: -1317.78153542,
             fuel_kg: 1077.1,
+            input_variation: [101e3 + j as f64, 0.57],
             waypoint_time_errors_s: vec![("MD051".into(), -3.25), ("RBO, \"x\"".into(), 0.5)],
             update_status: "solved".into(),
             update_iterations: 17,
@@ -623,6 +626,7 @@ mod tests {
             assert_eq!(a.weighted_error.to_bits(), b.weighted_error.to_bits());
             assert_eq!(a.stopped, b.stopped);
             assert_eq!(a.waypoint_time_errors_s, b.waypoint_time_errors_s);
+            assert_eq!(a.input_variation.map(f64::to_bits), b.input_variation.map(f64::to_bits));
             assert_eq!(
                 a.thrust_effectiveness.map(f64::to_bits),
                 b.thrust_effectiveness.map(f64::to_bits)

@@ -3,11 +3,11 @@
 
 use super::config::{self, CampaignConfig};
 use super::outdir;
-use super::run::{CampaignResult, EventRecord, FlightSummary, Trajectory};
+use super::run::{CampaignResult, EventRecord, FlightSummary, Trajectory, total_variation};
 use super::stats::MonteCarlo;
 use anyhow::{Context, Result, anyhow, bail};
 use ilc_atmosphere::speed;
-use ilc_dynamics::vertical::{H, NX, V, X};
+use ilc_dynamics::vertical::{CL, H, NU, NX, THRUST, V, X};
 use ilc_planner::Reference;
 use ilc_planner::procedure::Route;
 use serde_json::json;
@@ -21,7 +21,7 @@ const STATE_NAMES: [&str; NX] = ["tas_m_s", "gamma_rad", "x_m", "h_m", "mass_kg"
 pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
     let mut out = String::from(
         "j,weighted_error,e_w_over_noise_floor,achievable_floor,e_w_over_achievable_floor,\
-         final_alt_error_m,fuel_kg",
+         final_alt_error_m,fuel_kg,variation_thrust_n,variation_cl",
     );
     for name in STATE_NAMES {
         let _ = write!(out, ",rms_{name},max_abs_{name}");
@@ -38,13 +38,15 @@ pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
         let achievable = result.achievable_floor.of_flight(f.j);
         let _ = write!(
             out,
-            "{},{},{},{achievable},{},{},{}",
+            "{},{},{},{achievable},{},{},{},{},{}",
             f.j,
             f.weighted_error,
             f.weighted_error / result.noise_floor,
             f.weighted_error / achievable,
             f.final_alt_error_m,
-            f.fuel_kg
+            f.fuel_kg,
+            f.input_variation[THRUST],
+            f.input_variation[CL],
         );
         for i in 0..NX {
             let _ = write!(out, ",{},{}", f.rms[i], f.max_abs[i]);
@@ -262,6 +264,11 @@ pub fn read_trajectory(out: &Path, flight: &FlightSummary) -> Result<Trajectory>
     })
 }
 
+/// An input variation ([`total_variation`]) as `summary.json` gives it, by input.
+fn input_variation(variation: [f64; NU]) -> serde_json::Value {
+    json!({"thrust_n": variation[THRUST], "cl": variation[CL]})
+}
+
 /// `summary.json`: the campaign, its noise floor and reference, per flight the summary, and
 /// with a Monte Carlo run its bands (`update_ms` null without timings).
 pub fn summary_json(
@@ -285,6 +292,7 @@ pub fn summary_json(
                 "e_w_over_achievable_floor": f.weighted_error / achievable,
                 "final_alt_error_m": f.final_alt_error_m,
                 "fuel_kg": f.fuel_kg,
+                "input_variation": input_variation(f.input_variation),
                 "update_status": f.update_status,
                 "update_iterations": f.update_iterations,
                 "update_ms": if timings { json!(f.update_ms) } else { serde_json::Value::Null },
@@ -320,7 +328,12 @@ pub fn summary_json(
             "floor": super::run::mean_of(flights),
             "floor_flights": flights,
         })).collect::<Vec<_>>(),
-        "reference": {"source": config.reference.to_string(), "samples": result.reference.inputs.len(), "dt_s": result.reference.dt_s},
+        "reference": {
+            "source": config.reference.to_string(),
+            "samples": result.reference.inputs.len(),
+            "dt_s": result.reference.dt_s,
+            "input_variation": input_variation(total_variation(&result.reference.inputs)),
+        },
         "flights": flights,
     });
     if let Some(mc) = monte_carlo {
@@ -338,20 +351,22 @@ pub fn summary_json(
 /// `monte_carlo.csv`: per flight, the mean and 10/90 % band of e_w, the final altitude
 /// error and the fuel over the campaigns, the campaigns in which the flight failed, in
 /// which its true aircraft overspeeded (exceeded its own `V_MO` or `M_MO`) and in which it
-/// reached the overspeed warning (by 4 kt or 0.006), and the band of the flight's achievable
-/// floor.
+/// reached the overspeed warning (by 4 kt or 0.006), and the bands of the flight's achievable
+/// floor and of its input variations.
 pub fn monte_carlo_csv(mc: &MonteCarlo) -> String {
     let mut out = String::from(
         "j,weighted_error_mean,weighted_error_p10,weighted_error_p90,final_alt_error_m_mean,\
          final_alt_error_m_p10,final_alt_error_m_p90,fuel_kg_mean,fuel_kg_p10,fuel_kg_p90,\
          failed,overspeed,overspeed_warning,achievable_floor_mean,achievable_floor_p10,\
-         achievable_floor_p90\n",
+         achievable_floor_p90,variation_thrust_n_mean,variation_thrust_n_p10,\
+         variation_thrust_n_p90,variation_cl_mean,variation_cl_p10,variation_cl_p90\n",
     );
     for f in &mc.flights {
         let (e, a, q, g) = (f.weighted_error, f.final_alt_error_m, f.fuel_kg, f.achievable_floor);
+        let (t, c) = (f.thrust_variation_n, f.cl_variation);
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             f.j,
             e.mean,
             e.p10,
@@ -368,6 +383,12 @@ pub fn monte_carlo_csv(mc: &MonteCarlo) -> String {
             g.mean,
             g.p10,
             g.p90,
+            t.mean,
+            t.p10,
+            t.p90,
+            c.mean,
+            c.p10,
+            c.p90,
         );
     }
     out

@@ -808,6 +808,7 @@ mod tests {
             max_abs: [0.0; NX],
             final_alt_error_m: -error,
             fuel_kg: 1000.0,
+            input_variation: [100e3, 0.5],
             waypoint_time_errors_s: Vec::new(),
             update_status: "solved".into(),
             update_iterations: 10,

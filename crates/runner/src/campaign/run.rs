@@ -57,6 +57,9 @@ pub struct FlightSummary {
     pub final_alt_error_m: f64,
     /// True fuel burned, kg.
     pub fuel_kg: f64,
+    /// The total variation of each applied input over the flight ([`total_variation`]):
+    /// thrust N, `C_L` 1. NaN for a flight that failed.
+    pub input_variation: [f64; NU],
     /// Time errors at the waypoints (true minus planned time at their along-track
     /// positions), s: `(name, error)`.
     pub waypoint_time_errors_s: Vec<(String, f64)>,
@@ -143,6 +146,12 @@ impl EventRecord {
                     OVERSPEED_WARNING_MACH
                 }
     }
+}
+
+/// The total variation of each input over the samples, `sum_k |u(k+1)_i - u(k)_i|`: how
+/// much an engine and a wing must move to fly them.
+pub fn total_variation(inputs: &[[f64; NU]]) -> [f64; NU] {
+    std::array::from_fn(|i| inputs.windows(2).map(|w| (w[1][i] - w[0][i]).abs()).sum())
 }
 
 /// The trajectory of one flight: true states, measured states, applied inputs, and the
@@ -1028,6 +1037,11 @@ impl<'a> Learner<'a> {
                 f64::NAN
             },
             fuel_kg: if complete { flight.states[0][M] - flight.states[n][M] } else { f64::NAN },
+            input_variation: if complete {
+                total_variation(&flight.applied_inputs)
+            } else {
+                [f64::NAN; NU]
+            },
             waypoint_time_errors_s,
             update_status: at_gate.status,
             update_iterations: at_gate.iterations,
@@ -1100,6 +1114,13 @@ pub fn mean_of(values: &[f64]) -> f64 {
 mod tests {
     use super::*;
     use std::path::Path;
+
+    #[test]
+    fn the_total_variation_sums_each_inputs_absolute_steps() {
+        let inputs = [[0.0, 0.5], [2.0, 0.25], [1.0, 0.75], [1.0, 0.75]];
+        assert_eq!(total_variation(&inputs), [3.0, 0.75]);
+        assert_eq!(total_variation(&inputs[..1]), [0.0, 0.0]);
+    }
 
     #[test]
     fn the_truth_effects_reach_the_true_aircraft_and_not_the_noise_floors() {

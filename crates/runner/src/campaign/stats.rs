@@ -1,6 +1,8 @@
 //! Monte Carlo statistics over independent campaigns: the mean and the 10 % and 90 %
 //! quantiles of each per-flight metric.
 
+use ilc_dynamics::vertical::{CL, THRUST};
+
 use super::run::{AchievableFloor, CampaignResult, EventRecord, FlightRecord, FlightSummary};
 
 /// Mean and 10/90 % band of one metric at one flight.
@@ -49,6 +51,11 @@ pub struct FlightBands {
     pub final_alt_error_m: Band,
     /// Fuel, kg.
     pub fuel_kg: Band,
+    /// The applied thrust's total variation, N
+    /// ([`crate::campaign::run::total_variation`]).
+    pub thrust_variation_n: Band,
+    /// The applied lift coefficient's total variation.
+    pub cl_variation: Band,
     /// Update time, ms.
     pub update_ms: Band,
     /// The campaigns in which this flight failed (stopped early): the bands leave them out,
@@ -146,6 +153,8 @@ impl MonteCarlo {
                         weighted_error: band(&|r| r.flights[i].summary.weighted_error),
                         final_alt_error_m: band(&|r| r.flights[i].summary.final_alt_error_m),
                         fuel_kg: band(&|r| r.flights[i].summary.fuel_kg),
+                        thrust_variation_n: band(&|r| r.flights[i].summary.input_variation[THRUST]),
+                        cl_variation: band(&|r| r.flights[i].summary.input_variation[CL]),
                         update_ms: band(&|r| r.flights[i].summary.update_ms),
                         failed: count(&|s: &FlightSummary| s.failed),
                         overspeed: any_event(EventRecord::is_overspeed),
@@ -203,6 +212,7 @@ mod tests {
                 max_abs: [0.0; 5],
                 final_alt_error_m: 0.0,
                 fuel_kg: 0.0,
+                input_variation: [0.0; 2],
                 waypoint_time_errors_s: Vec::new(),
                 update_status: "solved".into(),
                 update_iterations: 1,

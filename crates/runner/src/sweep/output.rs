@@ -230,6 +230,8 @@ mod tests {
                     weighted_error: band(e),
                     final_alt_error_m: band(0.0),
                     fuel_kg: band(1000.0),
+                    thrust_variation_n: band(100e3),
+                    cl_variation: band(0.5),
                     update_ms: band(1.0),
                     failed: 0,
                     overspeed: 0,

@@ -516,6 +516,7 @@ mod tests {
             max_abs: [0.0; 5],
             final_alt_error_m: 0.0,
             fuel_kg: 1000.0,
+            input_variation: [100e3, 0.5],
             waypoint_time_errors_s: Vec::new(),
             update_status: "none".into(),
             update_iterations: 0,

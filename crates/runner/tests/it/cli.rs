@@ -428,6 +428,27 @@ fn campaign_learns_and_writes_its_outputs_and_keeps_them_unless_forced() {
     let (header, rows) = trajectory_table(&out_dir.join("trajectories/flight_1.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
     assert!(rows.iter().all(|r| r[col("handed_reference_h_m")] == r[col("reference_h_m")]));
+    // The input variations are those of the trajectory files' inputs: the applied ones per
+    // flight, the planned ones of the reference (the last row has no input).
+    let variation = |rows: &[Vec<f64>], c: usize| -> f64 {
+        rows[..rows.len() - 1].windows(2).map(|w| (w[1][c] - w[0][c]).abs()).sum()
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    let planned = &summary["reference"]["input_variation"];
+    for (column, key) in [("reference_thrust_n", "thrust_n"), ("reference_cl", "cl")] {
+        let expected = variation(&rows, col(column));
+        assert!(close(planned[key].as_f64().expect(key), expected), "{key}: {planned}");
+    }
+    for f in flights {
+        let j = f["j"].as_u64().expect("j");
+        let (header, rows) =
+            trajectory_table(&out_dir.join(format!("trajectories/flight_{j}.csv")));
+        let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+        for (column, key) in [("thrust_n", "thrust_n"), ("cl", "cl")] {
+            let got = f["input_variation"][key].as_f64().expect(key);
+            assert!(close(got, variation(&rows, col(column))), "flight {j} {key}: {got}");
+        }
+    }
     for j in 1..=4 {
         assert!(out_dir.join(format!("trajectories/flight_{j}.csv")).exists());
     }
