@@ -69,11 +69,13 @@ mod covariance;
 mod filter;
 mod measurement;
 mod settings;
+mod smoother;
 
 pub use covariance::Covariance;
 pub use filter::{FilterState, KalmanFilter};
 pub use measurement::{disturbance_measurement, input_free_measurement};
 pub use settings::{DenseKalmanSettings, KalmanSettings, OmegaSchedule};
+pub use smoother::MeasurementSmoother;
 
 use thiserror::Error;
 

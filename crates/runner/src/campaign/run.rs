@@ -15,7 +15,8 @@ use ilc_dynamics::vertical::{H, M, NU, NX, THRUST, X};
 use ilc_dynamics::{Discretization, ModelParameters, OutputSelection, VerticalModel};
 use ilc_envelope::EnvelopeSettings;
 use ilc_estimation::{
-    Covariance, KalmanFilter, KalmanSettings, disturbance_measurement, input_free_measurement,
+    Covariance, KalmanFilter, KalmanSettings, MeasurementSmoother, disturbance_measurement,
+    input_free_measurement,
 };
 use ilc_lifted::{LiftedSystem, Scaling, closed_loop};
 use ilc_planner::Reference;
@@ -296,6 +297,9 @@ pub struct Learner<'a> {
     input_cost: Scaling,
     constraints: ilc_update::ConstraintSet,
     kalman_settings: KalmanSettings,
+    /// The smoother of each flight's measurement before the Kalman update
+    /// (`learning.measurement_cutoff_s`), or none.
+    smoother: Option<MeasurementSmoother>,
     truth: Simulator,
     nominal_truth: Simulator,
     /// The planned states `x*(1..=N)`, lifted.
@@ -455,6 +459,18 @@ impl<'a> Learner<'a> {
             .iter()
             .map(|(_, s)| passing_time(&reference.states, reference.dt_s, *s))
             .collect();
+        let cutoff_s = config.learning.measurement_cutoff_s;
+        let smoother = (cutoff_s > 0.0)
+            .then(|| {
+                MeasurementSmoother::new(n, NX, cutoff_s / reference.dt_s).with_context(|| {
+                    format!(
+                        "learning.measurement_cutoff_s = {cutoff_s}: expected 0 (no smoothing) \
+                         or a period above two samples of the reference ({} s)",
+                        2.0 * reference.dt_s
+                    )
+                })
+            })
+            .transpose()?;
         Ok(Self {
             config,
             waypoints,
@@ -469,6 +485,7 @@ impl<'a> Learner<'a> {
             input_cost,
             constraints,
             kalman_settings,
+            smoother,
             truth,
             nominal_truth,
             x_desired,
@@ -940,11 +957,15 @@ impl<'a> Learner<'a> {
             };
             let u = applied.as_ref().unwrap_or(&campaign.decision).as_ref();
             let measure = |lifted: &LiftedSystem| -> Result<Col<f64>> {
-                Ok(match self.config.learning.initial_deviation {
+                let z = match self.config.learning.initial_deviation {
                     InitialDeviation::Ignored => input_free_measurement(lifted, u, y.as_ref())?,
                     InitialDeviation::Measured => {
                         disturbance_measurement(lifted, x0.as_ref(), u, y.as_ref())?
                     }
+                };
+                Ok(match &self.smoother {
+                    Some(smoother) => smoother.smooth(z.as_ref()),
+                    None => z,
                 })
             };
             if let Some((state, model)) = &mut campaign.identified {

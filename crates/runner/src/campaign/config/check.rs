@@ -929,7 +929,15 @@ impl Checker<'_> {
             finite_nonnegative,
             "a finite number >= 0",
         )?;
+        let measurement_cutoff_s = self.number(
+            &l.measurement_cutoff_s,
+            "learning.measurement_cutoff_s",
+            DEFAULT_MEASUREMENT_CUTOFF_S,
+            finite_nonnegative,
+            "a finite period >= 0 s (0: no smoothing)",
+        )?;
         Ok(Learning {
+            measurement_cutoff_s,
             air_temperature,
             temperature_std_k,
             speed_margin_sigma,

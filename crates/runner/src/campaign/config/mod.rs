@@ -293,6 +293,10 @@ pub struct Learning {
     /// error there, the Kalman filter's or the flights' measured one, whichever is larger
     /// (`learning.speed_margin_sigma`; 0: none).
     pub speed_margin_sigma: f64,
+    /// The cutoff period of the Whittaker-Henderson smoother each flight's measurement
+    /// passes before the Kalman update, s (`learning.measurement_cutoff_s`; 0: none;
+    /// [`ilc_estimation::MeasurementSmoother`]).
+    pub measurement_cutoff_s: f64,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.
