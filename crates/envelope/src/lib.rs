@@ -53,4 +53,4 @@ mod limit;
 mod settings;
 
 pub use limit::{KEYS, Limit, limit_values, limits};
-pub use settings::EnvelopeSettings;
+pub use settings::{EnvelopeSettings, LIFT_COEFFICIENT_RATE_PER_S, THRUST_RATE_PER_S};

@@ -136,6 +136,9 @@ pub(crate) enum Element {
     Waypoint { index: usize },
     /// The free segment's minimum length (one inequality row).
     FinalLength,
+    /// The input rates between a point and the next, `|u(p+1) - u(p)| <= r (t(p+1) - t(p))`
+    /// (two inequality rows per input with a rate limit).
+    InputRate { point: usize },
 }
 
 /// The program: mesh, elements, variable layout.
@@ -143,6 +146,9 @@ pub(crate) struct Nlp<'a> {
     pub problem: &'a ClimbProblem,
     pub mesh: Mesh,
     pub limits: Vec<Limit>,
+    /// The input-rate limits in SI, from the initial state
+    /// ([`ilc_envelope::EnvelopeSettings::input_rates`]).
+    pub rates: [Option<f64>; vertical::NU],
     pub elements: Vec<Element>,
     /// Number of variables: `NP` per point and the final length.
     pub n_vars: usize,
@@ -160,8 +166,14 @@ impl<'a> Nlp<'a> {
         elements.extend((0..mesh.intervals()).map(|interval| Element::Defect { interval }));
         elements.extend((0..mesh.points()).map(|point| Element::Path { point }));
         elements.extend((0..problem.waypoints.len()).map(|index| Element::Waypoint { index }));
+        let start = &problem.initial;
+        let x0 = [start.tas_m_s, start.gamma_rad, start.along_track_m, start.alt_m, start.mass_kg];
+        let rates = problem.envelope.input_rates(&problem.model, &x0);
+        if rates.iter().any(Option::is_some) {
+            elements.extend((0..mesh.points() - 1).map(|point| Element::InputRate { point }));
+        }
         let n_vars = mesh.points() * NP + 1;
-        Self { problem, mesh, limits, elements, n_vars }
+        Self { problem, mesh, limits, rates, elements, n_vars }
     }
 
     pub fn length_var(&self) -> usize {
@@ -195,6 +207,7 @@ impl<'a> Nlp<'a> {
             }
             Element::Waypoint { index } => point(self.mesh.waypoint_points[index]).collect(),
             Element::FinalLength => vec![self.length_var()],
+            Element::InputRate { point: p } => (p..=p + 1).flat_map(point).collect(),
         }
     }
 
@@ -217,6 +230,7 @@ impl<'a> Nlp<'a> {
                     + usize::from(w.max_cas_m_s.is_some())
             }
             Element::FinalLength => 1,
+            Element::InputRate { .. } => 2 * self.rates.iter().flatten().count(),
         }
     }
 
@@ -305,6 +319,21 @@ impl<'a> Nlp<'a> {
                 rows
             }
             Element::FinalLength => vec![-v[0] + MIN_FINAL_LENGTH_M / LENGTH_SCALE],
+            Element::InputRate { .. } => {
+                let (a, b) = (&v[..NP], &v[NP..2 * NP]);
+                let elapsed = (b[IT] - a[IT]) * POINT_SCALE[IT];
+                let mut rows = Vec::new();
+                for (j, rate) in
+                    [(ITHRUST, self.rates[vertical::THRUST]), (ICL, self.rates[vertical::CL])]
+                {
+                    let Some(rate) = rate else { continue };
+                    let step = (b[j] - a[j]) * POINT_SCALE[j];
+                    for sign in [1.0, -1.0] {
+                        rows.push((step * sign - elapsed * rate) / POINT_SCALE[j]);
+                    }
+                }
+                rows
+            }
         }
     }
 

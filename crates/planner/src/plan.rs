@@ -355,7 +355,9 @@ impl Plan {
     /// The reference on a grid of `dt_s` over the climb's duration: the planned inputs at each
     /// sample, corrected by a proportional law on speed and path angle towards the planned
     /// states (gains 0.05/s and 0.2/s) so that the open-loop drift of the re-integration stays
-    /// small, and held over each step of the RK4 step map. The recorded inputs are the ones
+    /// small, each step no faster than the envelope's input rates
+    /// ([`EnvelopeSettings::input_rates`]), and held over each step of the RK4 step map.
+    /// The recorded inputs are the ones
     /// flown, so `x*(k+1) = Phi(x*(k), u*(k))` holds exactly. Returns the reference and how
     /// it compares with the plan.
     pub fn reference(&self, dt_s: f64) -> Result<(Reference, ReferenceCheck), PlannerError> {
@@ -383,10 +385,11 @@ impl Plan {
         let mut x =
             [start.tas_m_s, start.gamma_rad, start.along_track_m, start.alt_m, start.mass_kg];
         let mut states = vec![x];
-        let mut inputs = Vec::with_capacity(n);
+        let mut inputs: Vec<[f64; vertical::NU]> = Vec::with_capacity(n);
         let (mut max_alt_gap_m, mut max_tas_gap_m_s) = (0.0_f64, 0.0_f64);
         let mut worst_limit = ("none", f64::NEG_INFINITY);
         let envelope: &EnvelopeSettings = &self.problem.envelope;
+        let rates = envelope.input_rates(model, &x);
         use ilc_dynamics::Dynamics;
         for k in 0..n {
             let t = k as f64 * dt_s;
@@ -411,7 +414,17 @@ impl Plan {
                 let normal = v * d[vertical::GAMMA];
                 cl -= (normal - normal.clamp(-a_n, a_n)) * m / q_s;
             }
-            let u = [thrust, cl];
+            let mut u = [thrust, cl];
+            // The input rates, last: the plan keeps them between its points, and the
+            // corrections above must not step faster than the learner's rows allow.
+            if let Some(previous) = inputs.last() {
+                for (i, rate) in rates.iter().enumerate() {
+                    if let Some(rate) = rate {
+                        let step = rate * dt_s;
+                        u[i] = u[i].clamp(previous[i] - step, previous[i] + step);
+                    }
+                }
+            }
             for (name, g) in limit_values(model, envelope, &x, &u, t) {
                 if g > worst_limit.1 {
                     worst_limit = (name, g);

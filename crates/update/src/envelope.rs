@@ -87,9 +87,10 @@ pub fn envelope_constraints(
             set.push(LinearConstraint { name: limit.name(), k, terms, rhs: -g })?;
         }
     }
-    if settings.input_rate_per_s.iter().any(Option::is_some) {
+    let rates = settings.input_rates(model, &states[0]);
+    if rates.iter().any(Option::is_some) {
         let reference: Vec<Vec<f64>> = inputs.iter().map(|u| u.to_vec()).collect();
-        set.input_rate_limits(&reference, dt_s, &settings.input_rate_per_s)?;
+        set.input_rate_limits(&reference, dt_s, &rates)?;
     }
     Ok(set)
 }

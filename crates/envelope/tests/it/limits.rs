@@ -178,3 +178,28 @@ fn each_setting_switches_its_limits() {
     assert!((values[1].1 - (u[0] - 0.9 * t_max)).abs() <= 1e-9 * t_max);
     assert_eq!(values[0].1, model.aircraft.thrust_idle(x[3], x[0], 0.0) - u[0]);
 }
+
+#[test]
+fn the_input_rates_are_the_fractions_of_the_starts_maximum_climb_thrust_and_the_lift_rate() {
+    let model = VerticalModel::new(
+        ilc_bada::bundled::open_a320().expect("bundled"),
+        ilc_dynamics::ModelParameters::nominal(),
+    );
+    let start = [118.6, 0.06, 5500.0, 1000.0, 65_000.0];
+    let rates = EnvelopeSettings::default().input_rates(&model, &start);
+    // BADA's maximum climb thrust of a jet in ISA (manual Eq. 3.7-1), from the OPF here.
+    let [c1, c2, c3, _, _] = model.aircraft.opf.thrust.ctc;
+    let hp_ft = 1000.0 / 0.3048;
+    let max_climb = c1 * (1.0 - hp_ft / c2 + c3 * hp_ft * hp_ft);
+    let thrust = rates[0].expect("a thrust rate");
+    assert!((thrust - 0.16 * max_climb).abs() < 1e-9 * max_climb, "{thrust}");
+    // About 23 kN/s for the open A320's two engines at 1000 m.
+    assert!((22e3..24e3).contains(&thrust), "{thrust}");
+    assert_eq!(rates[1], Some(0.25));
+    let none = EnvelopeSettings {
+        thrust_rate_per_s: None,
+        lift_coefficient_rate_per_s: None,
+        ..EnvelopeSettings::default()
+    };
+    assert_eq!(none.input_rates(&model, &start), [None, None]);
+}

@@ -200,6 +200,34 @@ fn a_thrust_margin_keeps_every_planned_thrust_below_its_fraction() {
     assert!(margin.time_s > full.time_s && margin.fuel_kg > full.fuel_kg);
 }
 
+/// A thrust rate tight enough to bind (the default plan's thrust changes by up to 880 N/s):
+/// 0.002 of the start's maximum climb thrust per second, about 270 N/s.
+#[test]
+fn a_thrust_rate_holds_between_every_two_points_and_every_two_samples_of_the_reference() {
+    let rate_fraction = 0.002;
+    let mut p = problem();
+    p.envelope.thrust_rate_per_s = Some(rate_fraction);
+    let limited = solve(p, 60);
+    let free = solve(problem(), 60);
+    // The limit in N/s, from the OPF's coefficients at the start (calm ISA, 1000 m).
+    let rate = rate_fraction * max_climb_thrust(&limited.problem().model, 1000.0);
+    let steepest = |plan: &Plan| {
+        plan.points
+            .windows(2)
+            .map(|w| (w[1].thrust_n - w[0].thrust_n).abs() / (w[1].time_s - w[0].time_s))
+            .fold(0.0_f64, f64::max)
+    };
+    assert!(steepest(&free) > 2.0 * rate, "the free plan's {} N/s", steepest(&free));
+    assert!(steepest(&limited) <= rate * (1.0 + 1e-6), "{} N/s above {rate}", steepest(&limited));
+    let (reference, _) = limited.reference(2.0).expect("reference");
+    for (k, w) in reference.inputs.windows(2).enumerate() {
+        let step = (w[1][0] - w[0][0]).abs();
+        assert!(step <= rate * 2.0 * (1.0 + 1e-9), "sample {k}: {step} N in 2 s");
+    }
+    // A constraint that binds costs fuel.
+    assert!(limited.fuel_kg > free.fuel_kg);
+}
+
 #[test]
 fn the_schedule_reference_flies_the_apf_schedule_to_cruise_with_the_step_map() {
     let mut p = problem();

@@ -271,6 +271,42 @@ fn the_reference_climb_lies_inside_its_envelope() {
     );
 }
 
+/// The default rate rows bound the total input's step over each sample: a deviation that
+/// steps the thrust (then `C_L`) by the rest of the allowed step at one sample meets them,
+/// one that steps 1 % further does not. The allowed step is the rate of
+/// `EnvelopeSettings::input_rates`, recomputed here: 16 % of BADA's maximum climb thrust at
+/// the start per second, and 0.25 per second.
+#[test]
+fn the_rate_rows_bound_each_step_of_the_total_input() {
+    let n = 60;
+    let climb = climb(n);
+    let set = rows(&climb).expect("ok");
+    let mut rates = ConstraintSet::new(n, NX, NU);
+    for row in set.rows().iter().filter(|r| r.name.starts_with("input rate")) {
+        rates.push(row.clone()).expect("a valid row");
+    }
+    assert_eq!(rates.rows().len(), 2 * NU * (n - 1));
+    let (start, ac) = (climb.states[0], &climb.model.aircraft);
+    let dev = climb.model.params.isa_dev_at(start[2], start[3]);
+    let allowed = [0.16 * ac.thrust_max_climb(start[3], start[0], dev) * DT_S, 0.25 * DT_S];
+    let k = 30;
+    for i in 0..NU {
+        let planned = climb.inputs[k + 1][i] - climb.inputs[k][i];
+        for (factor, holds) in [(0.99, true), (1.01, false)] {
+            // u~(k+1) - u~(k) such that the total step is `factor` times the allowed one.
+            let mut u = vec![0.0; n * NU];
+            for later in k + 1..n {
+                u[later * NU + i] = factor * allowed[i] - planned;
+            }
+            let (violation, worst) = rates.max_violation(&u, &vec![0.0; n * NX], &[0.0; NX]);
+            assert_eq!(violation <= 1e-9, holds, "input {i} x{factor}: {violation}");
+            if !holds {
+                assert_eq!(worst.map(|r| rates.rows()[r].k), Some(k), "input {i}");
+            }
+        }
+    }
+}
+
 #[test]
 fn a_reference_outside_the_model_domain_is_an_error() {
     let mut climb = climb(20);
