@@ -226,12 +226,15 @@ pub fn run(root: &Path) -> Result<()> {
     let (criteria, default) = paper_criteria(root)?;
     failures.extend(criteria);
     failures.extend(envelope_criteria(root, &default)?);
+    failures.extend(input_criteria(root, &default)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
     }
     eprintln!(
         "regress: every curve within its band, the default campaign meets its criteria, and \
-         no true aircraft reaches the overspeed warning from flight {ENVELOPE_FROM_FLIGHT}"
+         no true aircraft reaches the overspeed warning from flight {ENVELOPE_FROM_FLIGHT}, \
+         and in reference mode the thrust varies no more than the flyable-inputs target \
+         allows"
     );
     Ok(())
 }
@@ -286,6 +289,46 @@ fn envelope_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
     }
     Ok(failures)
 }
+
+/// The flyable-inputs target of the learning issue in reference mode, on the thrust's total
+/// variation (`monte_carlo.flights[].thrust_variation_n`, the mean over the criteria's seeds):
+/// at flight 10 at most 1.5 times flight 1's, where the controller flies alone, on the
+/// default campaign's reference-mode version (which smooths its measurements,
+/// `learning.measurement_cutoff_s`). The feedforward target (at most twice the planned
+/// thrust's variation) is reported for the default campaign, not checked: its learner is
+/// the paper's, without the smoother, and its thrust varies about 28 times as much as the
+/// plan's (`docs/campaigns.md`, *Flyable inputs*).
+fn input_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
+    let mut failures = Vec::new();
+    let variation = |summary: &Value, j: usize| -> Result<f64> {
+        summary["monte_carlo"]["flights"][j - 1]["thrust_variation_n"]["mean"]
+            .as_f64()
+            .with_context(|| format!("no mean thrust variation of flight {j}"))
+    };
+    let planned = default["reference"]["input_variation"]["thrust_n"]
+        .as_f64()
+        .context("no planned thrust variation")?;
+    let feedforward = variation(default, INPUT_FLIGHT)? / planned;
+    let reference = run_seeds(root, "default-reference", CRITERIA_SEEDS)?;
+    let closed = variation(&reference, INPUT_FLIGHT)? / variation(&reference, 1)?;
+    println!(
+        "inputs: flight {INPUT_FLIGHT}'s thrust variation over {CRITERIA_SEEDS} seeds: \
+         default-reference {closed:.2} times flight 1's (at most {INPUT_REFERENCE_FACTOR}); \
+         reported: default {feedforward:.2} times the plan's"
+    );
+    if closed > INPUT_REFERENCE_FACTOR {
+        failures.push(format!(
+            "inputs: default-reference: flight {INPUT_FLIGHT}'s thrust varies {closed:.2} times \
+             as much as flight 1's"
+        ));
+    }
+    Ok(failures)
+}
+
+/// The flight whose inputs [`input_criteria`] checks.
+const INPUT_FLIGHT: usize = 10;
+/// The most its thrust may vary in reference mode, in flight 1's.
+const INPUT_REFERENCE_FACTOR: f64 = 1.5;
 
 /// Seeds of the criteria's Monte Carlo (the README's figures come from the same run).
 pub const CRITERIA_SEEDS: usize = 8;
