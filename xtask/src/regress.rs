@@ -225,47 +225,36 @@ pub fn run(root: &Path) -> Result<()> {
     }
     let (criteria, default) = paper_criteria(root)?;
     failures.extend(criteria);
-    failures.extend(envelope_criteria(root, &default)?);
-    failures.extend(input_criteria(root, &default)?);
+    let cold = run_seeds(root, "cold-heavy", CRITERIA_SEEDS)?;
+    failures.extend(envelope_criteria(&[("default", &default), ("cold-heavy", &cold)])?);
+    failures.extend(input_criteria(root, &default, &cold)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
     }
     eprintln!(
         "regress: every curve within its band, the default campaign meets its criteria, and \
          no true aircraft reaches the overspeed warning from flight {ENVELOPE_FROM_FLIGHT}, \
-         and in reference mode the thrust varies no more than the flyable-inputs target \
-         allows"
+         and the thrust varies no more than the flyable-inputs target allows"
     );
     Ok(())
 }
 
-/// The scenarios whose true aircraft must keep below the overspeed warning: the default
-/// campaign and the aircraft whose learner met its speed limits only by overspeeding (a cold
-/// day, in air whose Mach number the model's ISA puts lower). `realistic-forecast.toml`,
-/// whose speed at the level-off the learner predicts worst, does not meet it yet (one of its
-/// 64 flights 3-10 over 8 seeds, `docs/campaigns.md`), and is not checked.
-const ENVELOPE_SCENARIOS: [&str; 2] = ["default", "cold-heavy"];
+/// The scenarios whose true aircraft must keep below the overspeed warning (the criteria's
+/// Monte Carlo of each): the default campaign and the aircraft whose learner met its speed
+/// limits only by overspeeding (a cold day, in air whose Mach number the model's ISA puts
+/// lower). `realistic-forecast.toml`, whose speed at the level-off the learner predicts
+/// worst, does not meet it (`docs/campaigns.md`), and is not checked.
 /// The flights from which they must: the learning issue's envelope target.
 const ENVELOPE_FROM_FLIGHT: u64 = 3;
 /// ... to which.
 const ENVELOPE_TO_FLIGHT: u64 = 10;
 
-/// The envelope criterion of the learning issue: over the criteria's Monte Carlo of each of
-/// [`ENVELOPE_SCENARIOS`], no true aircraft of flights 3-10 reaches the overspeed warning
-/// (`V_MO` + 4 kt or `M_MO` + 0.006: `monte_carlo.flights[].overspeed_warning`, counted
-/// over the seeds). `default` is the default campaign's summary, which the paper's criteria
-/// ran.
-fn envelope_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
+/// The envelope criterion of the learning issue: over the criteria's Monte Carlo of each
+/// scenario, no true aircraft of flights 3-10 reaches the overspeed warning (`V_MO` + 4 kt
+/// or `M_MO` + 0.006: `monte_carlo.flights[].overspeed_warning`, counted over the seeds).
+fn envelope_criteria(summaries: &[(&str, &Value)]) -> Result<Vec<String>> {
     let mut failures = Vec::new();
-    for scenario in ENVELOPE_SCENARIOS {
-        let run;
-        let summary = match scenario {
-            "default" => default,
-            _ => {
-                run = run_seeds(root, scenario, CRITERIA_SEEDS)?;
-                &run
-            }
-        };
+    for &(scenario, summary) in summaries {
         let flights = summary["monte_carlo"]["flights"].as_array().context("no Monte Carlo")?;
         let mut counts = Vec::new();
         for flight in flights {
@@ -290,32 +279,44 @@ fn envelope_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
     Ok(failures)
 }
 
-/// The flyable-inputs target of the learning issue in reference mode, on the thrust's total
-/// variation (`monte_carlo.flights[].thrust_variation_n`, the mean over the criteria's seeds):
-/// at flight 10 at most 1.5 times flight 1's, where the controller flies alone, on the
-/// default campaign's reference-mode version (which smooths its measurements,
-/// `learning.measurement_cutoff_s`). The feedforward target (at most twice the planned
-/// thrust's variation) is reported for the default campaign, not checked: its learner is
-/// the paper's, without the smoother, and its thrust varies about 28 times as much as the
-/// plan's (`docs/campaigns.md`, *Flyable inputs*).
-fn input_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
+/// The flyable-inputs target of the learning issue, on the thrust's total variation
+/// (`monte_carlo.flights[].thrust_variation_n`, the mean over the criteria's seeds) at
+/// flight 10: in feedforward at most twice the planned input's (`reference.input_variation`),
+/// checked on cold-heavy; in reference mode at most 1.5 times flight 1's, where the
+/// controller flies alone, checked on default-reference. Both smooth their measurements
+/// (`learning.measurement_cutoff_s`, 20 s by default). The default campaign keeps the
+/// paper's learner, without the smoother, and its ratio (about 28) is reported, not checked;
+/// so are the scenarios whose thrust varies more than twice the plan's with the smoother
+/// (the realistic ones need 2.2 times without any noise; `docs/campaigns.md`, *Flyable
+/// inputs*).
+fn input_criteria(root: &Path, default: &Value, cold: &Value) -> Result<Vec<String>> {
     let mut failures = Vec::new();
     let variation = |summary: &Value, j: usize| -> Result<f64> {
         summary["monte_carlo"]["flights"][j - 1]["thrust_variation_n"]["mean"]
             .as_f64()
             .with_context(|| format!("no mean thrust variation of flight {j}"))
     };
-    let planned = default["reference"]["input_variation"]["thrust_n"]
-        .as_f64()
-        .context("no planned thrust variation")?;
-    let feedforward = variation(default, INPUT_FLIGHT)? / planned;
+    let planned = |summary: &Value| -> Result<f64> {
+        summary["reference"]["input_variation"]["thrust_n"]
+            .as_f64()
+            .context("no planned thrust variation")
+    };
+    let paper = variation(default, INPUT_FLIGHT)? / planned(default)?;
+    let feedforward = variation(cold, INPUT_FLIGHT)? / planned(cold)?;
     let reference = run_seeds(root, "default-reference", CRITERIA_SEEDS)?;
     let closed = variation(&reference, INPUT_FLIGHT)? / variation(&reference, 1)?;
     println!(
         "inputs: flight {INPUT_FLIGHT}'s thrust variation over {CRITERIA_SEEDS} seeds: \
+         cold-heavy {feedforward:.2} times the plan's (at most {INPUT_FEEDFORWARD_FACTOR}), \
          default-reference {closed:.2} times flight 1's (at most {INPUT_REFERENCE_FACTOR}); \
-         reported: default {feedforward:.2} times the plan's"
+         reported: default (the paper's learner) {paper:.2} times the plan's"
     );
+    if feedforward > INPUT_FEEDFORWARD_FACTOR {
+        failures.push(format!(
+            "inputs: cold-heavy: flight {INPUT_FLIGHT}'s thrust varies {feedforward:.2} times as \
+             much as the plan's"
+        ));
+    }
     if closed > INPUT_REFERENCE_FACTOR {
         failures.push(format!(
             "inputs: default-reference: flight {INPUT_FLIGHT}'s thrust varies {closed:.2} times \
@@ -327,7 +328,9 @@ fn input_criteria(root: &Path, default: &Value) -> Result<Vec<String>> {
 
 /// The flight whose inputs [`input_criteria`] checks.
 const INPUT_FLIGHT: usize = 10;
-/// The most its thrust may vary in reference mode, in flight 1's.
+/// The most its thrust may vary in feedforward, in the planned thrust's variation.
+const INPUT_FEEDFORWARD_FACTOR: f64 = 2.0;
+/// ... and in reference mode, in flight 1's.
 const INPUT_REFERENCE_FACTOR: f64 = 1.5;
 
 /// Seeds of the criteria's Monte Carlo (the README's figures come from the same run).

@@ -932,9 +932,7 @@ impl Checker<'_> {
         let measurement_cutoff_s = self.number(
             &l.measurement_cutoff_s,
             "learning.measurement_cutoff_s",
-            // Off: the paper's learner. Its measured trade (smooth inputs for some e_w in
-            // feedforward) is in docs/campaigns.md, *Flyable inputs*.
-            0.0,
+            DEFAULT_MEASUREMENT_CUTOFF_S,
             finite_nonnegative,
             "a finite period >= 0 s (0: no smoothing)",
         )?;

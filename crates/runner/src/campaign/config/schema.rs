@@ -177,6 +177,11 @@ pub(super) const DEFAULT_TEMPERATURE_STD_K: [f64; 3] = [10.0, 0.1, 1.0];
 /// error exceeds it with the one-sided probability 2.3 % (the measured trade of 1, 2 and 3 is
 /// in `docs/campaigns.md`, *Learning at the limits*).
 pub(super) const DEFAULT_SPEED_MARGIN_SIGMA: f64 = 2.0;
+/// The cutoff period of the measurement's smoother, s: the longest that leaves the learning
+/// without noise as it was (the default campaign's flight 10 without noise: 9.18 unsmoothed,
+/// 9.20 at 20 s, 10.03 at 40 s), while the sensors' noise is white from sample to sample;
+/// the measurements are in `docs/campaigns.md`, *Flyable inputs*.
+pub(super) const DEFAULT_MEASUREMENT_CUTOFF_S: f64 = 20.0;
 /// Noise-floor flights when `noise_floor.flights` is absent.
 pub(super) const DEFAULT_NOISE_FLOOR_FLIGHTS: usize = 5;
 
