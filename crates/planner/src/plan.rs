@@ -123,6 +123,25 @@ pub struct Plan {
     problem: ClimbProblem,
 }
 
+/// `u` with each input's step from `previous` held to its rate (`rates` in SI, from
+/// [`EnvelopeSettings::input_rates`]) over `dt_s`: what a reference's sampled inputs keep,
+/// so that the learner's rate rows admit `u~ = 0`.
+pub(crate) fn within_rates(
+    mut u: [f64; vertical::NU],
+    previous: Option<&[f64; vertical::NU]>,
+    rates: &[Option<f64>; vertical::NU],
+    dt_s: f64,
+) -> [f64; vertical::NU] {
+    if let Some(previous) = previous {
+        for (i, rate) in rates.iter().enumerate() {
+            if let Some(rate) = rate {
+                u[i] = u[i].clamp(previous[i] - rate * dt_s, previous[i] + rate * dt_s);
+            }
+        }
+    }
+    u
+}
+
 /// Linear interpolation of `ys` over increasing `xs` at `x` (clamped at the ends).
 fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let last = xs.len() - 1;
@@ -414,17 +433,9 @@ impl Plan {
                 let normal = v * d[vertical::GAMMA];
                 cl -= (normal - normal.clamp(-a_n, a_n)) * m / q_s;
             }
-            let mut u = [thrust, cl];
             // The input rates, last: the plan keeps them between its points, and the
             // corrections above must not step faster than the learner's rows allow.
-            if let Some(previous) = inputs.last() {
-                for (i, rate) in rates.iter().enumerate() {
-                    if let Some(rate) = rate {
-                        let step = rate * dt_s;
-                        u[i] = u[i].clamp(previous[i] - step, previous[i] + step);
-                    }
-                }
-            }
+            let u = within_rates([thrust, cl], inputs.last(), &rates, dt_s);
             for (name, g) in limit_values(model, envelope, &x, &u, t) {
                 if g > worst_limit.1 {
                     worst_limit = (name, g);

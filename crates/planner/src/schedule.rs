@@ -3,7 +3,7 @@
 //! needs no optimisation, for campaigns and as a comparison with the planned climb.
 
 use crate::PlannerError;
-use crate::plan::{Reference, ReferenceCheck};
+use crate::plan::{Reference, ReferenceCheck, within_rates};
 use crate::problem::ClimbProblem;
 use ilc_atmosphere::isa::{self, G0_M_S2};
 use ilc_atmosphere::speed;
@@ -31,7 +31,8 @@ const CAPTURE_TOLERANCE_M: f64 = 1.0;
 /// cruise altitude; the lift coefficient follows the path angle at 0.2/s. Where the path
 /// angle cannot absorb the thrust (the capture, the path-angle floor), the thrust is reduced
 /// so that the acceleration stays at the commanded one, and the normal acceleration is cut
-/// back to `a_n`. The inputs are held over each step of the RK4 step map, so
+/// back to `a_n`, and each input's step is held to the envelope's rate
+/// ([`ilc_envelope::EnvelopeSettings::input_rates`]). The inputs are held over each step of the RK4 step map, so
 /// `x*(k+1) = Phi(x*(k), u*(k))` holds exactly. The climb's along-track start is
 /// `problem.initial.along_track_m`; waypoints are not enforced (a schedule climb does not
 /// know them). The check has no plan to compare with (its gaps are 0); it gives the worst
@@ -53,7 +54,8 @@ pub fn schedule_reference(
     let disc = Discretization::new(dt_s);
     let i = &problem.initial;
     let mut x = [i.tas_m_s, i.gamma_rad, i.along_track_m, i.alt_m, i.mass_kg];
-    let (mut states, mut inputs) = (vec![x], Vec::new());
+    let rates = problem.envelope.input_rates(model, &x);
+    let (mut states, mut inputs): (_, Vec<[f64; vertical::NU]>) = (vec![x], Vec::new());
     let mut worst_limit = ("none", f64::NEG_INFINITY);
     // A climb at 2 m/s would take this long: far more than any real climb.
     let max_steps = ((problem.final_alt_m - i.alt_m) / 2.0 / dt_s).ceil() as usize + 1;
@@ -101,7 +103,9 @@ pub fn schedule_reference(
             let normal = v * d[vertical::GAMMA];
             cl -= (normal - normal.clamp(-a_n, a_n)) * m / q_s;
         }
-        let u = [thrust, cl];
+        // The input rates, as `Plan::reference` keeps them.
+        let u = within_rates([thrust, cl], inputs.last(), &rates, dt_s);
+        cl = u[vertical::CL];
         for (name, g) in limit_values(model, &problem.envelope, &x, &u, t) {
             if g > worst_limit.1 {
                 worst_limit = (name, g);

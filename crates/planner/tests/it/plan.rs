@@ -262,6 +262,16 @@ fn the_schedule_reference_flies_the_apf_schedule_to_cruise_with_the_step_map() {
     let fuel = reference.states[0][4] - last[4];
     assert!(time > planned.time_s && fuel > planned.fuel_kg, "{time} s, {fuel} kg");
     assert!(check.worst_limit.1 < 0.01, "{:?}", check.worst_limit);
+    // A tight thrust rate (0.002 of the start's maximum climb thrust per second, recomputed
+    // from the OPF) holds between every two samples, where the default schedule steps faster.
+    let steepest = |inputs: &[[f64; 2]]| {
+        inputs.windows(2).map(|w| (w[1][0] - w[0][0]).abs() / dt).fold(0.0_f64, f64::max)
+    };
+    let rate = 0.002 * max_climb_thrust(model, 1000.0);
+    assert!(steepest(&reference.inputs) > 2.0 * rate, "{}", steepest(&reference.inputs));
+    p.envelope.thrust_rate_per_s = Some(0.002);
+    let (limited, _) = ilc_planner::schedule_reference(&p, dt).expect("reaches cruise");
+    assert!(steepest(&limited.inputs) <= rate * (1.0 + 1e-9), "{}", steepest(&limited.inputs));
 }
 
 /// BADA's maximum climb thrust of a jet in ISA (manual Eq. 3.7-1), N, at `dT = 0` with the
