@@ -1,5 +1,6 @@
 //! The collocated climb problem as a nonlinear program: Hermite-Simpson collocation in
-//! along-track distance, with the flight envelope at every node and midpoint.
+//! along-track distance, with the flight envelope at every node and midpoint and the input
+//! rates between consecutive points.
 //!
 //! The independent variable is the along-track distance `s` from the runway's departure
 //! end. The states are `y = (V, gamma, h, m, t)` and the inputs `u = (T, C_L)`; with the

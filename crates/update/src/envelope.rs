@@ -23,7 +23,9 @@ use ilc_envelope::{EnvelopeSettings, Limit, limits};
 use ilc_lifted::shape::mismatch;
 
 /// The rows of Eq. (22) along the reference `x*(0..=N)`, `u*(0..N)` sampled every `dt_s`,
-/// for the nominal `model` (Eq. (22)).
+/// for the nominal `model` (Eq. (22)), and the input-rate rows on the total input
+/// ([`ConstraintSet::input_rate_limits`]) of the rates `settings` gives for the climb that
+/// starts at `x*(0)` ([`EnvelopeSettings::input_rates`]).
 ///
 /// # Errors
 /// [`UpdateError::Envelope`] if a limit or its gradient is not finite at a reference sample
