@@ -225,6 +225,10 @@ pub fn run(root: &Path) -> Result<()> {
     }
     let (criteria, default) = paper_criteria(root)?;
     failures.extend(criteria);
+    // The envelope is checked on the default campaign and on the aircraft whose learner met
+    // its speed limits only by overspeeding (a cold day, in air whose Mach number the model's
+    // ISA puts lower). `realistic-forecast.toml`, whose speed at the level-off the learner
+    // predicts worst, does not meet it (`docs/campaigns.md`), and is not checked.
     let cold = run_seeds(root, "cold-heavy", CRITERIA_SEEDS)?;
     failures.extend(envelope_criteria(&[("default", &default), ("cold-heavy", &cold)])?);
     failures.extend(input_criteria(root, &default, &cold)?);
@@ -239,12 +243,7 @@ pub fn run(root: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The scenarios whose true aircraft must keep below the overspeed warning (the criteria's
-/// Monte Carlo of each): the default campaign and the aircraft whose learner met its speed
-/// limits only by overspeeding (a cold day, in air whose Mach number the model's ISA puts
-/// lower). `realistic-forecast.toml`, whose speed at the level-off the learner predicts
-/// worst, does not meet it (`docs/campaigns.md`), and is not checked.
-/// The flights from which they must: the learning issue's envelope target.
+/// The first flight of the envelope criterion: the learning issue's envelope target.
 const ENVELOPE_FROM_FLIGHT: u64 = 3;
 /// ... to which.
 const ENVELOPE_TO_FLIGHT: u64 = 10;
