@@ -12,9 +12,12 @@
 //! stored as the bits of its `f64` (`u64`), so that a resumed campaign continues bit for
 //! bit, NaN included, and every state and record carries a checksum of its content.
 
-use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors};
+use super::run::{
+    Along, CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors,
+};
 use crate::output;
 use anyhow::{Context, Result, bail};
+use ilc_dynamics::vertical::{NU, NX};
 use ilc_estimation::FilterState;
 use ilc_planner::Reference;
 use serde_json::{Value, json};
@@ -23,7 +26,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-6";
+const FORMAT: &str = "ilc-campaign-checkpoint-7";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -299,6 +302,10 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "previous_measurement": bits(&e.previous_measurement),
             "previous_input": bits(&e.previous_input),
         })),
+        "linearized": state.linearized.as_ref().map(|a| json!({
+            "states": bits(&a.states.concat()),
+            "inputs": bits(&a.inputs.concat()),
+        })),
     });
     output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
 }
@@ -360,6 +367,22 @@ impl Reader<'_> {
         }
         let sums = sums.chunks_exact(2).map(|pair| [pair[0], pair[1]]).collect();
         Ok(SpeedErrors { flights, sums })
+    }
+
+    /// A linearisation trajectory (`linearized`): states and inputs, each flattened.
+    fn along(&self, v: &Value) -> Result<Along> {
+        let states = self.floats(&v["states"], "linearized.states")?;
+        let inputs = self.floats(&v["inputs"], "linearized.inputs")?;
+        if states.len() % NX != 0 {
+            return Err(self.bad("linearized.states"));
+        }
+        if inputs.len() % NU != 0 {
+            return Err(self.bad("linearized.inputs"));
+        }
+        Ok(Along {
+            states: states.chunks_exact(NX).map(|x| std::array::from_fn(|i| x[i])).collect(),
+            inputs: inputs.chunks_exact(NU).map(|u| std::array::from_fn(|i| u[i])).collect(),
+        })
     }
 
     /// `K` numbers (one per state, or per input), as their bits.
@@ -529,6 +552,10 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
                 previous_input: r.floats(&e["previous_input"], "effectiveness.previous_input")?,
             }),
         },
+        linearized: match &json["linearized"] {
+            Value::Null => None,
+            a => Some(r.along(a)?),
+        },
     }))
 }
 
@@ -596,6 +623,10 @@ mod tests {
                 previous_measurement: vec![1.0, -f64::MIN_POSITIVE],
                 previous_input: vec![3.0e3, 1e-3],
             }),
+            linearized: Some(Along {
+                states: vec![[170.0, 0.1, 1.0 / 3.0, 4e3, 6.6e4], [-0.0, 1e-310, 2.0, 3.0, 4.0]],
+                inputs: vec![[9.5e4 / 7.0, 0.55]],
+            }),
         }
     }
 
@@ -620,6 +651,13 @@ mod tests {
         assert_eq!(loaded.temperature, saved.temperature);
         assert_eq!(loaded.speed_errors, saved.speed_errors);
         assert_eq!(loaded.effectiveness, saved.effectiveness);
+        let along_bits = |a: &Option<Along>| {
+            a.as_ref().map(|a| {
+                let flat = [a.states.concat(), a.inputs.concat()].concat();
+                flat.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            })
+        };
+        assert_eq!(along_bits(&loaded.linearized), along_bits(&saved.linearized));
         assert_eq!(loaded.records.len(), 3);
         for (a, b) in loaded.records.iter().zip(&saved.records) {
             assert_eq!(record_json(a), record_json(b));

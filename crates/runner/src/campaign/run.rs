@@ -4,8 +4,8 @@
 //! floor.
 
 use super::config::{
-    AirTemperature, CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, MeasuredInput,
-    ThrustEffectiveness,
+    AirTemperature, CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, Linearization,
+    MeasuredInput, ThrustEffectiveness,
 };
 use anyhow::{Context, Result, bail};
 use faer::Col;
@@ -216,6 +216,19 @@ pub struct CampaignState {
     pub speed_errors: SpeedErrors,
     /// The identification of the thrust effectiveness, when the campaign identifies it.
     pub effectiveness: Option<EffectivenessState>,
+    /// The trajectory the campaign's model is linearised along now, when it re-linearises
+    /// (`learning.linearization = "estimated"`; none before its first measured flight).
+    pub linearized: Option<Along>,
+}
+
+/// A trajectory a lifted model is linearised along (Eq. (9)'s `A(k)`, `B(k)` at
+/// `x(k)`, `u(k)`): the states `x(0..=N)` and the inputs `u(0..N)`, SI.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Along {
+    /// `x(0..=N)`.
+    pub states: Vec<[f64; NX]>,
+    /// `u(0..N)`.
+    pub inputs: Vec<[f64; NU]>,
 }
 
 /// The identification of the thrust effectiveness `kappa` (`learning.thrust_effectiveness =
@@ -341,9 +354,13 @@ struct Campaign {
     /// The decision of the last flight that completed.
     last_good: Col<f64>,
     records: Vec<FlightSummary>,
-    /// With an identified thrust effectiveness: its identification and the lifted model it
-    /// gives (the campaign's own; else every campaign uses the learner's).
-    identified: Option<(EffectivenessState, LiftedSystem)>,
+    /// The identification of the thrust effectiveness, when the campaign identifies it.
+    identified: Option<EffectivenessState>,
+    /// The trajectory the campaign's model is linearised along, when it re-linearises.
+    linearized: Option<Along>,
+    /// The campaign's own lifted model, with an identified thrust effectiveness or a
+    /// re-linearisation (else every campaign uses the learner's).
+    own_model: Option<LiftedSystem>,
     /// The filter of the air's temperature along the reference
     /// (`learning.air_temperature = "measured"`).
     temperature: Option<KalmanFilter>,
@@ -351,13 +368,9 @@ struct Campaign {
     speed_errors: SpeedErrors,
 }
 
-/// The lifted model of a campaign: its own with an identified thrust effectiveness, else the
-/// learner's.
-fn model<'c>(
-    identified: &'c Option<(EffectivenessState, LiftedSystem)>,
-    base: &'c LiftedSystem,
-) -> &'c LiftedSystem {
-    identified.as_ref().map_or(base, |(_, lifted)| lifted)
+/// The lifted model of a campaign: its own, if it has one, else the learner's.
+fn model<'c>(own: &'c Option<LiftedSystem>, base: &'c LiftedSystem) -> &'c LiftedSystem {
+    own.as_ref().unwrap_or(base)
 }
 
 impl<'a> Learner<'a> {
@@ -497,18 +510,24 @@ impl<'a> Learner<'a> {
     }
 
     /// The learner's model with the thrust it produces for a command times `kappa`
-    /// (ilc-dynamics' `thrust_factor`; feedforward), linearised along the reference: its
-    /// lifted model, and the input update on it with the envelope rows of Eq. (22) of that
-    /// model (its forces, so its accelerations, at the commanded thrust), the program
-    /// otherwise the learner's.
-    fn model_with_effectiveness(&self, kappa: f64) -> Result<(LiftedSystem, InputUpdate)> {
+    /// (ilc-dynamics' `thrust_factor`; feedforward), linearised along `along` (the
+    /// reference when none): its lifted model, and the input update on it with the envelope
+    /// rows of Eq. (22) of that model along the reference (its forces, so its
+    /// accelerations, at the commanded thrust), the program otherwise the learner's.
+    fn campaign_model(
+        &self,
+        kappa: f64,
+        along: Option<&Along>,
+    ) -> Result<(LiftedSystem, InputUpdate)> {
         let reference = &self.reference;
         let model = VerticalModel::new(
             self.aircraft.clone(),
             ModelParameters { thrust_factor: kappa, ..self.config.learner_model.clone() },
         );
         let disc = Discretization::new(reference.dt_s);
-        let lin = linearize_along(&model, &disc, &reference.states, &reference.inputs)?;
+        let (states, inputs) =
+            along.map_or((&reference.states, &reference.inputs), |a| (&a.states, &a.inputs));
+        let lin = linearize_along(&model, &disc, states, inputs)?;
         let lifted = LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?;
         let constraints = envelope_constraints(
             &model,
@@ -553,6 +572,47 @@ impl<'a> Learner<'a> {
             );
         }
         Ok(())
+    }
+
+    /// Checks a resumed linearisation trajectory: the reference's sizes, finite entries.
+    fn check_along(&self, along: &Along) -> Result<()> {
+        let sizes = (along.states.len(), along.inputs.len());
+        let finite = along.states.iter().flatten().chain(along.inputs.iter().flatten());
+        if sizes != (self.n + 1, self.n) || !finite.into_iter().all(|v| v.is_finite()) {
+            bail!(
+                "the checkpoint's linearisation trajectory is not one this campaign made \
+                 ({} states and {} inputs, the campaign's {} and {}, or a non-finite entry; \
+                 a damaged checkpoint?)",
+                sizes.0,
+                sizes.1,
+                self.n + 1,
+                self.n
+            );
+        }
+        Ok(())
+    }
+
+    /// The trajectory the learner estimates for a flight of the input deviation `u` (the
+    /// one its measurement removed), after the Kalman update: the reference plus the
+    /// prediction `F u + d^` of `lifted` (the gate at the reference's), and `u* + u`.
+    fn estimated_trajectory(
+        &self,
+        lifted: &LiftedSystem,
+        u: faer::ColRef<'_, f64>,
+        estimate: faer::ColRef<'_, f64>,
+    ) -> Along {
+        let reference = &self.reference;
+        let predicted = lifted.apply_f(u) + estimate;
+        let states = (0..=self.n)
+            .map(|k| match k {
+                0 => reference.states[0],
+                k => std::array::from_fn(|i| reference.states[k][i] + predicted[(k - 1) * NX + i]),
+            })
+            .collect();
+        let inputs = (0..self.n)
+            .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + u[k * NU + i]))
+            .collect();
+        Along { states, inputs }
     }
 
     /// One flight of the identification of the thrust effectiveness: the flight's input-free
@@ -726,7 +786,8 @@ impl<'a> Learner<'a> {
                 kalman: campaign.kalman.state(),
                 temperature: campaign.temperature.as_ref().map(KalmanFilter::state),
                 speed_errors: campaign.speed_errors.clone(),
-                effectiveness: campaign.identified.as_ref().map(|(s, _)| s.clone()),
+                effectiveness: campaign.identified.clone(),
+                linearized: campaign.linearized.clone(),
             };
             let summary = state.records.last().context("the flight just recorded")?;
             after_flight(summary, &trajectory, &state)?;
@@ -753,6 +814,7 @@ impl<'a> Learner<'a> {
     fn start(&self, resume: Option<CampaignState>) -> Result<Campaign> {
         let (n, nd, lifted) = (self.n, self.nd, &self.lifted);
         let effectiveness = resume.as_ref().and_then(|s| s.effectiveness.clone());
+        let linearized = resume.as_ref().and_then(|s| s.linearized.clone());
         let resumed_flights = resume.as_ref().map_or(0, |s| s.records.len());
         let taken = self.first_update.lock().ok().and_then(|mut first| first.take());
         let update = match taken {
@@ -774,6 +836,8 @@ impl<'a> Learner<'a> {
             last_good: zero,
             records: Vec::with_capacity(self.config.flights),
             identified: None,
+            linearized: None,
+            own_model: None,
             temperature: match self.config.learning.air_temperature {
                 AirTemperature::Measured => {
                     Some(temperature::filter(n + 1, &self.config.learning.temperature_std_k)?)
@@ -809,11 +873,27 @@ impl<'a> Learner<'a> {
                     previous_input: Vec::new(),
                 },
             };
-            let (model, update) = self.model_with_effectiveness(state.kappa)?;
-            if state.kappa != 1.0 {
+            campaign.identified = Some(state);
+        }
+        let relinearizes = self.config.learning.linearization == Linearization::Estimated;
+        if let Some(along) = &linearized {
+            if !relinearizes {
+                bail!(
+                    "the checkpoint re-linearises the model, which this campaign does not \
+                     (learning.linearization = \"reference\")"
+                );
+            }
+            self.check_along(along)?;
+        }
+        campaign.linearized = linearized;
+        // The campaign's own model: with an identified effectiveness or a re-linearisation.
+        if campaign.identified.is_some() || campaign.linearized.is_some() {
+            let kappa = campaign.identified.as_ref().map_or(1.0, |state| state.kappa);
+            let (model, update) = self.campaign_model(kappa, campaign.linearized.as_ref())?;
+            if kappa != 1.0 || campaign.linearized.is_some() {
                 campaign.update = update;
             }
-            campaign.identified = Some((state, model));
+            campaign.own_model = Some(model);
         }
         if let Some(state) = resume {
             let len = n * nd;
@@ -907,7 +987,7 @@ impl<'a> Learner<'a> {
                         .collect();
                     predicted_speeds = Some(margin::predicted(&self.nominal, &states, &offset));
                     campaign.decision = solution.input;
-                    let lifted = model(&campaign.identified, &self.lifted);
+                    let lifted = model(&campaign.own_model, &self.lifted);
                     handed = Some(self.handed_reference(lifted, &campaign.decision, x0)?);
                 }
                 outcome.status.name().to_string()
@@ -968,27 +1048,29 @@ impl<'a> Learner<'a> {
                     None => z,
                 })
             };
-            if let Some((state, model)) = &mut campaign.identified {
+            if let Some(state) = &mut campaign.identified {
                 let nominal = measure(lifted)?;
                 if let Some(kappa) = self.identify(state, nominal.as_ref(), u)
                     && kappa != state.kappa
                 {
                     // The estimate carried to the new model: the prediction at the last
                     // measured flight's input stays what it was.
-                    let (next, update) = self.model_with_effectiveness(kappa)?;
+                    let (next, update) =
+                        self.campaign_model(kappa, campaign.linearized.as_ref())?;
                     let last = Col::from_fn(n * NU, |r| state.previous_input[r]);
-                    let shift = model.apply_f(last.as_ref()) - next.apply_f(last.as_ref());
+                    let now = model(&campaign.own_model, lifted);
+                    let shift = now.apply_f(last.as_ref()) - next.apply_f(last.as_ref());
                     campaign
                         .kalman
                         .shift_estimate(shift.as_ref())
                         .with_context(|| format!("the model change after flight {j}"))?;
                     campaign.update = update;
-                    (*model, state.kappa) = (next, kappa);
+                    (campaign.own_model, state.kappa) = (Some(next), kappa);
                 }
                 state.previous_measurement = nominal.iter().copied().collect();
                 state.previous_input = u.iter().copied().collect();
             }
-            let lifted = model(&campaign.identified, lifted);
+            let lifted = model(&campaign.own_model, lifted);
             // The disturbance `x - F u` of a model whose response `F` is off moves with the
             // input: what the estimate learned at the last measured flight's decision is
             // uncertain by `epsilon F du` at this one's (`learning.model_error`).
@@ -1006,6 +1088,24 @@ impl<'a> Learner<'a> {
                 .kalman
                 .update(z.as_ref())
                 .with_context(|| format!("Kalman update after flight {j}"))?;
+            if self.config.learning.linearization == Linearization::Estimated {
+                // Re-linearised along this flight's estimated trajectory, the estimate carried
+                // to the new model so that its prediction at this flight's input stays what
+                // the update made it.
+                let along = self.estimated_trajectory(lifted, u, campaign.kalman.estimate());
+                let kappa = campaign.identified.as_ref().map_or(1.0, |state| state.kappa);
+                let (next, update) = self
+                    .campaign_model(kappa, Some(&along))
+                    .with_context(|| format!("the re-linearisation after flight {j}"))?;
+                let shift = lifted.apply_f(u) - next.apply_f(u);
+                campaign
+                    .kalman
+                    .shift_estimate(shift.as_ref())
+                    .with_context(|| format!("the re-linearisation after flight {j}"))?;
+                campaign.update = update;
+                campaign.own_model = Some(next);
+                campaign.linearized = Some(along);
+            }
             if let Some(filter) = &mut campaign.temperature {
                 filter
                     .update(temperature::measurement(&self.nominal, &flight).as_ref())
@@ -1071,7 +1171,7 @@ impl<'a> Learner<'a> {
             stopped: flight.stopped.as_ref().map(|s| format!("{s}")),
             failed: !complete,
             has_handed_reference: at_gate.handed.is_some(),
-            thrust_effectiveness: campaign.identified.as_ref().map(|(state, _)| state.kappa),
+            thrust_effectiveness: campaign.identified.as_ref().map(|state| state.kappa),
         };
         let trajectory = Trajectory {
             true_states: flight.states,

@@ -711,7 +711,20 @@ fn noise_free_flights(
     learning: &str,
     name: &str,
 ) -> Vec<serde_json::Value> {
-    let text = default_campaign(flights, 1);
+    noise_free_flights_of("default", dir, flights, learning, name)
+}
+
+/// [`noise_free_flights`] of the campaign `fixtures/campaigns/<scenario>.toml`.
+fn noise_free_flights_of(
+    scenario: &str,
+    dir: &Path,
+    flights: usize,
+    learning: &str,
+    name: &str,
+) -> Vec<serde_json::Value> {
+    let text = fixture_text(&format!("campaigns/{scenario}.toml"))
+        .replace("flights = 10", &format!("flights = {flights}"))
+        .replace("flights = 20", "flights = 1");
     let start = text.find("[noise]\n").expect("a [noise] table");
     let end = start + text[start..].find("\n\n").expect("the table's end");
     let quiet = format!("{}[noise]{}", &text[..start], &text[end..]);
@@ -776,6 +789,27 @@ fn an_identified_thrust_effectiveness_lets_a_noise_free_campaign_pass_the_models
         identified.iter().map(|f| f["thrust_effectiveness"].as_f64().expect("kappa")).collect();
     assert_eq!(kappa[0], 1.0);
     assert!(kappa[1..].iter().all(|k| (0.9..0.97).contains(k)), "{kappa:?}");
+}
+
+#[test]
+fn a_model_re_linearised_along_the_estimated_trajectory_converges_sooner_on_a_heavy_aircraft() {
+    // cold-heavy.toml's true aircraft (3 t heavy, 5 % short of thrust, 5 % more drag, ISA-15)
+    // without its noise: the model linearised along the reference answers the large change
+    // of input between flights 1 and 2 far from how the true aircraft does; re-linearised
+    // along each flight's estimated trajectory it answers from where the learner now flies.
+    let dir = scratch("cli-relinearization");
+    let along = |learning: &str, name: &str| {
+        weighted_errors(&noise_free_flights_of("cold-heavy", &dir, 3, learning, name))
+    };
+    let reference = along("", "reference");
+    let estimated = along("\nlinearization = \"estimated\"", "estimated");
+    // Flight 1 flies the plan either way.
+    assert_eq!(reference[0], estimated[0]);
+    // Measured: 572.5 and 334.7 along the reference, 179.9 and 122.5 re-linearised.
+    assert!(
+        estimated[1] < 0.5 * reference[1] && estimated[2] < 0.5 * reference[2],
+        "{reference:?} against {estimated:?}"
+    );
 }
 
 #[test]

@@ -112,6 +112,16 @@ fn a_killed_campaign_that_identifies_its_thrust_effectiveness_resumes_too() {
     killed_and_resumed("resume-kill-identified", "\nthrust_effectiveness = \"identified\"");
 }
 
+#[test]
+fn a_killed_campaign_that_re_linearises_its_model_resumes_too() {
+    // Its checkpoints carry the trajectory the model is linearised along (with the
+    // identified effectiveness on top, the two rebuilt into one model).
+    killed_and_resumed(
+        "resume-kill-relinearized",
+        "\nlinearization = \"estimated\"\nthrust_effectiveness = \"identified\"",
+    );
+}
+
 /// Runs the campaign of [`campaign_file_with`] whole and killed twice and resumed, and
 /// compares every output file.
 fn killed_and_resumed(name: &str, learning: &str) {

@@ -4,8 +4,8 @@
 use super::schema::*;
 use super::{
     AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
-    FailurePolicy, FlightMode, InitialDeviation, Learning, MeasuredInput, ReferenceSource,
-    ThrustEffectiveness, Truth, WeatherFormat,
+    FailurePolicy, FlightMode, InitialDeviation, Learning, Linearization, MeasuredInput,
+    ReferenceSource, ThrustEffectiveness, Truth, WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
 use anyhow::Result;
@@ -909,6 +909,13 @@ impl Checker<'_> {
             reference_mode,
             "the thrust",
         )?;
+        let linearization = self.feedforward_choice(
+            &l.linearization,
+            "learning.linearization",
+            &[("reference", Linearization::Reference), ("estimated", Linearization::Estimated)],
+            reference_mode,
+            "the input",
+        )?;
         let air_temperature = self.choice(
             &l.air_temperature,
             "learning.air_temperature",
@@ -942,6 +949,7 @@ impl Checker<'_> {
             temperature_std_k,
             speed_margin_sigma,
             thrust_effectiveness,
+            linearization,
             omega_schedule,
             initial_deviation,
             measured_input,

@@ -111,6 +111,20 @@ pub enum ThrustEffectiveness {
     Identified,
 }
 
+/// Where the learner's lifted model (Eqs. (9)-(10)) is linearised
+/// (`learning.linearization`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Linearization {
+    /// `reference` (the default, the paper's): once, along the planned trajectory.
+    Reference,
+    /// `estimated`: after every measured flight again, along the trajectory the learner
+    /// estimates for that flight's input (the reference plus the lifted model's prediction
+    /// `F u + d^` after the Kalman update) and that input, as in nonlinear ILC (Volckaert,
+    /// Diehl & Swevers 2013). The estimate is carried to the new model so that its
+    /// prediction at that input stays what it was. Feedforward only.
+    Estimated,
+}
+
 /// Which air the learner's envelope rows of Eq. (22) take their temperature from
 /// (`learning.air_temperature`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -284,6 +298,8 @@ pub struct Learning {
     pub model_error: f64,
     /// What the lifted model takes for the thrust's effect (`learning.thrust_effectiveness`).
     pub thrust_effectiveness: ThrustEffectiveness,
+    /// Where the lifted model is linearised (`learning.linearization`).
+    pub linearization: Linearization,
     /// Where the envelope rows take the air's temperature from (`learning.air_temperature`).
     pub air_temperature: AirTemperature,
     /// The standard deviations `P0`, `Omega`, `M` of the filter of the learned temperature

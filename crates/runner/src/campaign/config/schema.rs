@@ -153,6 +153,7 @@ pub(super) struct RawLearning {
     pub(super) measured_input: Field<String>,
     pub(super) model_error: Field<f64>,
     pub(super) thrust_effectiveness: Field<String>,
+    pub(super) linearization: Field<String>,
     pub(super) air_temperature: Field<String>,
     pub(super) temperature_std_k: Field<[Spanned<f64>; 3]>,
     pub(super) speed_margin_sigma: Field<f64>,
