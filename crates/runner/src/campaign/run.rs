@@ -509,33 +509,44 @@ impl<'a> Learner<'a> {
         })
     }
 
-    /// The learner's model with the thrust it produces for a command times `kappa`
-    /// (ilc-dynamics' `thrust_factor`; feedforward), linearised along `along` (the
-    /// reference when none): its lifted model, and the input update on it with the envelope
-    /// rows of Eq. (22) of that model along the reference (its forces, so its
-    /// accelerations, at the commanded thrust), the program otherwise the learner's.
+    /// The campaign's own model: the learner's, or with `kappa` the learner's with the thrust
+    /// it produces for a command times `kappa` (ilc-dynamics' `thrust_factor`; feedforward),
+    /// linearised along `along` (the reference when none); in reference mode closed by the
+    /// tracking controller's gains. Returns its lifted model and the input update on it: the
+    /// envelope rows of Eq. (22) are the learner's, or with `kappa` those of that model
+    /// along the reference (its forces, so its accelerations, at the commanded thrust); the
+    /// program otherwise the learner's.
     fn campaign_model(
         &self,
-        kappa: f64,
+        kappa: Option<f64>,
         along: Option<&Along>,
     ) -> Result<(LiftedSystem, InputUpdate)> {
         let reference = &self.reference;
-        let model = VerticalModel::new(
-            self.aircraft.clone(),
-            ModelParameters { thrust_factor: kappa, ..self.config.learner_model.clone() },
-        );
+        let identified = kappa.map(|kappa| {
+            VerticalModel::new(
+                self.aircraft.clone(),
+                ModelParameters { thrust_factor: kappa, ..self.config.learner_model.clone() },
+            )
+        });
+        let model = identified.as_ref().unwrap_or(&self.nominal);
         let disc = Discretization::new(reference.dt_s);
         let (states, inputs) =
             along.map_or((&reference.states, &reference.inputs), |a| (&a.states, &a.inputs));
-        let lin = linearize_along(&model, &disc, states, inputs)?;
-        let lifted = LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?;
-        let constraints = envelope_constraints(
-            &model,
-            reference.dt_s,
-            &reference.states,
-            &reference.inputs,
-            &EnvelopeSettings::default(),
-        )?;
+        let lin = linearize_along(model, &disc, states, inputs)?;
+        let lifted = match &self.gains {
+            None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
+            Some(gains) => closed_loop(&lin, gains)?,
+        };
+        let constraints = match &identified {
+            None => self.constraints.clone(),
+            Some(model) => envelope_constraints(
+                model,
+                reference.dt_s,
+                &reference.states,
+                &reference.inputs,
+                &EnvelopeSettings::default(),
+            )?,
+        };
         let update = InputUpdate::new(
             &lifted,
             constraints,
@@ -592,9 +603,17 @@ impl<'a> Learner<'a> {
         Ok(())
     }
 
-    /// The trajectory the learner estimates for a flight of the input deviation `u` (the
-    /// one its measurement removed), after the Kalman update: the reference plus the
-    /// prediction `F u + d^` of `lifted` (the gate at the reference's), and `u* + u`.
+    /// The trajectory to re-linearise along after a flight of the input deviation `u` (the
+    /// one its measurement removed): the states the learner estimates for that flight after
+    /// the Kalman update, the reference plus the prediction `F u + d^` of `lifted` (the gate
+    /// at the reference's), with the plan's inputs `u*`.
+    ///
+    /// Not with `u* + u`: the update's input jumps between samples where it meets its
+    /// constraints, and Jacobians taken at those jumps let the next update feed on them.
+    /// Measured on mach-lapse without noise: along `u* + u` its lift coefficient changed by
+    /// 0.04-0.09 a sample between consecutive flights from flight 6 on and e_w rose from 402
+    /// to 585, where along `u*` it fell every flight, to 237 at flight 30; with the
+    /// estimated thrust and the plan's lift coefficient it was the same as along `u*`.
     fn estimated_trajectory(
         &self,
         lifted: &LiftedSystem,
@@ -609,10 +628,7 @@ impl<'a> Learner<'a> {
                 k => std::array::from_fn(|i| reference.states[k][i] + predicted[(k - 1) * NX + i]),
             })
             .collect();
-        let inputs = (0..self.n)
-            .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + u[k * NU + i]))
-            .collect();
-        Along { states, inputs }
+        Along { states, inputs: reference.inputs.clone() }
     }
 
     /// One flight of the identification of the thrust effectiveness: the flight's input-free
@@ -888,9 +904,9 @@ impl<'a> Learner<'a> {
         campaign.linearized = linearized;
         // The campaign's own model: with an identified effectiveness or a re-linearisation.
         if campaign.identified.is_some() || campaign.linearized.is_some() {
-            let kappa = campaign.identified.as_ref().map_or(1.0, |state| state.kappa);
+            let kappa = campaign.identified.as_ref().map(|state| state.kappa);
             let (model, update) = self.campaign_model(kappa, campaign.linearized.as_ref())?;
-            if kappa != 1.0 || campaign.linearized.is_some() {
+            if kappa.is_some_and(|kappa| kappa != 1.0) || campaign.linearized.is_some() {
                 campaign.update = update;
             }
             campaign.own_model = Some(model);
@@ -1056,7 +1072,7 @@ impl<'a> Learner<'a> {
                     // The estimate carried to the new model: the prediction at the last
                     // measured flight's input stays what it was.
                     let (next, update) =
-                        self.campaign_model(kappa, campaign.linearized.as_ref())?;
+                        self.campaign_model(Some(kappa), campaign.linearized.as_ref())?;
                     let last = Col::from_fn(n * NU, |r| state.previous_input[r]);
                     let now = model(&campaign.own_model, lifted);
                     let shift = now.apply_f(last.as_ref()) - next.apply_f(last.as_ref());
@@ -1093,7 +1109,7 @@ impl<'a> Learner<'a> {
                 // to the new model so that its prediction at this flight's input stays what
                 // the update made it.
                 let along = self.estimated_trajectory(lifted, u, campaign.kalman.estimate());
-                let kappa = campaign.identified.as_ref().map_or(1.0, |state| state.kappa);
+                let kappa = campaign.identified.as_ref().map(|state| state.kappa);
                 let (next, update) = self
                     .campaign_model(kappa, Some(&along))
                     .with_context(|| format!("the re-linearisation after flight {j}"))?;

@@ -805,7 +805,7 @@ fn a_model_re_linearised_along_the_estimated_trajectory_converges_sooner_on_a_he
     let estimated = along("\nlinearization = \"estimated\"", "estimated");
     // Flight 1 flies the plan either way.
     assert_eq!(reference[0], estimated[0]);
-    // Measured: 572.5 and 334.7 along the reference, 179.9 and 122.5 re-linearised.
+    // Measured: 572.5 and 334.7 along the reference, 180.1 and 120.4 re-linearised.
     assert!(
         estimated[1] < 0.5 * reference[1] && estimated[2] < 0.5 * reference[2],
         "{reference:?} against {estimated:?}"

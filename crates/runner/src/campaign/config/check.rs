@@ -909,12 +909,11 @@ impl Checker<'_> {
             reference_mode,
             "the thrust",
         )?;
-        let linearization = self.feedforward_choice(
+        let linearization = self.choice(
             &l.linearization,
             "learning.linearization",
+            Linearization::Reference,
             &[("reference", Linearization::Reference), ("estimated", Linearization::Estimated)],
-            reference_mode,
-            "the input",
         )?;
         let air_temperature = self.choice(
             &l.air_temperature,

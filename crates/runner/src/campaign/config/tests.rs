@@ -283,15 +283,6 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ),
         "thrust_effectiveness => learning.thrust_effectiveness: \"identified\": expected \"model\" in reference mode",
     );
-    // And the re-linearisation (along the input the decision no longer is).
-    check(
-        &dir,
-        &format!(
-            "{}\n[flight]\nmode = \"reference\"\n",
-            edit("alpha = 0.001", "alpha = 0.001\nlinearization = \"estimated\"")
-        ),
-        "linearization => learning.linearization: \"estimated\": expected \"reference\" in reference mode",
-    );
     check(
         &dir,
         &with_flight("on_failure = \"retry\""),
