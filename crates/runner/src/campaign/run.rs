@@ -1273,6 +1273,44 @@ mod tests {
         assert!(learner.nominal_truth.effects().is_none());
     }
 
+    #[test]
+    fn the_re_linearised_model_predicts_the_true_aircrafts_response_where_it_flew() {
+        // cold-heavy's true aircraft without noise flies the plan on flight 1 some 2.5 km
+        // low. The model re-linearised along the states estimated after it should answer a
+        // change of input there as the true aircraft does better than the model along the
+        // plan: an independent check, against the nonlinear true aircraft flown twice.
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let mut config = CampaignConfig::load(&campaigns.join("cold-heavy.toml")).expect("loads");
+        config.noise = ilc_sim::NoiseSettings::none();
+        config.learning.linearization = Linearization::Estimated;
+        let reference = super::super::reference::of(&config).expect("reference");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
+        let learner =
+            Learner::new(&config, Vec::new(), &aircraft, &aircraft, reference).expect("learner");
+        let mut campaign = learner.start(None).expect("a campaign");
+        let (seed, drift) = (flight_seed(config.seed, 1), config.drift_of(config.seed, 1));
+        let x0 = learner.initial_deviation(seed);
+        let at_gate = learner.at_gate(&x0, &mut campaign).expect("flight 1 flies the plan");
+        let plan = learner.fly(&learner.truth, &campaign.decision, seed, &drift);
+        learner.learn(1, plan.clone(), &x0, at_gate, &mut campaign).expect("learns");
+        let along = campaign.own_model.as_ref().expect("re-linearised after flight 1");
+        // Two more kilonewtons of thrust over samples 20-79 (40-160 s), flown on the truth.
+        let n = learner.n;
+        let du = Col::from_fn(n * NU, |r| {
+            if r % NU == THRUST && (20..80).contains(&(r / NU)) { 2000.0 } else { 0.0 }
+        });
+        let flown = learner.fly(&learner.truth, &du, seed, &drift);
+        let truth = lifted_deviation(&flown.measured, &plan.measured);
+        let misfit = |lifted: &LiftedSystem| {
+            let predicted = lifted.apply_f(du.as_ref());
+            learner.state_cost.weighted_error((&truth - &predicted).as_ref())
+        };
+        let (along_plan, re_linearised) = (misfit(&learner.lifted), misfit(along));
+        // Measured: the response's e_w is 136.6; the misfit 28.3 along the plan, 8.1
+        // re-linearised.
+        assert!(re_linearised < 0.5 * along_plan, "{re_linearised} against {along_plan}");
+    }
+
     /// The default campaign without any noise, `flights` long, with a noise floor of one
     /// flight.
     fn quiet_default(flights: usize) -> CampaignConfig {
