@@ -117,11 +117,12 @@ pub enum ThrustEffectiveness {
 pub enum Linearization {
     /// `reference` (the default, the paper's): once, along the planned trajectory.
     Reference,
-    /// `estimated`: after every measured flight again, along the trajectory the learner
-    /// estimates for that flight's input (the reference plus the lifted model's prediction
-    /// `F u + d^` after the Kalman update) and that input, as in nonlinear ILC (Volckaert,
-    /// Diehl & Swevers 2013). The estimate is carried to the new model so that its
-    /// prediction at that input stays what it was. Feedforward only.
+    /// `estimated`: after every measured flight again, along the states the learner
+    /// estimates for that flight (the reference plus the lifted model's prediction
+    /// `F u + d^` after the Kalman update) with the plan's inputs, as in nonlinear ILC
+    /// (Volckaert, Diehl & Swevers 2013); in reference mode closed by the same controller
+    /// gains. The estimate is carried to the new model so that its prediction at the
+    /// flight's input stays what it was.
     Estimated,
 }
 
