@@ -12,12 +12,10 @@
 //! stored as the bits of its `f64` (`u64`), so that a resumed campaign continues bit for
 //! bit, NaN included, and every state and record carries a checksum of its content.
 
-use super::run::{
-    Along, CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors,
-};
+use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors};
 use crate::output;
 use anyhow::{Context, Result, bail};
-use ilc_dynamics::vertical::{NU, NX};
+use ilc_dynamics::vertical::NX;
 use ilc_estimation::FilterState;
 use ilc_planner::Reference;
 use serde_json::{Value, json};
@@ -302,10 +300,7 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "previous_measurement": bits(&e.previous_measurement),
             "previous_input": bits(&e.previous_input),
         })),
-        "linearized": state.linearized.as_ref().map(|a| json!({
-            "states": bits(&a.states.concat()),
-            "inputs": bits(&a.inputs.concat()),
-        })),
+        "linearized": state.linearized.as_ref().map(|states| bits(&states.concat())),
     });
     output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
 }
@@ -369,20 +364,13 @@ impl Reader<'_> {
         Ok(SpeedErrors { flights, sums })
     }
 
-    /// A linearisation trajectory (`linearized`): states and inputs, each flattened.
-    fn along(&self, v: &Value) -> Result<Along> {
-        let states = self.floats(&v["states"], "linearized.states")?;
-        let inputs = self.floats(&v["inputs"], "linearized.inputs")?;
-        if states.len() % NX != 0 {
-            return Err(self.bad("linearized.states"));
+    /// The linearisation states (`linearized`), flattened.
+    fn states(&self, v: &Value, key: &str) -> Result<Vec<[f64; NX]>> {
+        let flat = self.floats(v, key)?;
+        if flat.len() % NX != 0 {
+            return Err(self.bad(key));
         }
-        if inputs.len() % NU != 0 {
-            return Err(self.bad("linearized.inputs"));
-        }
-        Ok(Along {
-            states: states.chunks_exact(NX).map(|x| std::array::from_fn(|i| x[i])).collect(),
-            inputs: inputs.chunks_exact(NU).map(|u| std::array::from_fn(|i| u[i])).collect(),
-        })
+        Ok(flat.chunks_exact(NX).map(|x| std::array::from_fn(|i| x[i])).collect())
     }
 
     /// `K` numbers (one per state, or per input), as their bits.
@@ -554,7 +542,7 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
         },
         linearized: match &json["linearized"] {
             Value::Null => None,
-            a => Some(r.along(a)?),
+            states => Some(r.states(states, "linearized")?),
         },
     }))
 }
@@ -623,10 +611,10 @@ mod tests {
                 previous_measurement: vec![1.0, -f64::MIN_POSITIVE],
                 previous_input: vec![3.0e3, 1e-3],
             }),
-            linearized: Some(Along {
-                states: vec![[170.0, 0.1, 1.0 / 3.0, 4e3, 6.6e4], [-0.0, 1e-310, 2.0, 3.0, 4.0]],
-                inputs: vec![[9.5e4 / 7.0, 0.55]],
-            }),
+            linearized: Some(vec![
+                [170.0, 0.1, 1.0 / 3.0, 4e3, 6.6e4],
+                [-0.0, 1e-310, 2.0, 3.0, 4.0],
+            ]),
         }
     }
 
@@ -651,11 +639,8 @@ mod tests {
         assert_eq!(loaded.temperature, saved.temperature);
         assert_eq!(loaded.speed_errors, saved.speed_errors);
         assert_eq!(loaded.effectiveness, saved.effectiveness);
-        let along_bits = |a: &Option<Along>| {
-            a.as_ref().map(|a| {
-                let flat = [a.states.concat(), a.inputs.concat()].concat();
-                flat.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-            })
+        let along_bits = |a: &Option<Vec<[f64; NX]>>| {
+            a.as_ref().map(|states| states.concat().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
         };
         assert_eq!(along_bits(&loaded.linearized), along_bits(&saved.linearized));
         assert_eq!(loaded.records.len(), 3);

@@ -216,19 +216,10 @@ pub struct CampaignState {
     pub speed_errors: SpeedErrors,
     /// The identification of the thrust effectiveness, when the campaign identifies it.
     pub effectiveness: Option<EffectivenessState>,
-    /// The trajectory the campaign's model is linearised along now, when it re-linearises
-    /// (`learning.linearization = "estimated"`; none before its first measured flight).
-    pub linearized: Option<Along>,
-}
-
-/// A trajectory a lifted model is linearised along (Eq. (9)'s `A(k)`, `B(k)` at
-/// `x(k)`, `u(k)`): the states `x(0..=N)` and the inputs `u(0..N)`, SI.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Along {
-    /// `x(0..=N)`.
-    pub states: Vec<[f64; NX]>,
-    /// `u(0..N)`.
-    pub inputs: Vec<[f64; NU]>,
+    /// The states `x(0..=N)` the campaign's model is linearised along now (with the plan's
+    /// inputs), when it re-linearises (`learning.linearization = "estimated"`; none before
+    /// its first measured flight).
+    pub linearized: Option<Vec<[f64; NX]>>,
 }
 
 /// The identification of the thrust effectiveness `kappa` (`learning.thrust_effectiveness =
@@ -356,8 +347,8 @@ struct Campaign {
     records: Vec<FlightSummary>,
     /// The identification of the thrust effectiveness, when the campaign identifies it.
     identified: Option<EffectivenessState>,
-    /// The trajectory the campaign's model is linearised along, when it re-linearises.
-    linearized: Option<Along>,
+    /// The states the campaign's model is linearised along, when it re-linearises.
+    linearized: Option<Vec<[f64; NX]>>,
     /// The campaign's own lifted model, with an identified thrust effectiveness or a
     /// re-linearisation (else every campaign uses the learner's).
     own_model: Option<LiftedSystem>,
@@ -511,7 +502,8 @@ impl<'a> Learner<'a> {
 
     /// The campaign's own model: the learner's, or with `kappa` the learner's with the thrust
     /// it produces for a command times `kappa` (ilc-dynamics' `thrust_factor`; feedforward),
-    /// linearised along `along` (the reference when none); in reference mode closed by the
+    /// linearised along the states `along` (the reference's when none) with the plan's
+    /// inputs; in reference mode closed by the
     /// tracking controller's gains. Returns its lifted model and the input update on it: the
     /// envelope rows of Eq. (22) are the learner's, or with `kappa` those of that model
     /// along the reference (its forces, so its accelerations, at the commanded thrust); the
@@ -519,7 +511,7 @@ impl<'a> Learner<'a> {
     fn campaign_model(
         &self,
         kappa: Option<f64>,
-        along: Option<&Along>,
+        along: Option<&[[f64; NX]]>,
     ) -> Result<(LiftedSystem, InputUpdate)> {
         let reference = &self.reference;
         let identified = kappa.map(|kappa| {
@@ -530,9 +522,8 @@ impl<'a> Learner<'a> {
         });
         let model = identified.as_ref().unwrap_or(&self.nominal);
         let disc = Discretization::new(reference.dt_s);
-        let (states, inputs) =
-            along.map_or((&reference.states, &reference.inputs), |a| (&a.states, &a.inputs));
-        let lin = linearize_along(model, &disc, states, inputs)?;
+        let states = along.unwrap_or(&reference.states);
+        let lin = linearize_along(model, &disc, states, &reference.inputs)?;
         let lifted = match &self.gains {
             None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
             Some(gains) => closed_loop(&lin, gains)?,
@@ -585,28 +576,23 @@ impl<'a> Learner<'a> {
         Ok(())
     }
 
-    /// Checks a resumed linearisation trajectory: the reference's sizes, finite entries.
-    fn check_along(&self, along: &Along) -> Result<()> {
-        let sizes = (along.states.len(), along.inputs.len());
-        let finite = along.states.iter().flatten().chain(along.inputs.iter().flatten());
-        if sizes != (self.n + 1, self.n) || !finite.into_iter().all(|v| v.is_finite()) {
+    /// Checks resumed linearisation states: the reference's `N + 1`, finite.
+    fn check_along(&self, along: &[[f64; NX]]) -> Result<()> {
+        if along.len() != self.n + 1 || !along.iter().flatten().all(|v| v.is_finite()) {
             bail!(
-                "the checkpoint's linearisation trajectory is not one this campaign made \
-                 ({} states and {} inputs, the campaign's {} and {}, or a non-finite entry; \
-                 a damaged checkpoint?)",
-                sizes.0,
-                sizes.1,
-                self.n + 1,
-                self.n
+                "the checkpoint's linearisation states are not ones this campaign made ({} \
+                 states, the campaign's {}, or a non-finite entry; a damaged checkpoint?)",
+                along.len(),
+                self.n + 1
             );
         }
         Ok(())
     }
 
-    /// The trajectory to re-linearise along after a flight of the input deviation `u` (the
-    /// one its measurement removed): the states the learner estimates for that flight after
-    /// the Kalman update, the reference plus the prediction `F u + d^` of `lifted` (the gate
-    /// at the reference's), with the plan's inputs `u*`.
+    /// The states to re-linearise along (with the plan's inputs `u*`) after a flight of the
+    /// input deviation `u` (the one its measurement removed): the states the learner
+    /// estimates for that flight after the Kalman update, the reference plus the prediction
+    /// `F u + d^` of `lifted` (the gate at the reference's).
     ///
     /// Not with `u* + u`: the update's input jumps between samples where it meets its
     /// constraints, and Jacobians taken at those jumps let the next update feed on them.
@@ -619,16 +605,15 @@ impl<'a> Learner<'a> {
         lifted: &LiftedSystem,
         u: faer::ColRef<'_, f64>,
         estimate: faer::ColRef<'_, f64>,
-    ) -> Along {
+    ) -> Vec<[f64; NX]> {
         let reference = &self.reference;
         let predicted = lifted.apply_f(u) + estimate;
-        let states = (0..=self.n)
+        (0..=self.n)
             .map(|k| match k {
                 0 => reference.states[0],
                 k => std::array::from_fn(|i| reference.states[k][i] + predicted[(k - 1) * NX + i]),
             })
-            .collect();
-        Along { states, inputs: reference.inputs.clone() }
+            .collect()
     }
 
     /// One flight of the identification of the thrust effectiveness: the flight's input-free
@@ -905,7 +890,7 @@ impl<'a> Learner<'a> {
         // The campaign's own model: with an identified effectiveness or a re-linearisation.
         if campaign.identified.is_some() || campaign.linearized.is_some() {
             let kappa = campaign.identified.as_ref().map(|state| state.kappa);
-            let (model, update) = self.campaign_model(kappa, campaign.linearized.as_ref())?;
+            let (model, update) = self.campaign_model(kappa, campaign.linearized.as_deref())?;
             if kappa.is_some_and(|kappa| kappa != 1.0) || campaign.linearized.is_some() {
                 campaign.update = update;
             }
@@ -1072,7 +1057,7 @@ impl<'a> Learner<'a> {
                     // The estimate carried to the new model: the prediction at the last
                     // measured flight's input stays what it was.
                     let (next, update) =
-                        self.campaign_model(Some(kappa), campaign.linearized.as_ref())?;
+                        self.campaign_model(Some(kappa), campaign.linearized.as_deref())?;
                     let last = Col::from_fn(n * NU, |r| state.previous_input[r]);
                     let now = model(&campaign.own_model, lifted);
                     let shift = now.apply_f(last.as_ref()) - next.apply_f(last.as_ref());

@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::common::{default_campaign, fixture_text, fixtures, ilc, run_campaign, stderr, write};
+use crate::common::{
+    default_campaign, fixture_campaign, fixture_text, fixtures, ilc, run_campaign, stderr, write,
+};
 use crate::testing::scratch;
 
 const HEADER: &str = "alt_m,tas_m_s,mass_kg,isa_dev_k\n";
@@ -722,9 +724,7 @@ fn noise_free_flights_of(
     learning: &str,
     name: &str,
 ) -> Vec<serde_json::Value> {
-    let text = fixture_text(&format!("campaigns/{scenario}.toml"))
-        .replace("flights = 10", &format!("flights = {flights}"))
-        .replace("flights = 20", "flights = 1");
+    let text = fixture_campaign(scenario, flights, 1);
     let start = text.find("[noise]\n").expect("a [noise] table");
     let end = start + text[start..].find("\n\n").expect("the table's end");
     let quiet = format!("{}[noise]{}", &text[..start], &text[end..]);

@@ -37,7 +37,13 @@ pub fn fixture_text(name: &str) -> String {
 /// The default campaign with `flights` flights and `floor` noise-floor flights, its paths
 /// absolute.
 pub fn default_campaign(flights: usize, floor: usize) -> String {
-    fixture_text("campaigns/default.toml")
+    fixture_campaign("default", flights, floor)
+}
+
+/// `fixtures/campaigns/<scenario>.toml` with `flights` flights and `floor` noise-floor
+/// flights (for the scenarios of 10 flights and a floor of 20), its paths absolute.
+pub fn fixture_campaign(scenario: &str, flights: usize, floor: usize) -> String {
+    fixture_text(&format!("campaigns/{scenario}.toml"))
         .replace("flights = 10", &format!("flights = {flights}"))
         .replace("flights = 20", &format!("flights = {floor}"))
 }
