@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-7";
+const FORMAT: &str = "ilc-campaign-checkpoint-8";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -297,7 +297,8 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "kappa": e.kappa.to_bits(),
             "numerator": e.numerator.to_bits(),
             "denominator": e.denominator.to_bits(),
-            "previous_measurement": bits(&e.previous_measurement),
+            "previous_deviation": bits(&e.previous_deviation),
+            "previous_gate": bits(&e.previous_gate),
             "previous_input": bits(&e.previous_input),
         })),
         "linearized": state.linearized.as_ref().map(|states| bits(&states.concat())),
@@ -535,8 +536,9 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
                 kappa: r.f64(&e["kappa"], "effectiveness.kappa")?,
                 numerator: r.f64(&e["numerator"], "effectiveness.numerator")?,
                 denominator: r.f64(&e["denominator"], "effectiveness.denominator")?,
-                previous_measurement: r
-                    .floats(&e["previous_measurement"], "effectiveness.previous_measurement")?,
+                previous_deviation: r
+                    .floats(&e["previous_deviation"], "effectiveness.previous_deviation")?,
+                previous_gate: r.floats(&e["previous_gate"], "effectiveness.previous_gate")?,
                 previous_input: r.floats(&e["previous_input"], "effectiveness.previous_input")?,
             }),
         },
@@ -608,7 +610,8 @@ mod tests {
                 kappa: 0.9535,
                 numerator: -1.25e3,
                 denominator: 2.5e4 / 3.0,
-                previous_measurement: vec![1.0, -f64::MIN_POSITIVE],
+                previous_deviation: vec![1.0, -f64::MIN_POSITIVE],
+                previous_gate: vec![0.5, -0.0],
                 previous_input: vec![3.0e3, 1e-3],
             }),
             linearized: Some(vec![

@@ -8,7 +8,7 @@ use super::config::{
     MeasuredInput, ThrustEffectiveness,
 };
 use anyhow::{Context, Result, bail};
-use faer::Col;
+use faer::{Col, ColRef};
 use ilc_atmosphere::units::KT_M_S;
 use ilc_dynamics::linearize::{Matrix, linearize_along};
 use ilc_dynamics::vertical::{H, M, NU, NX, THRUST, X};
@@ -224,9 +224,12 @@ pub struct CampaignState {
 
 /// The identification of the thrust effectiveness `kappa` (`learning.thrust_effectiveness =
 /// "identified"`): the least-squares fit of `dz ~ (kappa - 1) F dT` over the pairs of
-/// consecutive measured flights, `dz` the change of the flight's input-free measurement (by
-/// the nominal model) and `dT` its change of thrust input, weighted by the Kalman
-/// measurement covariance.
+/// consecutive measured flights, `dz` the change of the flight's input-free measurement and
+/// `dT` its change of thrust input, weighted by the Kalman measurement covariance. Both are
+/// taken by the learner's nominal model (`kappa = 1`) along the reference, or with
+/// `learning.linearization = "estimated"` along the midpoint of the pair's flown states: a
+/// re-linearised model already answers from where the aircraft flies, and a `kappa` fitted
+/// along the reference would count that twice.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EffectivenessState {
     /// The factor the learner's model takes now.
@@ -235,9 +238,12 @@ pub struct EffectivenessState {
     pub numerator: f64,
     /// The fit's sum of `(F dT)^T W (F dT)`.
     pub denominator: f64,
-    /// The last measured flight's input-free measurement by the nominal model (`N n_x`;
-    /// empty before the first).
-    pub previous_measurement: Vec<f64>,
+    /// The last measured flight's measured deviation from the reference, `y` of Eq. (13)
+    /// (`N n_x`; empty before the first).
+    pub previous_deviation: Vec<f64>,
+    /// The last measured flight's initial deviation at the gate, as the learner used it
+    /// (`n_x`; empty before the first).
+    pub previous_gate: Vec<f64>,
     /// The last measured flight's input deviation (`N n_u`; empty before the first).
     pub previous_input: Vec<f64>,
 }
@@ -514,20 +520,8 @@ impl<'a> Learner<'a> {
         along: Option<&[[f64; NX]]>,
     ) -> Result<(LiftedSystem, InputUpdate)> {
         let reference = &self.reference;
-        let identified = kappa.map(|kappa| {
-            VerticalModel::new(
-                self.aircraft.clone(),
-                ModelParameters { thrust_factor: kappa, ..self.config.learner_model.clone() },
-            )
-        });
-        let model = identified.as_ref().unwrap_or(&self.nominal);
-        let disc = Discretization::new(reference.dt_s);
-        let states = along.unwrap_or(&reference.states);
-        let lin = linearize_along(model, &disc, states, &reference.inputs)?;
-        let lifted = match &self.gains {
-            None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
-            Some(gains) => closed_loop(&lin, gains)?,
-        };
+        let identified = kappa.map(|kappa| self.model_aircraft(kappa));
+        let lifted = self.lifted_along(identified.as_ref().unwrap_or(&self.nominal), along)?;
         let constraints = match &identified {
             None => self.constraints.clone(),
             Some(model) => envelope_constraints(
@@ -548,20 +542,49 @@ impl<'a> Learner<'a> {
         Ok((lifted, update))
     }
 
+    /// The learner's model aircraft with the thrust it produces for a command times `kappa`
+    /// (ilc-dynamics' `thrust_factor`).
+    fn model_aircraft(&self, kappa: f64) -> VerticalModel {
+        VerticalModel::new(
+            self.aircraft.clone(),
+            ModelParameters { thrust_factor: kappa, ..self.config.learner_model.clone() },
+        )
+    }
+
+    /// The lifted model of `model` linearised along the states `along` (the reference's when
+    /// none) with the plan's inputs; in reference mode closed by the tracking controller's
+    /// gains.
+    fn lifted_along(
+        &self,
+        model: &VerticalModel,
+        along: Option<&[[f64; NX]]>,
+    ) -> Result<LiftedSystem> {
+        let reference = &self.reference;
+        let disc = Discretization::new(reference.dt_s);
+        let states = along.unwrap_or(&reference.states);
+        let lin = linearize_along(model, &disc, states, &reference.inputs)?;
+        Ok(match &self.gains {
+            None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
+            Some(gains) => closed_loop(&lin, gains)?,
+        })
+    }
+
     /// Checks a resumed identification: a factor in [`KAPPA_RANGE`], finite sums (the
-    /// second >= 0), and the last measured flight's measurement and input both absent or of
-    /// the campaign's sizes.
+    /// second >= 0), and the last measured flight's deviation, gate and input all absent or
+    /// all of the campaign's sizes.
     fn check_effectiveness(&self, state: &EffectivenessState) -> Result<()> {
-        let sizes = (state.previous_measurement.len(), state.previous_input.len());
+        let sizes =
+            (state.previous_deviation.len(), state.previous_gate.len(), state.previous_input.len());
         let ok = state.kappa.is_finite()
             && (KAPPA_RANGE.0..=KAPPA_RANGE.1).contains(&state.kappa)
             && state.numerator.is_finite()
             && state.denominator.is_finite()
             && state.denominator >= 0.0
-            && (sizes == (0, 0) || sizes == (self.n * NX, self.n * NU))
+            && (sizes == (0, 0, 0) || sizes == (self.n * NX, NX, self.n * NU))
             && state
-                .previous_measurement
+                .previous_deviation
                 .iter()
+                .chain(&state.previous_gate)
                 .chain(&state.previous_input)
                 .all(|v| v.is_finite());
         if !ok {
@@ -603,8 +626,8 @@ impl<'a> Learner<'a> {
     fn estimated_trajectory(
         &self,
         lifted: &LiftedSystem,
-        u: faer::ColRef<'_, f64>,
-        estimate: faer::ColRef<'_, f64>,
+        u: ColRef<'_, f64>,
+        estimate: ColRef<'_, f64>,
     ) -> Vec<[f64; NX]> {
         let reference = &self.reference;
         let predicted = lifted.apply_f(u) + estimate;
@@ -616,35 +639,51 @@ impl<'a> Learner<'a> {
             .collect()
     }
 
-    /// One flight of the identification of the thrust effectiveness: the flight's input-free
-    /// measurement by the nominal model `nominal` and its input `u` join the fit with the
-    /// last measured flight's (the change of the measurement regressed on the nominal
-    /// model's response to the change of thrust, weighted by the Kalman measurement
-    /// covariance); returns the fit's `kappa`, if the flights so far determine one.
+    /// One flight of the identification of the thrust effectiveness: the flight's measured
+    /// deviation `y`, initial deviation `x0` and input `u` join the fit with the last
+    /// measured flight's. The change of the input-free measurement `measure` makes of the
+    /// changes of the three (the measurement is linear in them) is regressed on `base`'s
+    /// response to the change of thrust, weighted by the Kalman measurement covariance;
+    /// `base` is the nominal model (`kappa = 1`) along the reference or the pair's midpoint,
+    /// one model for both flights of the pair. Returns the fit's `kappa`, if the flights so
+    /// far determine one.
     fn identify(
         &self,
         state: &mut EffectivenessState,
-        nominal: faer::ColRef<'_, f64>,
-        u: faer::ColRef<'_, f64>,
-    ) -> Option<f64> {
+        base: &LiftedSystem,
+        measure: impl Fn(
+            &LiftedSystem,
+            ColRef<'_, f64>,
+            ColRef<'_, f64>,
+            ColRef<'_, f64>,
+        ) -> Result<Col<f64>>,
+        (y, x0, u): (ColRef<'_, f64>, ColRef<'_, f64>, ColRef<'_, f64>),
+    ) -> Result<Option<f64>> {
         // The first measured flight has nothing to pair with.
-        if state.previous_measurement.is_empty() {
-            return None;
+        if state.previous_deviation.is_empty() {
+            return Ok(None);
         }
-        let thrust_change = Col::from_fn(u.nrows(), |r| {
-            if r % NU == THRUST { u[r] - state.previous_input[r] } else { 0.0 }
-        });
-        let response = self.lifted.apply_f(thrust_change.as_ref());
+        let change = |now: ColRef<'_, f64>, before: &[f64]| {
+            Col::from_fn(now.nrows(), |r| now[r] - before[r])
+        };
+        let (dy, dx0, du) = (
+            change(y, &state.previous_deviation),
+            change(x0, &state.previous_gate),
+            change(u, &state.previous_input),
+        );
+        let dz = measure(base, dy.as_ref(), dx0.as_ref(), du.as_ref())?;
+        let thrust_change =
+            Col::from_fn(du.nrows(), |r| if r % NU == THRUST { du[r] } else { 0.0 });
+        let response = base.apply_f(thrust_change.as_ref());
         let std = &self.config.learning.kalman_measurement_std;
         for r in 0..response.nrows() {
             let weight = 1.0 / (std[r % NX] * std[r % NX]);
-            let change = nominal[r] - state.previous_measurement[r];
-            state.numerator += response[r] * weight * change;
+            state.numerator += response[r] * weight * dz[r];
             state.denominator += response[r] * weight * response[r];
         }
-        (state.denominator > 0.0).then(|| {
+        Ok((state.denominator > 0.0).then(|| {
             (1.0 + state.numerator / state.denominator).clamp(KAPPA_RANGE.0, KAPPA_RANGE.1)
-        })
+        }))
     }
 
     /// Tightens the envelope rows for the next update: the rows of the limits that read the
@@ -870,7 +909,8 @@ impl<'a> Learner<'a> {
                     kappa: 1.0,
                     numerator: 0.0,
                     denominator: 0.0,
-                    previous_measurement: Vec::new(),
+                    previous_deviation: Vec::new(),
+                    previous_gate: Vec::new(),
                     previous_input: Vec::new(),
                 },
             };
@@ -1037,21 +1077,47 @@ impl<'a> Learner<'a> {
                 })),
             };
             let u = applied.as_ref().unwrap_or(&campaign.decision).as_ref();
-            let measure = |lifted: &LiftedSystem| -> Result<Col<f64>> {
+            let measure_of = |lifted: &LiftedSystem,
+                              y: ColRef<'_, f64>,
+                              x0: ColRef<'_, f64>,
+                              u: ColRef<'_, f64>|
+             -> Result<Col<f64>> {
                 let z = match self.config.learning.initial_deviation {
-                    InitialDeviation::Ignored => input_free_measurement(lifted, u, y.as_ref())?,
-                    InitialDeviation::Measured => {
-                        disturbance_measurement(lifted, x0.as_ref(), u, y.as_ref())?
-                    }
+                    InitialDeviation::Ignored => input_free_measurement(lifted, u, y)?,
+                    InitialDeviation::Measured => disturbance_measurement(lifted, x0, u, y)?,
                 };
                 Ok(match &self.smoother {
                     Some(smoother) => smoother.smooth(z.as_ref()),
                     None => z,
                 })
             };
+            let measure = |lifted: &LiftedSystem| measure_of(lifted, y.as_ref(), x0.as_ref(), u);
             if let Some(state) = &mut campaign.identified {
-                let nominal = measure(lifted)?;
-                if let Some(kappa) = self.identify(state, nominal.as_ref(), u)
+                // A re-linearising campaign measures the pair by the nominal model along the
+                // midpoint of the two flights' flown states, where the change between them is
+                // its Jacobian's to second order; the others by the learner's model.
+                let midpoint;
+                let relinearizes = self.config.learning.linearization == Linearization::Estimated;
+                let base = if relinearizes && !state.previous_deviation.is_empty() {
+                    let states: Vec<[f64; NX]> = (0..=n)
+                        .map(|k| match k {
+                            0 => reference.states[0],
+                            k => std::array::from_fn(|i| {
+                                let r = (k - 1) * NX + i;
+                                reference.states[k][i] + 0.5 * (y[r] + state.previous_deviation[r])
+                            }),
+                        })
+                        .collect();
+                    midpoint = self
+                        .lifted_along(&self.nominal, Some(&states))
+                        .with_context(|| format!("the identification after flight {j}"))?;
+                    &midpoint
+                } else {
+                    lifted
+                };
+                let fitted =
+                    self.identify(state, base, measure_of, (y.as_ref(), x0.as_ref(), u))?;
+                if let Some(kappa) = fitted
                     && kappa != state.kappa
                 {
                     // The estimate carried to the new model: the prediction at the last
@@ -1068,7 +1134,8 @@ impl<'a> Learner<'a> {
                     campaign.update = update;
                     (campaign.own_model, state.kappa) = (Some(next), kappa);
                 }
-                state.previous_measurement = nominal.iter().copied().collect();
+                state.previous_deviation = y.iter().copied().collect();
+                state.previous_gate = x0.iter().copied().collect();
                 state.previous_input = u.iter().copied().collect();
             }
             let lifted = model(&campaign.own_model, lifted);

@@ -813,6 +813,26 @@ fn a_model_re_linearised_along_the_estimated_trajectory_converges_sooner_on_a_he
 }
 
 #[test]
+fn a_re_linearised_campaign_identifies_the_true_engines_thrust_factor() {
+    // cold-heavy.toml's true engine gives 0.95 of the commanded thrust. Without noise, the
+    // fit of flights 1 and 2 by the nominal model along the midpoint of their flown states
+    // finds that factor, the configured truth, an independent number. The model along the
+    // reference fits far less: there the factor absorbs what the linearisation misses, and
+    // the re-linearisation would then count it twice.
+    let dir = scratch("cli-relinearized-effectiveness");
+    let kappa = |learning: &str, name: &str| -> Vec<f64> {
+        let learning = format!("\nthrust_effectiveness = \"identified\"{learning}");
+        let flights = noise_free_flights_of("cold-heavy", &dir, 3, &learning, name);
+        flights.iter().map(|f| f["thrust_effectiveness"].as_f64().expect("kappa")).collect()
+    };
+    let estimated = kappa("\nlinearization = \"estimated\"", "estimated");
+    let reference = kappa("", "reference");
+    // Measured: 0.949 after flight 2 re-linearised; 0.828 along the reference.
+    assert!((estimated[1] - 0.95).abs() < 0.005, "{estimated:?}");
+    assert!(reference[1] < 0.9, "{reference:?}");
+}
+
+#[test]
 fn trajectories_give_the_true_aircrafts_ground_track_on_the_route() {
     let dir = scratch("cli-ground-track");
     let config = short_campaign(&dir, 2, "");
