@@ -1,11 +1,16 @@
 //! One solve of the default plan (the bundled A320 on PINAR1U, 60 intervals, from the schedule
-//! climb to KKT residual 1e-6): target well under a second in release.
+//! climb to KKT residual 1e-6): target well under a second in release. And the next aircraft
+//! of a departure stream, 77 t from 235 kt, planned from the schedule climb (`cold_77t`) and
+//! warm-started from the default 65 t plan (`warm_77t_from_65t`, [`plan_from`]): the stream's
+//! target is 100 ms for the warm plan; compare the two in one run.
 // criterion's macros generate undocumented items.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use ilc_atmosphere::speed;
+use ilc_atmosphere::units::KT_M_S;
 use ilc_planner::procedure::Procedure;
-use ilc_planner::{PlanConfig, PlanSettings, plan};
+use ilc_planner::{PlanConfig, PlanSettings, plan, plan_from};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -27,6 +32,27 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let problem = config.problem(aircraft.clone(), Some(&procedure));
             let plan = plan(black_box(problem), &settings).expect("plans");
+            assert!(plan.converged);
+            plan
+        })
+    });
+    let light = plan(config.problem(aircraft.clone(), Some(&procedure)), &settings).expect("plans");
+    let heavy = || {
+        let mut problem = config.problem(aircraft.clone(), Some(&procedure));
+        problem.initial.mass_kg = 77_000.0;
+        problem.initial.tas_m_s = speed::cas_to_tas(235.0 * KT_M_S, problem.initial.alt_m, 0.0);
+        problem
+    };
+    group.bench_function("cold_77t", |b| {
+        b.iter(|| {
+            let plan = plan(black_box(heavy()), &settings).expect("plans");
+            assert!(plan.converged);
+            plan
+        })
+    });
+    group.bench_function("warm_77t_from_65t", |b| {
+        b.iter(|| {
+            let plan = plan_from(black_box(heavy()), &settings, &light).expect("plans");
             assert!(plan.converged);
             plan
         })

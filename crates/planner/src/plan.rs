@@ -121,6 +121,8 @@ pub struct Plan {
     /// (1 km): then the final distance is not free, and the Hamiltonian need not vanish.
     pub end_held_at_last_waypoint: bool,
     problem: ClimbProblem,
+    /// The SQP's multipliers of every element's rows, for a warm start.
+    multipliers: Vec<Vec<f64>>,
 }
 
 /// `u` with each input's step from `previous` held to its rate (`rates` in SI, from
@@ -156,11 +158,12 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i - 1] + f * (ys[i] - ys[i - 1])
 }
 
-/// The schedule climb (APF speeds, maximum climb thrust) as a first guess.
-fn initial_guess(
+/// The schedule climb (APF speeds, maximum climb thrust) of `problem` and the mesh for its
+/// length: every plan of a problem is on this mesh, however it is started.
+fn schedule_mesh(
     problem: &ClimbProblem,
     intervals: usize,
-) -> Result<(Mesh, Vec<f64>), PlannerError> {
+) -> Result<(Mesh, ilc_bada::climb::ClimbProfile, Vec<f64>), PlannerError> {
     let i = &problem.initial;
     let model = &problem.model;
     let mut settings = ClimbSettings::new(i.alt_m, problem.final_alt_m, i.mass_kg);
@@ -181,6 +184,20 @@ fn initial_guess(
         )));
     }
     let mesh = Mesh::new(i.along_track_m, &stops, end_m, intervals);
+    Ok((mesh, climb, s))
+}
+
+/// The schedule climb (APF speeds, maximum climb thrust) as a first guess.
+fn initial_guess(
+    problem: &ClimbProblem,
+    intervals: usize,
+) -> Result<(Mesh, Vec<f64>), PlannerError> {
+    let model = &problem.model;
+    let (mesh, climb, s) = schedule_mesh(problem, intervals)?;
+    let samples = &climb.samples;
+    let stops: Vec<f64> = problem.waypoints.iter().map(|w| w.along_track_m).collect();
+    let free_start = stops.last().copied().unwrap_or(problem.initial.along_track_m);
+    let end_m = *s.last().unwrap_or(&problem.initial.along_track_m);
     let column = |f: &dyn Fn(&ilc_bada::climb::ClimbSample) -> f64| -> Vec<f64> {
         samples.iter().map(f).collect()
     };
@@ -211,13 +228,98 @@ fn initial_guess(
     Ok((mesh, z))
 }
 
+/// A first guess from an earlier plan `previous` (of another mass, gate or atmosphere): its
+/// points interpolated by along-track distance onto this problem's mesh, the mass shifted by
+/// the change of the initial mass, the lift coefficient scaled by the mass ratio (lift
+/// balances weight), and the first point the problem's initial state. Measured from a 77 t
+/// plan, to 60-76 t: 5-7 SQP iterations with this lift coefficient, 6-8 with the speeds
+/// scaled by the root of the mass ratio instead, 6-10 with neither; 8-10 from the schedule
+/// climb.
+fn guess_from(
+    problem: &ClimbProblem,
+    intervals: usize,
+    previous: &Plan,
+) -> Result<(Mesh, Vec<f64>), PlannerError> {
+    let i = &problem.initial;
+    let stops: Vec<f64> = problem.waypoints.iter().map(|w| w.along_track_m).collect();
+    let free_start = stops.last().copied().unwrap_or(i.along_track_m);
+    let end_m = previous.points.last().map_or(i.along_track_m, |p| p.along_track_m);
+    if end_m - free_start < 2.0 * nlp::MIN_FINAL_LENGTH_M {
+        return Err(PlannerError::InitialGuess(format!(
+            "the earlier plan ends at {end_m:.0} m along track, before this problem's last \
+             waypoint at {free_start:.0} m; plan from the schedule climb instead"
+        )));
+    }
+    let (mesh, ..) = schedule_mesh(problem, intervals)?;
+    let s: Vec<f64> = previous.points.iter().map(|p| p.along_track_m).collect();
+    let column = |f: fn(&PlanPoint) -> f64| -> Vec<f64> { previous.points.iter().map(f).collect() };
+    let columns = [
+        column(|p| p.tas_m_s),
+        column(|p| p.gamma_rad),
+        column(|p| p.alt_m),
+        column(|p| p.mass_kg),
+        column(|p| p.time_s),
+        column(|p| p.thrust_n),
+        column(|p| p.cl),
+    ];
+    let first = previous.points[0];
+    let mass_change = i.mass_kg - first.mass_kg;
+    let length = end_m - free_start;
+    let mut z = vec![0.0; mesh.points() * NP + 1];
+    for p in 0..mesh.points() {
+        let at = mesh.position(p, length);
+        let mut point: [f64; NP] = std::array::from_fn(|j| interpolate(&s, &columns[j], at));
+        let mass = point[nlp::IM] + mass_change;
+        point[nlp::ICL] *= mass / point[nlp::IM];
+        point[nlp::IM] = mass;
+        if p == 0 {
+            (point[nlp::IV], point[nlp::IG], point[nlp::IH]) = (i.tas_m_s, i.gamma_rad, i.alt_m);
+        }
+        for j in 0..NP {
+            z[p * NP + j] = point[j] / POINT_SCALE[j];
+        }
+    }
+    z[mesh.points() * NP] = length / nlp::LENGTH_SCALE;
+    Ok((mesh, z))
+}
+
 /// Plans the fuel-optimal climb of `problem` (paper Section IV) by Hermite-Simpson
 /// collocation and SQP, from the schedule climb as the first guess.
 pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, PlannerError> {
     let (problem, behind_start) = problem.validated()?;
     let (mesh, z0) = initial_guess(&problem, settings.intervals)?;
+    solve(problem, behind_start, mesh, z0, None, settings)
+}
+
+/// [`plan`] warm-started from an earlier plan `previous`, as for the next aircraft of a
+/// departure stream (another take-off mass, gate speed or atmosphere on the same
+/// procedure): its first guess is `previous`'s climb moved to this problem's initial state
+/// and mass instead of the schedule climb, and `previous`'s multipliers weight its first
+/// Hessian where the two programs have the same rows. The mesh is the one [`plan`] takes
+/// (from the schedule climb's length), so the optimum is the same; the SQP needs fewer
+/// iterations the closer the two problems are (measured: 1 from the same problem's plan, 8
+/// for 77 t from 235 kt after 65 t from 220 kt, against 10 from the schedule climb).
+pub fn plan_from(
+    problem: ClimbProblem,
+    settings: &PlanSettings,
+    previous: &Plan,
+) -> Result<Plan, PlannerError> {
+    let (problem, behind_start) = problem.validated()?;
+    let (mesh, z0) = guess_from(&problem, settings.intervals, previous)?;
+    solve(problem, behind_start, mesh, z0, Some(&previous.multipliers), settings)
+}
+
+/// The SQP from the first guess `z0` on `mesh`, and the plan's verification outputs.
+fn solve(
+    problem: ClimbProblem,
+    behind_start: Vec<Waypoint>,
+    mesh: Mesh,
+    z0: Vec<f64>,
+    multipliers0: Option<&[Vec<f64>]>,
+    settings: &PlanSettings,
+) -> Result<Plan, PlannerError> {
     let nlp = Nlp::new(&problem, mesh);
-    let result = sqp::solve(&nlp, z0, &settings.sqp)?;
+    let result = sqp::solve(&nlp, z0, multipliers0, &settings.sqp)?;
     let z = &result.z;
     let length = z[nlp.length_var()] * nlp::LENGTH_SCALE;
     let points: Vec<PlanPoint> = (0..nlp.mesh.points())
@@ -301,6 +403,7 @@ pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, Plan
         max_limit_value,
         end_held_at_last_waypoint: end_held,
         problem,
+        multipliers: result.multipliers,
     })
 }
 

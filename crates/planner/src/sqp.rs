@@ -11,7 +11,10 @@
 //! positive definite. Inequalities far from binding are left out of the QP (the merit
 //! function still counts them). A non-monotone backtracking line search on the l1 merit
 //! function `J + rho (||c||_1 + ||max(g, 0)||_1)` globalises the step, and the multipliers
-//! are the QP's. The iteration stops when the KKT conditions hold: stationarity of the
+//! are the QP's. Where the linearised rows admit no step (a poor first guess, such as a
+//! warm start from another aircraft's plan), the QP is solved in its elastic form, each row
+//! allowed a violation at the cost `rho` per unit (Fletcher's Sl1QP, the linearisation of
+//! that merit function). The iteration stops when the KKT conditions hold: stationarity of the
 //! Lagrangian, feasibility and complementarity, each in the scaled units of the program.
 
 use crate::PlannerError;
@@ -207,16 +210,25 @@ struct Iterate<'a> {
     multipliers: &'a [Vec<f64>],
 }
 
-/// A QP's step and its multipliers in element order.
-type QpSolution = (Vec<f64>, Vec<Vec<f64>>);
+/// A QP's step, its multipliers in element order, and the l1 norm of what the step leaves
+/// of the linearised rows' infeasibility (zero unless elastic).
+struct QpSolution {
+    step: Vec<f64>,
+    multipliers: Vec<Vec<f64>>,
+    infeasibility: f64,
+}
 
-/// The QP's step and multipliers, or the solver's status.
+/// The QP's step and multipliers, or the solver's status. With `elastic = Some(rho)` every
+/// row may be violated at the cost `rho` times its violation (Fletcher's Sl1QP, the
+/// linearisation of the l1 merit function): the QP is then feasible from any point, as the
+/// linearised rows of a poor first guess may not be.
 fn solve_qp(
     nlp: &Nlp<'_>,
     at: &Iterate<'_>,
     grad: &[f64],
     curvature: Curvature,
     proximal: f64,
+    elastic: Option<f64>,
 ) -> Result<Result<QpSolution, SolverStatus>, PlannerError> {
     let Iterate { z, lin, multipliers } = *at;
     let n = nlp.n_vars;
@@ -262,7 +274,6 @@ fn solve_qp(
     for i in 0..n {
         upper(i, i, proximal);
     }
-    let p = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
     // Rows: equalities first (zero cone), then inequalities (nonnegative cone). Inequalities
     // far from binding (below -SCREEN in their scaled units, with no multiplier) are left
     // out of this QP: the merit function still counts them, and the next iteration takes
@@ -298,8 +309,33 @@ fn solve_qp(
     let n_eq = b.len();
     push_rows(false, &mut b);
     let m = b.len();
-    let a = CscMatrix::new_from_triplets(m, n, ai, aj, av);
-    let cones = [SupportedConeT::ZeroConeT(n_eq), SupportedConeT::NonnegativeConeT(m - n_eq)];
+    // Elastic slacks: two per equality row (`a d + c = s+ - s-`), one per inequality row
+    // (`a d + g <= w`), each >= 0 and costing `rho`.
+    let slacks = if elastic.is_some() { 2 * n_eq + (m - n_eq) } else { 0 };
+    if let Some(rho) = elastic {
+        for row in 0..m {
+            let first = if row < n_eq { n + 2 * row } else { n + 2 * n_eq + (row - n_eq) };
+            ai.push(row);
+            aj.push(first);
+            av.push(-1.0);
+            if row < n_eq {
+                ai.push(row);
+                aj.push(first + 1);
+                av.push(1.0);
+            }
+        }
+        for k in 0..slacks {
+            ai.push(m + k);
+            aj.push(n + k);
+            av.push(-1.0);
+            b.push(0.0);
+        }
+        q.extend(std::iter::repeat_n(rho, slacks));
+    }
+    let p = CscMatrix::new_from_triplets(n + slacks, n + slacks, pi, pj, pv);
+    let a = CscMatrix::new_from_triplets(m + slacks, n + slacks, ai, aj, av);
+    let cones =
+        [SupportedConeT::ZeroConeT(n_eq), SupportedConeT::NonnegativeConeT(m - n_eq + slacks)];
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_threads(1)
@@ -316,13 +352,14 @@ fn solve_qp(
     if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
         return Ok(Err(status));
     }
-    let step = solver.solution.x.clone();
+    let step = solver.solution.x[..n].to_vec();
+    let infeasibility = solver.solution.x[n..].iter().map(|v| v.max(0.0)).sum();
     // Multipliers back in element order (zero for the rows left out).
     let mut out: Vec<Vec<f64>> = lin.values.iter().map(|v| vec![0.0; v.len()]).collect();
     for (&(e, r), dual) in origin.iter().zip(&solver.solution.z) {
         out[e][r] = *dual;
     }
-    Ok(Ok((step, out)))
+    Ok(Ok(QpSolution { step, multipliers: out, infeasibility }))
 }
 
 /// One step's outcome: the accepted point, the QP's multipliers, the step length.
@@ -357,13 +394,21 @@ fn attempt(
 ) -> Result<Result<Step, NoStep>, PlannerError> {
     let (z, lin) = (at.z, at.lin);
     let mut proximal = settings.proximal;
-    let (step, qp_multipliers) = loop {
-        match solve_qp(nlp, at, grad, curvature, proximal)? {
+    let solution = loop {
+        match solve_qp(nlp, at, grad, curvature, proximal, None)? {
             Ok(solution) => break solution,
+            // Linearised rows that no step meets: the elastic QP at the merit's weight.
+            Err(SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible) => {
+                match solve_qp(nlp, at, grad, curvature, proximal, Some(merit.rho))? {
+                    Ok(solution) => break solution,
+                    Err(status) => return Ok(Err(NoStep::Qp(status))),
+                }
+            }
             Err(_) if proximal < 1e2 => proximal *= 100.0,
             Err(status) => return Ok(Err(NoStep::Qp(status))),
         }
     };
+    let QpSolution { step, multipliers: qp_multipliers, infeasibility: left } = solution;
     let largest = qp_multipliers.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     merit.rho = merit.rho.max(1.5 * largest);
     let rho = merit.rho;
@@ -373,7 +418,9 @@ fn attempt(
     // rho): full steps near the solution may raise the l1 merit for one iteration (the
     // Maratos effect) and still converge.
     let reference = merit.history.iter().map(|(j, t)| j + rho * t).fold(current, f64::max);
-    let slope: f64 = grad.iter().zip(&step).map(|(g, d)| g * d).sum::<f64>() - rho * theta;
+    // The linearised merit's change along the step: what the step leaves of the rows'
+    // infeasibility replaces theta (none but the elastic QP's leaves any).
+    let slope: f64 = grad.iter().zip(&step).map(|(g, d)| g * d).sum::<f64>() - rho * (theta - left);
     let mut alpha = 1.0;
     while alpha > 1e-8 {
         let trial: Vec<f64> = z.iter().zip(&step).map(|(x, d)| x + alpha * d).collect();
@@ -387,16 +434,24 @@ fn attempt(
     Ok(Err(NoStep::LineSearch))
 }
 
-/// Runs the SQP from `z0`.
+/// Runs the SQP from `z0`, with the multipliers `multipliers0` (a warm start's, used where
+/// they have the program's element and row counts; else zeros) weighting its first Hessian.
 pub(crate) fn solve(
     nlp: &Nlp<'_>,
     z0: Vec<f64>,
+    multipliers0: Option<&[Vec<f64>]>,
     settings: &SqpSettings,
 ) -> Result<SqpResult, PlannerError> {
     let grad = objective_gradient(nlp);
     let mut z = z0;
-    let mut multipliers: Vec<Vec<f64>> =
-        nlp.elements.iter().map(|e| vec![0.0; nlp.rows(e)]).collect();
+    let fits = |m: &[Vec<f64>]| {
+        m.len() == nlp.elements.len()
+            && m.iter().zip(&nlp.elements).all(|(m, e)| m.len() == nlp.rows(e))
+    };
+    let mut multipliers: Vec<Vec<f64>> = match multipliers0 {
+        Some(m) if fits(m) => m.to_vec(),
+        _ => nlp.elements.iter().map(|e| vec![0.0; nlp.rows(e)]).collect(),
+    };
     let mut merit = Merit { rho: 1.0, history: Vec::new() };
     let mut lin = linearize(nlp, &z);
     let mut residual = kkt_residual(nlp, &lin, &grad, &multipliers);

@@ -12,6 +12,7 @@ use ilc_dynamics::{Course, Discretization, ModelParameters, VerticalModel, step}
 use ilc_envelope::EnvelopeSettings;
 use ilc_planner::{
     ClimbProblem, InitialState, Plan, PlanSettings, PlannerError, SqpSettings, Waypoint, plan,
+    plan_from,
 };
 
 /// The PINAR1U constraints beyond the start (along-track positions of the WGS84 route).
@@ -508,6 +509,51 @@ fn an_initial_state_below_the_minimum_speed_is_named_not_left_to_the_qp() {
     // Just above it the problem is valid (the planner then converges, as from 235 kt).
     assert!(at(v_min_kt + 0.5).validated().is_ok());
     assert!(at(235.0).validated().is_ok());
+}
+
+#[test]
+fn a_plan_warm_started_from_another_mass_is_the_cold_plan() {
+    // The next aircraft of a departure stream: 77 t from 235 kt, warm-started from the 65 t
+    // plan from 220 kt, against the same problem planned from the schedule climb. Both are
+    // SQP solutions to 1e-6 of one program on one mesh, so they must agree point by point.
+    // The warm guess's first QP is infeasible (its linearised rows cannot all be met); the
+    // elastic QP steps from it.
+    let settings = PlanSettings::default();
+    let light = plan(problem(), &settings).expect("plans");
+    // From its own plan a problem is solved at once (measured: one iteration, against 10).
+    let again = plan_from(problem(), &settings, &light).expect("plans");
+    assert!(again.converged && again.iterations <= 2, "{} in {}", again.message, again.iterations);
+    assert!(
+        (again.fuel_kg - light.fuel_kg).abs() < 1e-3,
+        "{} against {}",
+        again.fuel_kg,
+        light.fuel_kg
+    );
+    let heavy = || {
+        let mut p = problem();
+        p.initial.mass_kg = 77_000.0;
+        p.initial.tas_m_s = speed::cas_to_tas(235.0 * KT_M_S, 1000.0, 0.0);
+        p
+    };
+    let cold = plan(heavy(), &settings).expect("plans");
+    let warm = plan_from(heavy(), &settings, &light).expect("plans");
+    assert!(cold.converged && warm.converged, "{} / {}", cold.message, warm.message);
+    // Measured: 1160.6486 kg both (independent IPOPT: 1160.62 kg), 2e-6 kg apart.
+    assert!(
+        (warm.fuel_kg - cold.fuel_kg).abs() < 1e-3,
+        "{} against {}",
+        warm.fuel_kg,
+        cold.fuel_kg
+    );
+    assert_eq!(warm.points.len(), cold.points.len());
+    for (w, c) in warm.points.iter().zip(&cold.points) {
+        assert!(
+            (w.alt_m - c.alt_m).abs() < 0.5 && (w.tas_m_s - c.tas_m_s).abs() < 0.05,
+            "{w:?} against {c:?}"
+        );
+    }
+    // Measured: 8 iterations, against 10.
+    assert!(warm.iterations < cold.iterations, "{} against {}", warm.iterations, cold.iterations);
 }
 
 /// The problem without its waypoints: nothing on it is fixed to the ground, so a uniform
