@@ -358,7 +358,24 @@ impl<'a> Nlp<'a> {
         (values, jac)
     }
 
-    /// The Hessian of `sum_r w_r row_r` of an element at `z` (`vars x vars`, symmetric).
+    /// Whether the element's rows may have a second derivative in its variables `a` and `b`
+    /// (positions in [`Nlp::vars`]): not for the rows linear in their variables (the initial
+    /// state, the final length, the input rates), and in a defect not across two of its
+    /// points, whose slopes each read one point's variables and the length alone.
+    fn couples(element: &Element, a: usize, b: usize) -> bool {
+        match element {
+            Element::Initial | Element::FinalLength | Element::InputRate { .. } => false,
+            Element::Defect { .. } => {
+                let length = 3 * NP;
+                a / NP == b / NP || a == length || b == length
+            }
+            Element::Path { .. } | Element::Final | Element::Waypoint { .. } => true,
+        }
+    }
+
+    /// The Hessian of `sum_r w_r row_r` of an element at `z` (`vars x vars`, symmetric),
+    /// by one hyper-dual evaluation per pair of variables that [`Nlp::couples`] (the others
+    /// are zero).
     pub fn hessian(&self, element: &Element, z: &[f64], weights: &[f64]) -> Vec<Vec<f64>> {
         let vars = self.vars(element);
         let n = vars.len();
@@ -366,6 +383,9 @@ impl<'a> Nlp<'a> {
         let mut hess = vec![vec![0.0; n]; n];
         for a in 0..n {
             for b in a..n {
+                if !Self::couples(element, a, b) {
+                    continue;
+                }
                 let mut v = base.clone();
                 if a == b {
                     v[a] = HyperDual64::new(z[vars[a]], 1.0, 1.0, 0.0);
@@ -492,6 +512,10 @@ mod tests {
             Element::Defect { interval: 4 },
             Element::Path { point: 5 },
             Element::Final,
+            // Linear rows: their Hessian is skipped, so the differences must find it zero.
+            Element::Initial,
+            Element::FinalLength,
+            Element::InputRate { point: 3 },
         ];
         elements.extend((0..problem.waypoints.len()).map(|index| Element::Waypoint { index }));
         for element in elements {
