@@ -123,6 +123,9 @@ pub struct Plan {
     problem: ClimbProblem,
     /// The SQP's multipliers of every element's rows, for a warm start.
     multipliers: Vec<Vec<f64>>,
+    /// The mesh's layout (the waypoints' nodes, the free segment's intervals): a program of
+    /// the same layout has the same elements in the same order, so these multipliers fit it.
+    layout: (Vec<usize>, usize),
 }
 
 /// `u` with each input's step from `previous` held to its rate (`rates` in SI, from
@@ -295,7 +298,7 @@ pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, Plan
 /// departure stream (another take-off mass, gate speed or atmosphere on the same
 /// procedure): its first guess is `previous`'s climb moved to this problem's initial state
 /// and mass instead of the schedule climb, and `previous`'s multipliers weight its first
-/// Hessian where the two programs have the same rows. The mesh is the one [`plan`] takes
+/// Hessian where the two meshes have the same layout (so the programs the same rows). The mesh is the one [`plan`] takes
 /// (from the schedule climb's length), so the optimum is the same; the SQP needs fewer
 /// iterations the closer the two problems are (measured: 1 from the same problem's plan, 8
 /// for 77 t from 235 kt after 65 t from 220 kt, against 10 from the schedule climb).
@@ -306,7 +309,9 @@ pub fn plan_from(
 ) -> Result<Plan, PlannerError> {
     let (problem, behind_start) = problem.validated()?;
     let (mesh, z0) = guess_from(&problem, settings.intervals, previous)?;
-    solve(problem, behind_start, mesh, z0, Some(&previous.multipliers), settings)
+    let same_layout = previous.layout == (mesh.waypoint_points.clone(), mesh.free_intervals);
+    let multipliers = same_layout.then_some(previous.multipliers.as_slice());
+    solve(problem, behind_start, mesh, z0, multipliers, settings)
 }
 
 /// The SQP from the first guess `z0` on `mesh`, and the plan's verification outputs.
@@ -318,6 +323,7 @@ fn solve(
     multipliers0: Option<&[Vec<f64>]>,
     settings: &PlanSettings,
 ) -> Result<Plan, PlannerError> {
+    let layout = (mesh.waypoint_points.clone(), mesh.free_intervals);
     let nlp = Nlp::new(&problem, mesh);
     let result = sqp::solve(&nlp, z0, multipliers0, &settings.sqp)?;
     let z = &result.z;
@@ -404,6 +410,7 @@ fn solve(
         end_held_at_last_waypoint: end_held,
         problem,
         multipliers: result.multipliers,
+        layout,
     })
 }
 
