@@ -358,34 +358,95 @@ impl<'a> Nlp<'a> {
         (values, jac)
     }
 
-    /// Whether the element's rows may have a second derivative in its variables `a` and `b`
-    /// (positions in [`Nlp::vars`]): not for the rows linear in their variables (the initial
-    /// state, the final length, the input rates), and in a defect not across two of its
-    /// points, whose slopes each read one point's variables and the length alone.
-    fn couples(element: &Element, a: usize, b: usize) -> bool {
-        match element {
-            Element::Initial | Element::FinalLength | Element::InputRate { .. } => false,
-            Element::Defect { .. } => {
-                let length = 3 * NP;
-                a / NP == b / NP || a == length || b == length
-            }
-            Element::Path { .. } | Element::Final | Element::Waypoint { .. } => true,
-        }
+    /// Whether the element's rows may have a second derivative in their variables: not the
+    /// rows linear in them (the initial state, the final length, the input rates). A
+    /// defect's Hessian is [`Nlp::defect_hessian`]'s.
+    fn curved(element: &Element) -> bool {
+        !matches!(element, Element::Initial | Element::FinalLength | Element::InputRate { .. })
     }
 
-    /// The Hessian of `sum_r w_r row_r` of an element at `z` (`vars x vars`, symmetric),
-    /// by one hyper-dual evaluation per pair of variables that [`Nlp::couples`] (the others
-    /// are zero).
+    /// `h sum_j c_j f_j` at one point of a defect: the point's slope `f = dy/ds` (its
+    /// scaled variables `v`, [`NP`] of them, at position `2 interval + q` of the mesh for the
+    /// scaled length `length`) weighted by `c` and times the interval's length `h`. A
+    /// defect's rows are linear in its variables but for these terms, one per point.
+    fn weighted_slope<S: Scalar>(
+        &self,
+        interval: usize,
+        q: usize,
+        v: &[S],
+        length: S,
+        c: &[f64; NS],
+    ) -> S {
+        let length = length * LENGTH_SCALE;
+        let y = unscale(v, &POINT_SCALE);
+        let f = self.slope(&y[..NS], &y[NS..], self.mesh.position(2 * interval + q, length));
+        let h = self.mesh.interval_length(interval, length);
+        let sum = (0..NS).fold(S::cst(0.0), |sum, j| sum + f[j] * c[j]);
+        h * sum
+    }
+
+    /// The Hessian of `sum_r w_r row_r` of a defect at `z`. Its Simpson rows are `(b - a -
+    /// h/6 (f_a + 4 f_c + f_b)) / scale` and its interpolation rows `(c - (a + b)/2 - h/8
+    /// (f_a - f_b)) / scale`, so the weighted sum is linear but for `-sum_q h sum_j c_qj
+    /// f_qj`, each term of one point's variables and the length: three Hessians of 8
+    /// variables, one slope each per pair, where the rows' Hessian takes three slopes per
+    /// pair of 22.
+    fn defect_hessian(&self, interval: usize, z: &[f64], weights: &[f64]) -> Vec<Vec<f64>> {
+        let vars = self.vars(&Element::Defect { interval });
+        let n = vars.len();
+        let length = 3 * NP;
+        let mut hess = vec![vec![0.0; n]; n];
+        for q in 0..3 {
+            let c: [f64; NS] = std::array::from_fn(|j| {
+                let (simpson, interpolation) =
+                    (weights[j] / POINT_SCALE[j], weights[NS + j] / POINT_SCALE[j]);
+                match q {
+                    0 => simpson / 6.0 + interpolation / 8.0,
+                    1 => 4.0 * simpson / 6.0,
+                    _ => simpson / 6.0 - interpolation / 8.0,
+                }
+            });
+            // The point's variables and then the length, as positions in `vars`.
+            let local: Vec<usize> = (q * NP..(q + 1) * NP).chain([length]).collect();
+            let base: Vec<HyperDual64> =
+                local.iter().map(|&a| HyperDual64::from(z[vars[a]])).collect();
+            for a in 0..local.len() {
+                for b in a..local.len() {
+                    let mut v = base.clone();
+                    if a == b {
+                        v[a] = HyperDual64::new(z[vars[local[a]]], 1.0, 1.0, 0.0);
+                    } else {
+                        v[a] = HyperDual64::new(z[vars[local[a]]], 1.0, 0.0, 0.0);
+                        v[b] = HyperDual64::new(z[vars[local[b]]], 0.0, 1.0, 0.0);
+                    }
+                    let value = -self.weighted_slope(interval, q, &v[..NP], v[NP], &c).eps1eps2;
+                    let (i, k) = (local[a], local[b]);
+                    hess[i][k] += value;
+                    if i != k {
+                        hess[k][i] += value;
+                    }
+                }
+            }
+        }
+        hess
+    }
+
+    /// The Hessian of `sum_r w_r row_r` of an element at `z` (`vars x vars`, symmetric):
+    /// a defect's by [`Nlp::defect_hessian`], zero for rows linear in their variables, the
+    /// others' by one hyper-dual evaluation of the rows per pair of variables.
     pub fn hessian(&self, element: &Element, z: &[f64], weights: &[f64]) -> Vec<Vec<f64>> {
+        if let Element::Defect { interval } = *element {
+            return self.defect_hessian(interval, z, weights);
+        }
         let vars = self.vars(element);
         let n = vars.len();
-        let base: Vec<HyperDual64> = vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
         let mut hess = vec![vec![0.0; n]; n];
+        if !Self::curved(element) {
+            return hess;
+        }
+        let base: Vec<HyperDual64> = vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
         for a in 0..n {
             for b in a..n {
-                if !Self::couples(element, a, b) {
-                    continue;
-                }
                 let mut v = base.clone();
                 if a == b {
                     v[a] = HyperDual64::new(z[vars[a]], 1.0, 1.0, 0.0);
@@ -494,6 +555,39 @@ mod tests {
             max_cas_m_s: Some(140.0),
         }];
         problem
+    }
+
+    #[test]
+    fn a_defects_hessian_is_the_hessian_of_its_rows() {
+        // defect_hessian assembles the weighted rows' Hessian from the three points'
+        // weighted slopes; here the rows themselves, differentiated by hyper-dual numbers
+        // in every pair of the 22 variables, an independent path through `eval`.
+        for (problem, stops) in [(problem(), vec![]), (weather_problem(), vec![60_000.0])] {
+            let nlp = Nlp::new(&problem, Mesh::new(0.0, &stops, 150_000.0, 6));
+            let z = point(&nlp);
+            for interval in 0..nlp.mesh.intervals() {
+                let element = Element::Defect { interval };
+                let vars = nlp.vars(&element);
+                let weights: Vec<f64> = (0..2 * NS).map(|r| 0.7 - 0.25 * r as f64).collect();
+                let assembled = nlp.hessian(&element, &z, &weights);
+                for a in 0..vars.len() {
+                    for b in 0..vars.len() {
+                        let mut v: Vec<HyperDual64> =
+                            vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
+                        v[a].eps1 = 1.0;
+                        v[b].eps2 = 1.0;
+                        let rows = nlp.eval(&element, &v);
+                        let dense: f64 =
+                            rows.iter().zip(&weights).map(|(r, w)| r.eps1eps2 * w).sum();
+                        let got = assembled[a][b];
+                        assert!(
+                            (got - dense).abs() <= 1e-10 * (1.0 + dense.abs()),
+                            "interval {interval} H[{a}][{b}]: {got} against {dense}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
