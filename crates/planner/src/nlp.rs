@@ -48,6 +48,9 @@ pub(crate) const POINT_SCALE: [f64; NP] = [100.0, 0.1, 1000.0, 1000.0, 100.0, 1e
 pub(crate) const LENGTH_SCALE: f64 = 1e5;
 /// Shortest final segment, m.
 pub(crate) const MIN_FINAL_LENGTH_M: f64 = 1000.0;
+/// Multipliers below this weigh nothing in the Hessian of the Lagrangian (the SQP skips an
+/// element whose every multiplier is below it).
+pub(crate) const WEIGHT_FLOOR: f64 = 1e-8;
 
 /// The mesh: points `0..P` (even: nodes, odd: midpoints), intervals between nodes.
 #[derive(Clone, Debug)]
@@ -358,6 +361,30 @@ impl<'a> Nlp<'a> {
         (values, jac)
     }
 
+    /// `sum_r w_r row_r` of an element at scaled variables `v`: of a path element only its
+    /// limits whose weight is at least [`WEIGHT_FLOOR`] (the others' terms are below the
+    /// Hessian's proximal term by far), so that the limits that do not bind cost nothing.
+    fn weighted_rows<S: Scalar>(&self, element: &Element, v: &[S], weights: &[f64]) -> S {
+        let sum =
+            |rows: Vec<S>| rows.iter().zip(weights).fold(S::cst(0.0), |s, (r, w)| s + *r * *w);
+        match *element {
+            Element::Path { point } => {
+                let y = unscale(&v[..NP], &POINT_SCALE);
+                let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
+                let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
+                let u = [y[ITHRUST], y[ICL]];
+                self.limits.iter().zip(weights).filter(|(_, w)| w.abs() >= WEIGHT_FLOOR).fold(
+                    S::cst(0.0),
+                    |sum, (limit, w)| {
+                        sum + limit.value_at(&self.problem.model, &x, &u, y[IT]) / limit.scale()
+                            * *w
+                    },
+                )
+            }
+            _ => sum(self.eval(element, v)),
+        }
+    }
+
     /// Whether the element's rows may have a second derivative in their variables: not the
     /// rows linear in them (the initial state, the final length, the input rates). A
     /// defect's Hessian is [`Nlp::defect_hessian`]'s.
@@ -454,8 +481,7 @@ impl<'a> Nlp<'a> {
                     v[a] = HyperDual64::new(z[vars[a]], 1.0, 0.0, 0.0);
                     v[b] = HyperDual64::new(z[vars[b]], 0.0, 1.0, 0.0);
                 }
-                let out = self.eval(element, &v);
-                let value: f64 = out.iter().zip(weights).map(|(o, w)| o.eps1eps2 * w).sum();
+                let value = self.weighted_rows(element, &v, weights).eps1eps2;
                 hess[a][b] = value;
                 hess[b][a] = value;
             }
@@ -585,6 +611,42 @@ mod tests {
                             "interval {interval} H[{a}][{b}]: {got} against {dense}"
                         );
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_path_elements_hessian_leaves_out_only_the_limits_without_weight() {
+        // Half the limits without weight, as where they do not bind: the Hessian of the
+        // weighted limits is the rows' own hyper-dual Hessian of all of them.
+        let problem = weather_problem();
+        let nlp = Nlp::new(&problem, Mesh::new(0.0, &[60_000.0], 150_000.0, 6));
+        let z = point(&nlp);
+        for point in [0, 5, 9] {
+            let element = Element::Path { point };
+            let vars = nlp.vars(&element);
+            let weights: Vec<f64> = (0..nlp.rows(&element))
+                .map(|r| if r % 2 == 0 { 0.0 } else { 1.0 + r as f64 })
+                .collect();
+            let hess = nlp.hessian(&element, &z, &weights);
+            for a in 0..vars.len() {
+                for b in 0..vars.len() {
+                    let mut v: Vec<HyperDual64> =
+                        vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
+                    v[a].eps1 = 1.0;
+                    v[b].eps2 = 1.0;
+                    let dense: f64 = nlp
+                        .eval(&element, &v)
+                        .iter()
+                        .zip(&weights)
+                        .map(|(r, w)| r.eps1eps2 * w)
+                        .sum();
+                    assert!(
+                        (hess[a][b] - dense).abs() <= 1e-12 * (1.0 + dense.abs()),
+                        "point {point} H[{a}][{b}]: {} against {dense}",
+                        hess[a][b]
+                    );
                 }
             }
         }

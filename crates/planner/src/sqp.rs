@@ -243,7 +243,7 @@ fn solve_qp(
     };
     for (e, element) in nlp.elements.iter().enumerate() {
         let vars = nlp.vars(element);
-        if multipliers[e].iter().any(|w| w.abs() >= 1e-8) {
+        if multipliers[e].iter().any(|w| w.abs() >= crate::nlp::WEIGHT_FLOOR) {
             let mut h = nlp.hessian(element, z, &multipliers[e]);
             if curvature == Curvature::Projected {
                 h = convexify(&h);
