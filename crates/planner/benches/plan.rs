@@ -2,7 +2,8 @@
 //! climb to KKT residual 1e-6): target well under a second in release. And the next aircraft
 //! of a departure stream, 77 t from 235 kt, planned from the schedule climb (`cold_77t`) and
 //! warm-started from the default 65 t plan (`warm_77t_from_65t`, [`plan_from`]): the stream's
-//! target is 100 ms for the warm plan; compare the two in one run.
+//! target is 100 ms for the warm plan; compare the two in one run (measured: 340 ms cold,
+//! 412 ms warm, whose first iterations solve elastic QPs).
 // criterion's macros generate undocumented items.
 #![allow(missing_docs)]
 
