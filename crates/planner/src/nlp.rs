@@ -583,35 +583,49 @@ mod tests {
         problem
     }
 
+    /// The Hessian of an element's weighted rows by hyper-dual numbers in every pair of its
+    /// variables, straight through `eval`: what `Nlp::hessian` must equal.
+    fn rows_hessian(nlp: &Nlp<'_>, element: &Element, z: &[f64], weights: &[f64]) -> Vec<Vec<f64>> {
+        let vars = nlp.vars(element);
+        let pair = |a: usize, b: usize| {
+            let mut v: Vec<HyperDual64> = vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
+            v[a].eps1 = 1.0;
+            v[b].eps2 = 1.0;
+            nlp.eval(element, &v).iter().zip(weights).map(|(r, w)| r.eps1eps2 * w).sum()
+        };
+        (0..vars.len()).map(|a| (0..vars.len()).map(|b| pair(a, b)).collect()).collect()
+    }
+
+    /// `nlp.hessian` against [`rows_hessian`], entry by entry, to `tolerance` relative.
+    fn assert_hessian_is_the_rows(
+        nlp: &Nlp<'_>,
+        element: &Element,
+        weights: &[f64],
+        tolerance: f64,
+    ) {
+        let z = point(nlp);
+        let (got, rows) =
+            (nlp.hessian(element, &z, weights), rows_hessian(nlp, element, &z, weights));
+        for (a, (got, rows)) in got.iter().zip(&rows).enumerate() {
+            for (b, (got, dense)) in got.iter().zip(rows).enumerate() {
+                assert!(
+                    (got - dense).abs() <= tolerance * (1.0 + dense.abs()),
+                    "{element:?} H[{a}][{b}]: {got} against {dense}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn a_defects_hessian_is_the_hessian_of_its_rows() {
         // defect_hessian assembles the weighted rows' Hessian from the three points'
-        // weighted slopes; here the rows themselves, differentiated by hyper-dual numbers
-        // in every pair of the 22 variables, an independent path through `eval`.
+        // weighted slopes; the rows themselves, differentiated in every pair of the 22
+        // variables, are an independent path through `eval`.
         for (problem, stops) in [(problem(), vec![]), (weather_problem(), vec![60_000.0])] {
             let nlp = Nlp::new(&problem, Mesh::new(0.0, &stops, 150_000.0, 6));
-            let z = point(&nlp);
+            let weights: Vec<f64> = (0..2 * NS).map(|r| 0.7 - 0.25 * r as f64).collect();
             for interval in 0..nlp.mesh.intervals() {
-                let element = Element::Defect { interval };
-                let vars = nlp.vars(&element);
-                let weights: Vec<f64> = (0..2 * NS).map(|r| 0.7 - 0.25 * r as f64).collect();
-                let assembled = nlp.hessian(&element, &z, &weights);
-                for a in 0..vars.len() {
-                    for b in 0..vars.len() {
-                        let mut v: Vec<HyperDual64> =
-                            vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
-                        v[a].eps1 = 1.0;
-                        v[b].eps2 = 1.0;
-                        let rows = nlp.eval(&element, &v);
-                        let dense: f64 =
-                            rows.iter().zip(&weights).map(|(r, w)| r.eps1eps2 * w).sum();
-                        let got = assembled[a][b];
-                        assert!(
-                            (got - dense).abs() <= 1e-10 * (1.0 + dense.abs()),
-                            "interval {interval} H[{a}][{b}]: {got} against {dense}"
-                        );
-                    }
-                }
+                assert_hessian_is_the_rows(&nlp, &Element::Defect { interval }, &weights, 1e-10);
             }
         }
     }
@@ -622,33 +636,12 @@ mod tests {
         // weighted limits is the rows' own hyper-dual Hessian of all of them.
         let problem = weather_problem();
         let nlp = Nlp::new(&problem, Mesh::new(0.0, &[60_000.0], 150_000.0, 6));
-        let z = point(&nlp);
         for point in [0, 5, 9] {
             let element = Element::Path { point };
-            let vars = nlp.vars(&element);
             let weights: Vec<f64> = (0..nlp.rows(&element))
                 .map(|r| if r % 2 == 0 { 0.0 } else { 1.0 + r as f64 })
                 .collect();
-            let hess = nlp.hessian(&element, &z, &weights);
-            for a in 0..vars.len() {
-                for b in 0..vars.len() {
-                    let mut v: Vec<HyperDual64> =
-                        vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
-                    v[a].eps1 = 1.0;
-                    v[b].eps2 = 1.0;
-                    let dense: f64 = nlp
-                        .eval(&element, &v)
-                        .iter()
-                        .zip(&weights)
-                        .map(|(r, w)| r.eps1eps2 * w)
-                        .sum();
-                    assert!(
-                        (hess[a][b] - dense).abs() <= 1e-12 * (1.0 + dense.abs()),
-                        "point {point} H[{a}][{b}]: {} against {dense}",
-                        hess[a][b]
-                    );
-                }
-            }
+            assert_hessian_is_the_rows(&nlp, &element, &weights, 1e-12);
         }
     }
 
