@@ -235,9 +235,9 @@ fn initial_guess(
 /// points interpolated by along-track distance onto this problem's mesh, the mass shifted by
 /// the change of the initial mass, the lift coefficient scaled by the mass ratio (lift
 /// balances weight), and the first point the problem's initial state. Measured from a 77 t
-/// plan, to 60-76 t: 5-7 SQP iterations with this lift coefficient, 6-8 with the speeds
-/// scaled by the root of the mass ratio instead, 6-10 with neither; 8-10 from the schedule
-/// climb.
+/// plan, to 60-76 t: 5-8 SQP iterations, against 8-10 from the schedule climb (before the
+/// Hessians' rounding changed: 5-7 with this lift coefficient, 6-8 with the speeds scaled
+/// by the root of the mass ratio instead, 6-10 with neither).
 fn guess_from(
     problem: &ClimbProblem,
     intervals: usize,
@@ -300,7 +300,7 @@ pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, Plan
 /// and mass instead of the schedule climb, and `previous`'s multipliers weight its first
 /// Hessian where the two meshes have the same layout (so the programs the same rows). The mesh is the one [`plan`] takes
 /// (from the schedule climb's length), so the optimum is the same; the SQP needs fewer
-/// iterations the closer the two problems are (measured: 1 from the same problem's plan, 8
+/// iterations the closer the two problems are (measured: 1 from the same problem's plan, 9
 /// for 77 t from 235 kt after 65 t from 220 kt, against 10 from the schedule climb). Fewer
 /// iterations are not always less time: from 65 t to 77 t the linearised cruise-Mach row of
 /// the first iterates admits no step, and their elastic QPs, with a slack per row, cost more

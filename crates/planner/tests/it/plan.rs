@@ -538,7 +538,7 @@ fn a_plan_warm_started_from_another_mass_is_the_cold_plan() {
     let cold = plan(heavy(), &settings).expect("plans");
     let warm = plan_from(heavy(), &settings, &light).expect("plans");
     assert!(cold.converged && warm.converged, "{} / {}", cold.message, warm.message);
-    // Measured: 1160.6486 kg both (independent IPOPT: 1160.62 kg), 2e-6 kg apart.
+    // Measured: 1160.6486 kg both (independent IPOPT: 1160.62 kg), 9e-7 kg apart.
     assert!(
         (warm.fuel_kg - cold.fuel_kg).abs() < 1e-3,
         "{} against {}",
@@ -552,7 +552,7 @@ fn a_plan_warm_started_from_another_mass_is_the_cold_plan() {
             "{w:?} against {c:?}"
         );
     }
-    // Measured: 8 iterations, against 10.
+    // Measured: 9 iterations, against 10.
     assert!(warm.iterations < cold.iterations, "{} against {}", warm.iterations, cold.iterations);
 }
 
