@@ -298,13 +298,15 @@ pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, Plan
 /// departure stream (another take-off mass, gate speed or atmosphere on the same
 /// procedure): its first guess is `previous`'s climb moved to this problem's initial state
 /// and mass instead of the schedule climb, and `previous`'s multipliers weight its first
-/// Hessian where the two meshes have the same layout (so the programs the same rows). The mesh is the one [`plan`] takes
-/// (from the schedule climb's length), so the optimum is the same; the SQP needs fewer
-/// iterations the closer the two problems are (measured: 1 from the same problem's plan, 9
-/// for 77 t from 235 kt after 65 t from 220 kt, against 10 from the schedule climb). Fewer
-/// iterations are not always less time: from 65 t to 77 t the linearised cruise-Mach row of
-/// the first iterates admits no step, and their elastic QPs, with a slack per row, cost more
-/// than the iterations saved (412 against 340 ms, `cargo bench -p ilc-planner`, one run).
+/// Hessian where the two meshes have the same layout (so the programs the same rows). The
+/// mesh is the one [`plan`] takes (from the schedule climb's length), so the optimum is the
+/// same; the SQP needs fewer iterations the closer the two problems are (measured: 1 from
+/// the same problem's plan, 9 for 77 t from 235 kt after 65 t from 220 kt, against 10 from
+/// the schedule climb). Fewer iterations are not always less time: the 65 t plan ends at
+/// the climb thrust limit, and 12 t heavier its final segment is too short for the
+/// linearised defects to reach the cruise Mach, so the first iterates' QPs are elastic, with
+/// a slack per row, and cost more than the iterations saved (412 against 340 ms, `cargo
+/// bench -p ilc-planner`, one run).
 pub fn plan_from(
     problem: ClimbProblem,
     settings: &PlanSettings,
