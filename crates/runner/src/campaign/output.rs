@@ -3,7 +3,10 @@
 
 use super::config::{self, CampaignConfig};
 use super::outdir;
-use super::run::{CampaignResult, EventRecord, FlightSummary, Trajectory, total_variation};
+use super::run::{
+    AchievableFloor, CampaignResult, EventRecord, FlightRecord, FlightSummary, Trajectory,
+    total_variation,
+};
 use super::stats::MonteCarlo;
 use anyhow::{Context, Result, anyhow, bail};
 use ilc_atmosphere::speed;
@@ -19,6 +22,25 @@ const STATE_NAMES: [&str; NX] = ["tas_m_s", "gamma_rad", "x_m", "h_m", "mass_kg"
 
 /// `flights.csv`: one row per flight (`update_ms` empty without timings).
 pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
+    flights_csv_of(
+        &result.flights,
+        result.noise_floor,
+        &result.achievable_floor,
+        &result.waypoints,
+        timings,
+    )
+}
+
+/// [`flights_csv`] of the flights `flights` with the noise floor `noise_floor` (NaN: none),
+/// their achievable floor `floor` and the waypoints `waypoints` of their time errors (a
+/// stream's learner, whose flights are of different aircraft).
+pub fn flights_csv_of(
+    flights: &[FlightRecord],
+    noise_floor: f64,
+    floor: &AchievableFloor,
+    waypoints: &[(String, f64)],
+    timings: bool,
+) -> String {
     let mut out = String::from(
         "j,weighted_error,e_w_over_noise_floor,achievable_floor,e_w_over_achievable_floor,\
          final_alt_error_m,fuel_kg,variation_thrust_n,variation_cl",
@@ -26,7 +48,7 @@ pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
     for name in STATE_NAMES {
         let _ = write!(out, ",rms_{name},max_abs_{name}");
     }
-    for (name, _) in &result.waypoints {
+    for (name, _) in waypoints {
         let _ = write!(out, ",time_error_{name}_s");
     }
     out.push_str(",update_status,update_iterations,update_ms,envelope_events");
@@ -34,14 +56,14 @@ pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
         let _ = write!(out, ",{kind}_{limit}");
     }
     out.push_str(",stopped,failed\n");
-    for f in result.flights.iter().map(|f| &f.summary) {
-        let achievable = result.achievable_floor.of_flight(f.j);
+    for f in flights.iter().map(|f| &f.summary) {
+        let achievable = floor.of_flight(f.j);
         let _ = write!(
             out,
             "{},{},{},{achievable},{},{},{},{},{}",
             f.j,
             f.weighted_error,
-            f.weighted_error / result.noise_floor,
+            f.weighted_error / noise_floor,
             f.weighted_error / achievable,
             f.final_alt_error_m,
             f.fuel_kg,
@@ -51,7 +73,7 @@ pub fn flights_csv(result: &CampaignResult, timings: bool) -> String {
         for i in 0..NX {
             let _ = write!(out, ",{},{}", f.rms[i], f.max_abs[i]);
         }
-        for (name, _) in &result.waypoints {
+        for (name, _) in waypoints {
             let error = f.waypoint_time_errors_s.iter().find(|(n, _)| n == name).map(|(_, e)| *e);
             let _ = write!(out, ",{}", error.map_or_else(String::new, |e| e.to_string()));
         }
@@ -281,30 +303,7 @@ pub fn summary_json(
     let flights: Vec<_> = result
         .flights
         .iter()
-        .map(|f| {
-            let f = &f.summary;
-            let achievable = floor.of_flight(f.j);
-            json!({
-                "j": f.j,
-                "weighted_error": f.weighted_error,
-                "e_w_over_noise_floor": f.weighted_error / result.noise_floor,
-                "achievable_floor": achievable,
-                "e_w_over_achievable_floor": f.weighted_error / achievable,
-                "final_alt_error_m": f.final_alt_error_m,
-                "fuel_kg": f.fuel_kg,
-                "input_variation": input_variation(f.input_variation),
-                "update_status": f.update_status,
-                "update_iterations": f.update_iterations,
-                "update_ms": if timings { json!(f.update_ms) } else { serde_json::Value::Null },
-                "rms": STATE_NAMES.iter().zip(f.rms).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
-                "max_abs": STATE_NAMES.iter().zip(f.max_abs).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
-                "waypoint_time_errors_s": f.waypoint_time_errors_s.iter().map(|(n, e)| (n.clone(), json!(e))).collect::<serde_json::Map<_, _>>(),
-                "envelope_events": f.envelope_events,
-                "stopped": f.stopped,
-                "failed": f.failed,
-                "thrust_effectiveness": f.thrust_effectiveness,
-            })
-        })
+        .map(|f| flight_json(&f.summary, result.noise_floor, floor, timings))
         .collect();
     let mut summary = json!({
         "name": config.name,
@@ -346,6 +345,37 @@ pub fn summary_json(
         summary["monte_carlo"] = value;
     }
     Ok(summary)
+}
+
+/// A flight's record in `summary.json`, with the noise floor `noise_floor` (NaN: none) and
+/// the achievable floor `floor` of its campaign.
+pub fn flight_json(
+    f: &FlightSummary,
+    noise_floor: f64,
+    floor: &AchievableFloor,
+    timings: bool,
+) -> serde_json::Value {
+    let achievable = floor.of_flight(f.j);
+    json!({
+        "j": f.j,
+        "weighted_error": f.weighted_error,
+        "e_w_over_noise_floor": f.weighted_error / noise_floor,
+        "achievable_floor": achievable,
+        "e_w_over_achievable_floor": f.weighted_error / achievable,
+        "final_alt_error_m": f.final_alt_error_m,
+        "fuel_kg": f.fuel_kg,
+        "input_variation": input_variation(f.input_variation),
+        "update_status": f.update_status,
+        "update_iterations": f.update_iterations,
+        "update_ms": if timings { json!(f.update_ms) } else { serde_json::Value::Null },
+        "rms": STATE_NAMES.iter().zip(f.rms).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+        "max_abs": STATE_NAMES.iter().zip(f.max_abs).map(|(n, v)| (n.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
+        "waypoint_time_errors_s": f.waypoint_time_errors_s.iter().map(|(n, e)| (n.clone(), json!(e))).collect::<serde_json::Map<_, _>>(),
+        "envelope_events": f.envelope_events,
+        "stopped": f.stopped,
+        "failed": f.failed,
+        "thrust_effectiveness": f.thrust_effectiveness,
+    })
 }
 
 /// `monte_carlo.csv`: per flight, the mean and 10/90 % band of e_w, the final altitude

@@ -811,24 +811,9 @@ impl<'a> Learner<'a> {
     ) -> Result<CampaignResult> {
         let mut campaign = self.start(resume)?;
         progress.inc(campaign.records.len() as u64);
-        let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
         for j in campaign.records.len() + 1..=self.config.flights {
-            let drift = self.config.drift_of(seed, j);
-            let x0 = self.initial_deviation(flight_seed(seed, j));
-            let at_gate = self.at_gate(&x0, &mut campaign)?;
-            let flight = self.fly(&self.truth, &campaign.decision, flight_seed(seed, j), &drift);
-            let (summary, trajectory) = self.learn(j, flight, &x0, at_gate, &mut campaign)?;
-            campaign.records.push(summary);
-            let state = CampaignState {
-                records: std::mem::take(&mut campaign.records),
-                decision: to_vec(&campaign.decision),
-                last_good_decision: to_vec(&campaign.last_good),
-                kalman: campaign.kalman.state(),
-                temperature: campaign.temperature.as_ref().map(KalmanFilter::state),
-                speed_errors: campaign.speed_errors.clone(),
-                effectiveness: campaign.identified.clone(),
-                linearized: campaign.linearized.clone(),
-            };
+            let trajectory = self.step(seed, j, &mut campaign)?;
+            let state = Self::state_of(&mut campaign);
             let summary = state.records.last().context("the flight just recorded")?;
             after_flight(summary, &trajectory, &state)?;
             campaign.records = state.records;
@@ -847,6 +832,103 @@ impl<'a> Learner<'a> {
             achievable_floor,
             reference: self.reference.clone(),
             waypoints: self.waypoints.clone(),
+        })
+    }
+
+    /// Flight `j` of the campaign of seed `seed`: at its gate the update for its measured
+    /// initial deviation, then the flight of the true aircraft, then the learning from it.
+    /// Its summary joins the campaign's records; returns its trajectory.
+    fn step(&self, seed: u64, j: usize, campaign: &mut Campaign) -> Result<Trajectory> {
+        let drift = self.config.drift_of(seed, j);
+        let x0 = self.initial_deviation(flight_seed(seed, j));
+        let at_gate = self.at_gate(&x0, campaign)?;
+        let flight = self.fly(&self.truth, &campaign.decision, flight_seed(seed, j), &drift);
+        let (summary, trajectory) = self.learn(j, flight, &x0, at_gate, campaign)?;
+        campaign.records.push(summary);
+        Ok(trajectory)
+    }
+
+    /// The state of `campaign` after a flight; its records move into the state (hand them
+    /// back to continue the campaign).
+    fn state_of(campaign: &mut Campaign) -> CampaignState {
+        let to_vec = |c: &Col<f64>| c.iter().copied().collect::<Vec<f64>>();
+        CampaignState {
+            records: std::mem::take(&mut campaign.records),
+            decision: to_vec(&campaign.decision),
+            last_good_decision: to_vec(&campaign.last_good),
+            kalman: campaign.kalman.state(),
+            temperature: campaign.temperature.as_ref().map(KalmanFilter::state),
+            speed_errors: campaign.speed_errors.clone(),
+            effectiveness: campaign.identified.clone(),
+            linearized: campaign.linearized.clone(),
+        }
+    }
+
+    /// One flight `j` of a stream, of this learner's aircraft, on the noise of the campaign
+    /// seed `seed`: from `state`, the state after the stream's previous aircraft as
+    /// [`Learner::carried`] made it this aircraft's, or from nothing (the aircraft flies its
+    /// plan). Returns the flight's trajectory and the state after it, whose last record is
+    /// the flight's.
+    pub fn stream_flight(
+        &self,
+        seed: u64,
+        j: usize,
+        state: Option<CampaignState>,
+    ) -> Result<(Trajectory, CampaignState)> {
+        let mut campaign = self.start(state)?;
+        let trajectory = self.step(seed, j, &mut campaign)?;
+        Ok((trajectory, Self::state_of(&mut campaign)))
+    }
+
+    /// The state `state` of another aircraft's learner (another reference, of `N'` samples)
+    /// as this one's, of `N`: the paper's learner carried from one aircraft to the next as
+    /// the next iteration of one system, its lifted vectors matched by time sample. The
+    /// disturbance estimate, its covariance blocks, the decision and the speeds' prediction
+    /// errors of samples `k < min(N, N')` are kept; a shorter climb drops the rest, a longer
+    /// one takes the prior for its extra samples (a fresh filter's estimate and `P0`'s
+    /// blocks, a zero decision) and, for the speed errors, the last sample's (the end of the climb, at
+    /// the cruise Mach number, in both). The records and the Kalman filter's count of
+    /// flights go on.
+    pub fn carried(&self, state: CampaignState) -> Result<CampaignState> {
+        if state.effectiveness.is_some() || state.linearized.is_some() {
+            bail!(
+                "a state with an identified thrust effectiveness or a re-linearisation is not \
+                 carried to another aircraft"
+            );
+        }
+        let (n, nd, lifted) = (self.n, self.nd, &self.lifted);
+        let prior = KalmanFilter::block(n, lifted.c(), &self.kalman_settings, lifted.d0())?;
+        let kalman = spliced_filter(&state.kalman, prior.state(), n)?;
+        let temperature = match (&state.temperature, self.config.learning.air_temperature) {
+            (Some(old), AirTemperature::Measured) => {
+                let prior = temperature::filter(n + 1, &self.config.learning.temperature_std_k)?;
+                Some(spliced_filter(old, prior.state(), n + 1)?)
+            }
+            (None, AirTemperature::Model) => None,
+            _ => bail!("the state carried to another aircraft learns another air temperature"),
+        };
+        let old_n = state.speed_errors.sums.len();
+        if state.decision.len() != old_n * nd || state.last_good_decision.len() != old_n * nd {
+            bail!("the state carried to another aircraft is not one of whole samples");
+        }
+        let keep = n.min(old_n) * nd;
+        let decision = |old: &[f64]| {
+            let mut new = vec![0.0; n * nd];
+            new[..keep].copy_from_slice(&old[..keep]);
+            new
+        };
+        let mut sums = state.speed_errors.sums.clone();
+        let last = sums.last().copied().unwrap_or([0.0; 2]);
+        sums.resize(n, last);
+        Ok(CampaignState {
+            records: state.records,
+            decision: decision(&state.decision),
+            last_good_decision: decision(&state.last_good_decision),
+            kalman,
+            temperature,
+            speed_errors: SpeedErrors { flights: state.speed_errors.flights, sums },
+            effectiveness: None,
+            linearized: None,
         })
     }
 
@@ -1294,6 +1376,31 @@ impl<'a> Learner<'a> {
     }
 }
 
+/// The block filter's state `old` on another number of samples: `prior`, a fresh filter's
+/// state on `samples` samples, with `old`'s estimate and covariance blocks in the samples
+/// both have; the count of flights is `old`'s.
+fn spliced_filter(
+    old: &ilc_estimation::FilterState,
+    prior: ilc_estimation::FilterState,
+    samples: usize,
+) -> Result<ilc_estimation::FilterState> {
+    let per_sample = prior.estimate.len() / samples;
+    let old_samples = old.estimate.len() / per_sample.max(1);
+    if per_sample == 0
+        || old.estimate.len() != old_samples * per_sample
+        || old.covariance.len() != old_samples * per_sample * per_sample
+    {
+        bail!("the filter's state carried to another aircraft is not one of whole samples");
+    }
+    let keep = samples.min(old_samples);
+    let mut state = prior;
+    state.flights = old.flights;
+    state.estimate[..keep * per_sample].copy_from_slice(&old.estimate[..keep * per_sample]);
+    let block = per_sample * per_sample;
+    state.covariance[..keep * block].copy_from_slice(&old.covariance[..keep * block]);
+    Ok(state)
+}
+
 /// The mean of `values` (NaN for none): of the floors' flights.
 pub fn mean_of(values: &[f64]) -> f64 {
     if values.is_empty() { f64::NAN } else { values.iter().sum::<f64>() / values.len() as f64 }
@@ -1478,5 +1585,87 @@ mod tests {
             ModelParameters { course: truth.course.clone(), ..ModelParameters::nominal() },
             *floor
         );
+    }
+
+    /// The learner of `config` on the reference file `reference` of fixtures/references.
+    fn learner_on<'c>(config: &'c CampaignConfig, reference: &str) -> Learner<'c> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/references");
+        let reference = super::super::reference::load(&path.join(reference)).expect("reference");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
+        Learner::new(config, Vec::new(), &aircraft, &aircraft, reference).expect("learner")
+    }
+
+    #[test]
+    fn a_stream_of_one_reference_flies_as_a_campaign_bit_for_bit() {
+        // Each flight a step of its own from the carried state, as a stream flies them: on
+        // one reference, carrying is the identity, and the flights are the campaign's.
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let mut config = CampaignConfig::load(&campaigns.join("realistic.toml")).expect("loads");
+        config.flights = 4;
+        config.noise_floor_flights = 1;
+        let learner = learner_on(&config, "a320-pinar1u-margin.json");
+        let progress = indicatif::ProgressBar::hidden();
+        let mut none = |_: &FlightSummary, _: &Trajectory, _: &CampaignState| Ok(());
+        let campaign = learner.run(config.seed, &progress, None, &mut none).expect("runs");
+        let mut state = None;
+        for (j, record) in campaign.flights.iter().enumerate().map(|(i, r)| (i + 1, r)) {
+            let carried = state.map(|s| learner.carried(s).expect("carried"));
+            let (_, after) = learner.stream_flight(config.seed, j, carried).expect("flies");
+            let flown = after.records.last().expect("recorded");
+            assert_eq!(flown.weighted_error.to_bits(), record.summary.weighted_error.to_bits());
+            assert_eq!(flown.update_status, record.summary.update_status);
+            state = Some(after);
+        }
+    }
+
+    #[test]
+    fn a_state_carried_to_another_reference_keeps_the_samples_both_have() {
+        let config = quiet_default(2);
+        // The plan without and with the thrust margin: two references of different lengths.
+        let short = learner_on(&config, "a320-pinar1u.json");
+        let long = learner_on(&config, "a320-pinar1u-margin.json");
+        let (n_short, n_long) = (short.n, long.n);
+        assert!(n_short < n_long, "{n_short} {n_long}");
+        let progress = indicatif::ProgressBar::hidden();
+        let mut last = None;
+        let mut keep = |_: &FlightSummary, _: &Trajectory, state: &CampaignState| {
+            last = Some(state.clone());
+            Ok(())
+        };
+        short.run(config.seed, &progress, None, &mut keep).expect("runs");
+        let state = last.expect("a state");
+        let fresh = |l: &Learner<'_>| {
+            KalmanFilter::block(l.n, l.lifted.c(), &l.kalman_settings, l.lifted.d0())
+                .expect("filter")
+                .state()
+        };
+        // Longer: the short climb's samples, then a fresh filter's and a zero decision.
+        let carried = long.carried(state.clone()).expect("carried");
+        let (prior, s, c) = (fresh(&long), &state, &carried);
+        let (e, p) = (n_short * NX, n_short * NX * NX);
+        assert_eq!(c.kalman.flights, s.kalman.flights);
+        assert_eq!(c.kalman.estimate[..e], s.kalman.estimate[..]);
+        assert_eq!(c.kalman.estimate[e..], prior.estimate[e..]);
+        assert_eq!(c.kalman.covariance[..p], s.kalman.covariance[..]);
+        assert_eq!(c.kalman.covariance[p..], prior.covariance[p..]);
+        assert_eq!(c.decision[..n_short * NU], s.decision[..]);
+        assert!(c.decision[n_short * NU..].iter().all(|v| *v == 0.0));
+        assert_eq!(c.decision.len(), n_long * NU);
+        let t = c.temperature.as_ref().expect("the default learns the air's temperature");
+        let t0 = s.temperature.as_ref().expect("learned");
+        assert_eq!(t.estimate[..=n_short], t0.estimate[..]);
+        assert_eq!(t.estimate.len(), n_long + 1);
+        assert_eq!(c.speed_errors.sums[..n_short], s.speed_errors.sums[..]);
+        let end = s.speed_errors.sums[n_short - 1];
+        assert!(c.speed_errors.sums[n_short..].iter().all(|v| *v == end));
+        let errors =
+            |r: &[FlightSummary]| r.iter().map(|f| f.weighted_error.to_bits()).collect::<Vec<_>>();
+        assert_eq!(errors(&c.records), errors(&s.records));
+        // And back: the samples the short climb has are the same as before.
+        let back = short.carried(carried).expect("carried back");
+        assert_eq!(back.kalman, s.kalman);
+        assert_eq!(back.decision, s.decision);
+        assert_eq!(back.temperature, s.temperature);
+        assert_eq!(back.speed_errors, s.speed_errors);
     }
 }

@@ -229,18 +229,7 @@ impl Learner<'_> {
         let flights = self.config.flights;
         let (solves, drifts): (Vec<Arc<FloorSolve>>, Vec<FlightDrift>) =
             if !self.config.truth_varies() {
-                let solve = self
-                    .floor_without_drift
-                    .get_or_init(|| {
-                        let quiet = self.truth.without_noise();
-                        let start = Col::zeros(self.n * self.nd);
-                        self.floor_solve(&quiet, &FlightDrift::NONE, start)
-                            .map(Arc::new)
-                            .map_err(|e| format!("{e:#}"))
-                    })
-                    .clone()
-                    .map_err(anyhow::Error::msg)?;
-                (vec![solve], vec![FlightDrift::NONE])
+                (vec![self.floor_without_drift()?], vec![FlightDrift::NONE])
             } else {
                 let quiet = self.truth.without_noise();
                 let mut start = Col::zeros(self.n * self.nd);
@@ -274,6 +263,48 @@ impl Learner<'_> {
             solves,
             flights: noisy,
         })
+    }
+
+    /// The floor's decision when the truth does not drift, solved once for every campaign
+    /// (and flight) of this learner.
+    fn floor_without_drift(&self) -> Result<Arc<FloorSolve>> {
+        self.floor_without_drift
+            .get_or_init(|| {
+                let quiet = self.truth.without_noise();
+                let start = Col::zeros(self.n * self.nd);
+                self.floor_solve(&quiet, &FlightDrift::NONE, start)
+                    .map(Arc::new)
+                    .map_err(|e| format!("{e:#}"))
+            })
+            .clone()
+            .map_err(anyhow::Error::msg)
+    }
+
+    /// The achievable floor of flight `j` alone (a stream's aircraft, whose learner is its
+    /// own) in the campaign of seed `seed`: the floor's decision for flight `j`'s repetitive
+    /// truth (drifted, in the weather of its gate time; solved once for every seed when the
+    /// truth does not vary), flown `noise_floor.flights` times under the campaign's noise on
+    /// the seeds the campaign's floor gives flight `j` when its truth drifts. Returns the
+    /// solve and the e_w of each flight.
+    pub(in crate::campaign) fn flight_floor(
+        &self,
+        seed: u64,
+        j: usize,
+        progress: &indicatif::ProgressBar,
+    ) -> Result<(Arc<FloorSolve>, Vec<f64>)> {
+        let (solve, drift) = if self.config.truth_varies() {
+            let drift = self.config.drift_of(seed, j);
+            let quiet = self.truth.without_noise();
+            let solve = self
+                .floor_solve(&quiet, &drift, Col::zeros(self.n * self.nd))
+                .with_context(|| format!("the achievable floor of flight {j}"))?;
+            (Arc::new(solve), drift)
+        } else {
+            (self.floor_without_drift()?, FlightDrift::NONE)
+        };
+        let salt = splitmix64(seed ^ FLOOR_SEED_SALT ^ (j - 1) as u64);
+        let e_w = self.floor_flights(&self.truth, &solve.decision, salt, &drift, progress);
+        Ok((solve, e_w))
     }
 
     /// Reference mode's feedback gains on the state `z`: on the aircraft's states, none on
