@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 22] = [
+pub const SCENARIOS: [&str; 23] = [
     "default",
     "l1",
     "linf",
@@ -37,6 +37,7 @@ pub const SCENARIOS: [&str; 22] = [
     "wind-reference",
     "realistic-reference",
     "cold-heavy-reference",
+    "stream",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
@@ -86,8 +87,29 @@ pub fn run_seeds(root: &Path, scenario: &str, seeds: usize) -> Result<Value> {
     Ok(serde_json::from_str(&summary)?)
 }
 
-/// The curve of a summary: the noise floor and, per flight, e_w and the final altitude error.
+/// The curve of a summary: the noise floor and, per flight, e_w and the final altitude error;
+/// of a stream's (`learners`), each learner's flights, `j` named `<learner> <j>`, each with
+/// its aircraft's own achievable floor, and no noise floor.
 fn curve(scenario: &str, summary: &Value) -> Value {
+    if let Some(learners) = summary["learners"].as_object() {
+        let mut flights = Vec::new();
+        for (name, learner) in learners {
+            for f in learner["flights"].as_array().into_iter().flatten() {
+                flights.push(json!({
+                    "j": format!("{name} {}", f["j"]),
+                    "weighted_error": f["weighted_error"],
+                    "final_alt_error_m": f["final_alt_error_m"],
+                    "achievable_floor": f["achievable_floor"],
+                }));
+            }
+        }
+        return json!({
+            "scenario": scenario,
+            "tolerance": "each value within 1e-6 of its magnitude (at least 1), as the \
+                          campaigns' curves",
+            "flights": flights,
+        });
+    }
     let flights: Vec<Value> = summary["flights"]
         .as_array()
         .map(|f| {
@@ -149,16 +171,31 @@ pub fn run(root: &Path) -> Result<()> {
         let expected: Value = serde_json::from_str(&text)?;
         let summary = run_campaign(root, scenario)?;
         let got = curve(scenario, &summary);
-        let mut rows = vec![
-            ("noise floor".to_string(), &expected["noise_floor"], &got["noise_floor"]),
-            (
-                "achievable floor".to_string(),
-                &expected["achievable_floor"],
-                &got["achievable_floor"],
-            ),
-        ];
+        let stream = summary["learners"].is_object();
+        // A stream has a floor per aircraft (in its flights) and no noise floor.
+        let mut rows = if stream {
+            Vec::new()
+        } else {
+            vec![
+                ("noise floor".to_string(), &expected["noise_floor"], &got["noise_floor"]),
+                (
+                    "achievable floor".to_string(),
+                    &expected["achievable_floor"],
+                    &got["achievable_floor"],
+                ),
+            ]
+        };
+        let stream_floors = summary["stream"]["achievable_floors"].as_array();
+        for floor in stream_floors.into_iter().flatten() {
+            if floor["converged"].as_bool() != Some(true) {
+                failures.push(format!(
+                    "{scenario}: the achievable floor of aircraft {} did not converge",
+                    floor["j"]
+                ));
+            }
+        }
         // A floor that did not converge judges nothing: it fails its scenario.
-        if summary["achievable_floor_converged"].as_bool() != Some(true) {
+        if !stream && summary["achievable_floor_converged"].as_bool() != Some(true) {
             let solves = summary["achievable_floor_solves"].as_array().map(Vec::as_slice);
             let why: Vec<String> = solves
                 .unwrap_or_default()
@@ -182,11 +219,26 @@ pub fn run(root: &Path) -> Result<()> {
             failures.push(format!("{scenario}: {} flights expected, {} flown", e.len(), g.len()));
         }
         // A failed flight has no e_w to compare: it fails the scenario, named as such.
-        let summary_flights = summary["flights"].as_array().map(Vec::as_slice).unwrap_or_default();
-        for flight in summary_flights.iter().filter(|f| f["failed"].as_bool() != Some(false)) {
+        let summary_flights: Vec<(String, &Value)> = match summary["learners"].as_object() {
+            Some(learners) => learners
+                .iter()
+                .flat_map(|(name, l)| {
+                    let flights = l["flights"].as_array().map(Vec::as_slice).unwrap_or_default();
+                    flights.iter().map(move |f| (format!("{name} {}", f["j"]), f))
+                })
+                .collect(),
+            None => summary["flights"]
+                .as_array()
+                .map(Vec::as_slice)
+                .unwrap_or_default()
+                .iter()
+                .map(|f| (f["j"].to_string(), f))
+                .collect(),
+        };
+        for (j, flight) in summary_flights.iter().filter(|f| f.1["failed"].as_bool() != Some(false))
+        {
             failures.push(format!(
-                "{scenario}: flight {} failed ({})",
-                flight["j"],
+                "{scenario}: flight {j} failed ({})",
                 flight["stopped"].as_str().unwrap_or("no failed flag in the summary")
             ));
         }
@@ -198,7 +250,7 @@ pub fn run(root: &Path) -> Result<()> {
         // Reported: each flight's e_w against both floors.
         let ratios: Vec<String> = summary_flights
             .iter()
-            .map(|f| {
+            .map(|(_, f)| {
                 let ratio = |key: &str| f[key].as_f64().map_or("-".into(), |r| format!("{r:.2}"));
                 format!("{}/{}", ratio("e_w_over_noise_floor"), ratio("e_w_over_achievable_floor"))
             })

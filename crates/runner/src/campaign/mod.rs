@@ -12,6 +12,7 @@ pub mod plots;
 pub mod reference;
 pub mod run;
 pub mod stats;
+pub mod stream;
 
 use anyhow::{Context, Result, bail};
 use config::CampaignConfig;
@@ -143,6 +144,9 @@ pub fn campaign(config_path: &Path, options: &Options) -> Result<String> {
         bail!("--force starts over and --resume continues: pass one of them");
     }
     let config = CampaignConfig::load(config_path)?;
+    if config.stream.is_some() {
+        return stream::run(config, config_path, options);
+    }
     let config_text = std::fs::read(config_path)
         .with_context(|| format!("{}: cannot read the campaign", config_path.display()))?;
     let out =

@@ -19,6 +19,13 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+/// The colours of the e_w curves of one panel, the first for its main curve (matplotlib's
+/// first three: blue, orange, green).
+const PALETTE: [RGBColor; 3] =
+    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44)];
+/// The stream's figure ([`stream_error`]).
+pub const STREAM_FIGURE: &str = "fig_stream_error.svg";
+
 /// Title of Fig. 3.
 const FIG3_TITLE: &str = "Fig. 3: flown path over flights (altitude over along-track distance)";
 /// Title of Fig. 4.
@@ -496,12 +503,17 @@ fn fig6_next_reference(result: &CampaignResult) -> Result<String> {
     })
 }
 
+/// A curve as a panel draws it: its legend text, its points on the axis, its colour.
+type Drawn<'a> = (&'a str, Vec<(f64, f64)>, RGBColor);
+
 /// The data of an e_w-over-flights panel.
 struct ErrorSeries {
     /// The e_w curve (flight j, e_w); non-finite values are left out.
     points: Vec<(f64, f64)>,
     /// Its legend text.
     label: String,
+    /// More e_w curves (legend text, points), each in a colour of its own ([`PALETTE`]).
+    others: Vec<(String, Vec<(f64, f64)>)>,
     /// The 10-90 % band (j, p10, p90), if any.
     band: Vec<(f64, f64, f64)>,
     /// The floor lines (noise floor, achievable floor); the non-finite ones are not drawn.
@@ -581,10 +593,11 @@ fn band_runs(band: &[(f64, f64, f64)], log: bool) -> Vec<Vec<(f64, f64, f64)>> {
 /// A panel of e_w over flights: markers and line, the band shaded, the noise floor dashed.
 /// The y axis is logarithmic when the values span more than a decade, else linear from 0.
 fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<()> {
-    let colour = RGBColor(31, 119, 180);
+    let colour = PALETTE[0];
     let values: Vec<f64> = series
         .points
         .iter()
+        .chain(series.others.iter().flat_map(|(_, points)| points))
         .map(|p| p.1)
         .chain(series.band.iter().flat_map(|b| [b.1, b.2]))
         .chain(series.floors.iter().flat_map(|f| f.values.iter().copied()))
@@ -597,8 +610,18 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
     let floors: Vec<(&FloorLine, Vec<(f64, f64)>)> =
         series.floors.iter().filter_map(|f| Some((f, f.points(&x_range, log)?))).collect();
     let runs = band_runs(&series.band, log);
-    let points: Vec<(f64, f64)> =
-        series.points.iter().copied().filter(|p| p.1.is_finite() && (!log || p.1 > 0.0)).collect();
+    let drawable = |points: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        points.iter().copied().filter(|p| p.1.is_finite() && (!log || p.1 > 0.0)).collect()
+    };
+    let points = drawable(&series.points);
+    let others: Vec<Drawn<'_>> = series
+        .others
+        .iter()
+        .enumerate()
+        .map(|(i, (label, points))| {
+            (label.as_str(), drawable(points), PALETTE[(i + 1) % PALETTE.len()])
+        })
+        .collect();
 
     // The body is the same for both axis types, whose chart types differ.
     macro_rules! draw_chart {
@@ -645,6 +668,14 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
                 .label(series.label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], line));
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
+            for (label, points, colour) in &others {
+                let line = colour.stroke_width(2);
+                chart
+                    .draw_series(LineSeries::new(points.iter().copied(), line))?
+                    .label(*label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], line));
+                chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
+            }
             for (floor, line) in &floors {
                 let style = floor.colour.stroke_width(2);
                 let (dash, gap) = floor.dash;
@@ -672,6 +703,7 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
     });
     let occupied: Vec<(f64, f64)> = points
         .iter()
+        .chain(others.iter().flat_map(|(_, points, _)| points))
         .copied()
         .chain(runs.iter().flatten().flat_map(|b| [(b.0, b.1), (b.0, b.2)]))
         .chain(floor_points)
@@ -706,6 +738,7 @@ fn fig5_error(result: &CampaignResult) -> Result<String> {
             result.flights.iter().map(|f| (f.summary.j as f64, f.summary.weighted_error)),
         ),
         label: "e_w of the flight".into(),
+        others: Vec::new(),
         band: Vec::new(),
         floors: vec![
             FloorLine::noise(
@@ -732,6 +765,7 @@ fn fig5_error_bands(monte_carlo: &MonteCarlo) -> Result<String> {
     let series = ErrorSeries {
         points: finite_points(flights.iter().map(|f| (f.j as f64, f.weighted_error.mean))),
         label: "mean e_w".into(),
+        others: Vec::new(),
         band: flights
             .iter()
             .map(|f| (f.j as f64, f.weighted_error.p10, f.weighted_error.p90))
@@ -751,6 +785,37 @@ fn fig5_error_bands(monte_carlo: &MonteCarlo) -> Result<String> {
     render(SIZE_ONE_PANEL, |root| {
         let area = titled(root, &title)?;
         error_panel(&area, "campaigns with independent noise", &series)
+    })
+}
+
+/// The stream's figure: e_w of each aircraft under each learner (`curves`: the learner's
+/// name and its e_w per aircraft, the Monte Carlo mean over `seeds` campaigns) against each
+/// aircraft's own achievable floor (its mean).
+pub fn stream_error(curves: &[(String, Vec<f64>)], floor: &[f64], seeds: usize) -> Result<String> {
+    let points = |values: &[f64]| {
+        finite_points(values.iter().enumerate().map(|(k, v)| ((k + 1) as f64, *v)))
+    };
+    register_font()?;
+    let Some(((label, first), rest)) = curves.split_first() else {
+        bail!("a stream's figure needs a learner");
+    };
+    let what =
+        if seeds > 1 { format!("mean over {seeds} campaigns") } else { "one campaign".into() };
+    let series = ErrorSeries {
+        points: points(first),
+        label: label.clone(),
+        others: rest.iter().map(|(label, values)| (label.clone(), points(values))).collect(),
+        band: Vec::new(),
+        floors: vec![FloorLine::achievable(
+            floor.to_vec(),
+            format!("{ACHIEVABLE_FLOOR} of each aircraft (best input for it)"),
+        )],
+        flights: floor.len(),
+    };
+    render(SIZE_ONE_PANEL, |root| {
+        let area = titled(root, "Weighted state error e_w over the aircraft of a stream")?;
+        let caption = format!("each flight a new aircraft of its own mass and plan; {what}");
+        error_panel(&area, &caption, &series)
     })
 }
 

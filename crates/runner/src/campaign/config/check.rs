@@ -5,7 +5,8 @@ use super::schema::*;
 use super::{
     AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
     FailurePolicy, FlightMode, InitialDeviation, Learning, Linearization, MeasuredInput,
-    ReferenceSource, ThrustEffectiveness, Truth, WeatherFormat,
+    ReferenceSource, StreamLearner, StreamMasses, StreamSettings, ThrustEffectiveness, Truth,
+    WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
 use anyhow::Result;
@@ -37,6 +38,11 @@ pub(super) fn finite_nonnegative(value: f64) -> bool {
 pub(super) fn positive(value: f64) -> bool {
     value.is_finite() && value > 0.0
 }
+
+/// The largest relative spread of an aircraft's thrust or drag factor in a stream: 10 %, far
+/// beyond the airframes of one fleet, and with it a factor below 0 is ten standard
+/// deviations away.
+pub(super) const MAX_STREAM_FACTOR_STD: f64 = 0.1;
 
 /// A path key's target: a file or a directory.
 #[derive(Clone, Copy)]
@@ -1055,5 +1061,175 @@ impl Checker<'_> {
             "plan" => ReferenceSource::Plan(path),
             _ => ReferenceSource::Schedule(path),
         })
+    }
+
+    /// `[stream]`, if the file has one: the masses (exactly one of `mass_kg = [min, max]`
+    /// and `masses_kg`, one per flight), the spreads of the truth around the fleet's, the
+    /// load sheet's error and the learners. A stream plans each aircraft's reference, so
+    /// `[reference]` must be a `plan`; the learning options that keep state along one
+    /// aircraft's reference are not carried from one aircraft to the next yet, and are
+    /// refused with the key to change.
+    pub(super) fn stream(
+        &self,
+        raw: Field<RawStream>,
+        flights: usize,
+        raw_reference: &Spanned<RawReference>,
+        reference: &ReferenceSource,
+        learning: &Learning,
+    ) -> Result<Option<StreamSettings>> {
+        let Some(raw) = raw else { return Ok(None) };
+        let span = raw.span();
+        let s = raw.into_inner();
+        let mass = |value: &Spanned<f64>, key: &str| -> Result<f64> {
+            let v = *value.get_ref();
+            if positive(v) {
+                Ok(v)
+            } else {
+                Err(self.fail(
+                    Some(value.span()),
+                    key,
+                    format!("{v}: expected a take-off mass in kg above 0"),
+                ))
+            }
+        };
+        let (masses, masses_span) = match (&s.mass_kg, &s.masses_kg) {
+            (Some(range), None) => {
+                let [min, max] = range.get_ref();
+                let (min_kg, max_kg) =
+                    (mass(min, "stream.mass_kg[0]")?, mass(max, "stream.mass_kg[1]")?);
+                if max_kg < min_kg {
+                    return Err(self.fail(
+                        Some(range.span()),
+                        "stream.mass_kg",
+                        format!("[{min_kg}, {max_kg}]: expected [min, max] with min <= max"),
+                    ));
+                }
+                (StreamMasses::Uniform { min_kg, max_kg }, range.span())
+            }
+            (None, Some(listed)) => {
+                let values = listed.get_ref();
+                if values.len() != flights {
+                    return Err(self.fail(
+                        Some(listed.span()),
+                        "stream.masses_kg",
+                        format!(
+                            "{} masses: expected one per flight ({flights}, `flights`)",
+                            values.len()
+                        ),
+                    ));
+                }
+                let masses = values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| mass(v, &format!("stream.masses_kg[{i}]")))
+                    .collect::<Result<Vec<f64>>>()?;
+                (StreamMasses::Listed(masses), listed.span())
+            }
+            (range, listed) => {
+                return Err(self.fail(
+                    Some(span),
+                    "stream",
+                    format!(
+                        "expected exactly one of `mass_kg = [min, max]` (drawn per aircraft) \
+                         and `masses_kg = [...]` (one per flight); found {}",
+                        if range.is_some() && listed.is_some() { "both" } else { "neither" }
+                    ),
+                ));
+            }
+        };
+        let spread = |field: &Field<f64>, key: &str| {
+            self.number(
+                field,
+                key,
+                0.0,
+                |v| (0.0..=MAX_STREAM_FACTOR_STD).contains(&v),
+                &format!("a relative spread in [0, {MAX_STREAM_FACTOR_STD}]"),
+            )
+        };
+        let thrust_factor_std = spread(&s.thrust_factor_std, "stream.thrust_factor_std")?;
+        let drag_factor_std = spread(&s.drag_factor_std, "stream.drag_factor_std")?;
+        let load_sheet_error_kg = self.number(
+            &s.load_sheet_error_kg,
+            "stream.load_sheet_error_kg",
+            0.0,
+            finite_nonnegative,
+            "a std of the load sheet's mass error in kg, at least 0",
+        )?;
+        let names: Vec<&str> = StreamLearner::ALL.iter().map(|l| l.name()).collect();
+        let learners = match &s.learners {
+            None => StreamLearner::ALL.to_vec(),
+            Some(listed) => {
+                let mut chosen = Vec::new();
+                for value in listed.get_ref() {
+                    let Some(learner) =
+                        StreamLearner::ALL.into_iter().find(|l| l.name() == value.get_ref())
+                    else {
+                        return Err(self.fail(
+                            Some(value.span()),
+                            "stream.learners",
+                            format!("{:?}: expected {}", value.get_ref(), one_of(&names)),
+                        ));
+                    };
+                    if chosen.contains(&learner) {
+                        return Err(self.fail(
+                            Some(value.span()),
+                            "stream.learners",
+                            format!("{:?} is listed twice", value.get_ref()),
+                        ));
+                    }
+                    chosen.push(learner);
+                }
+                if chosen.is_empty() {
+                    return Err(self.fail(
+                        Some(listed.span()),
+                        "stream.learners",
+                        format!("[]: expected at least one of {}", one_of(&names)),
+                    ));
+                }
+                // Reported in one order whatever the file's.
+                StreamLearner::ALL.into_iter().filter(|l| chosen.contains(l)).collect()
+            }
+        };
+        if !matches!(reference, ReferenceSource::Plan(_)) {
+            return Err(self.fail(
+                Some(raw_reference.span()),
+                "reference",
+                "a stream plans each aircraft's own climb: expected `plan` (a planner \
+                 configuration)"
+                    .to_owned(),
+            ));
+        }
+        // The options whose state lies along one aircraft's reference, which a stream does
+        // not carry to the next aircraft yet.
+        let refused = [
+            (
+                learning.thrust_effectiveness == ThrustEffectiveness::Identified,
+                "learning.thrust_effectiveness = \"identified\"",
+                "\"model\"",
+            ),
+            (
+                learning.linearization == Linearization::Estimated,
+                "learning.linearization = \"estimated\"",
+                "\"reference\"",
+            ),
+        ];
+        if let Some((_, option, expected)) = refused.iter().find(|(on, ..)| *on) {
+            return Err(self.fail(
+                Some(span),
+                "stream",
+                format!(
+                    "{option} is not carried from one aircraft of a stream to the next: \
+                     expected {expected} in a stream"
+                ),
+            ));
+        }
+        Ok(Some(StreamSettings {
+            masses,
+            thrust_factor_std,
+            drag_factor_std,
+            load_sheet_error_kg,
+            learners,
+            masses_line: self.line(Some(masses_span)),
+        }))
     }
 }

@@ -231,10 +231,73 @@ pub struct CampaignConfig {
     pub on_failure: FailurePolicy,
     /// Where a simulated flight stops: it has left the flight envelope (`[hard_limits]`).
     pub hard_limits: ilc_sim::HardLimits,
+    /// A departure stream (`[stream]`): each flight a new aircraft; `None`, the paper's
+    /// campaign of one aircraft.
+    pub stream: Option<StreamSettings>,
     /// The campaign file as named, for errors found after loading ([`Self::validate_mass`]).
     file: String,
     /// The line of `truth.mass_offset_kg` (of its table, or 1, when it is absent).
     mass_offset_line: usize,
+}
+
+/// The take-off masses of a stream's aircraft (`stream.mass_kg` or `stream.masses_kg`), kg:
+/// the load sheet's, which the learner plans for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StreamMasses {
+    /// Drawn uniformly in `[min_kg, max_kg]` per aircraft from the campaign file's `seed`.
+    Uniform {
+        /// The lightest, kg.
+        min_kg: f64,
+        /// The heaviest, kg.
+        max_kg: f64,
+    },
+    /// One per aircraft, in order.
+    Listed(Vec<f64>),
+}
+
+/// A learner of a stream (`stream.learners`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StreamLearner {
+    /// Plans only: every aircraft flies its own plan, nothing is learned.
+    None,
+    /// The paper's learner, each aircraft the next iteration of one system: its lifted
+    /// vectors (the estimate, its covariance, the decision) are matched by time sample, cut
+    /// to a shorter aircraft's climb and padded with the prior for a longer one.
+    Iteration,
+}
+
+impl StreamLearner {
+    /// Every learner, in the order a stream runs and reports them.
+    pub const ALL: [Self; 2] = [Self::None, Self::Iteration];
+
+    /// Its name in `stream.learners` and the outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Iteration => "iteration",
+        }
+    }
+}
+
+/// A departure stream (`[stream]`): each flight is a new aircraft with its own take-off mass,
+/// its own plan, and its own truth around the fleet's (`[truth]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamSettings {
+    /// The aircraft's load-sheet masses.
+    pub masses: StreamMasses,
+    /// The std of an aircraft's thrust factor around the fleet's `truth.thrust_factor`,
+    /// relative (0.01: 1 %), drawn per aircraft from the file's `seed`.
+    pub thrust_factor_std: f64,
+    /// The same for the drag factor.
+    pub drag_factor_std: f64,
+    /// The std of the load sheet's error, kg: an aircraft's true mass is its load-sheet
+    /// mass plus `truth.mass_offset_kg` plus this error, drawn per aircraft (0: exact).
+    pub load_sheet_error_kg: f64,
+    /// The learners flown side by side, in [`StreamLearner::ALL`]'s order.
+    pub learners: Vec<StreamLearner>,
+    /// The line of `stream.mass_kg` or `stream.masses_kg`, for the mass errors found after
+    /// loading.
+    pub(crate) masses_line: usize,
 }
 
 /// An aircraft of a BADA 3 directory, or of the bundled data set (`bada_dir` `None`).
@@ -418,6 +481,7 @@ impl CampaignConfig {
         };
         let hard_limits = checker.hard_limits(raw.hard_limits)?;
         let drift = checker.drift(raw.drift)?;
+        let stream = checker.stream(raw.stream, flights, &raw.reference, &reference, &learning)?;
         Ok(Self {
             name,
             seed: raw.seed,
@@ -441,6 +505,7 @@ impl CampaignConfig {
             mode,
             on_failure,
             hard_limits,
+            stream,
             file: file.to_owned(),
             mass_offset_line,
         })
@@ -544,6 +609,14 @@ impl CampaignConfig {
     pub fn flights_flown(&self) -> usize {
         let floor_solves = if self.truth_varies() { self.flights } else { 1 };
         self.flights + (1 + floor_solves) * self.noise_floor_flights
+    }
+
+    /// The file's error for aircraft `j` of the stream, whose load-sheet mass `mass_kg` (or
+    /// its true mass) is not one `aircraft` can be: at the line of the stream's masses.
+    pub fn stream_mass_error(&self, j: usize, message: String) -> anyhow::Error {
+        let line = self.stream.as_ref().map_or(1, |s| s.masses_line);
+        FileError::new(&self.file, Some(line), "stream.mass_kg", format!("aircraft {j}: {message}"))
+            .into()
     }
 
     /// Checks that the true aircraft's initial mass, the planned initial mass

@@ -27,6 +27,19 @@ pub(super) struct Raw {
     pub(super) flight: Field<RawFlight>,
     pub(super) hard_limits: Field<RawHardLimits>,
     pub(super) drift: Field<RawDrift>,
+    pub(super) stream: Field<RawStream>,
+}
+
+/// `[stream]`: a departure stream, each flight a new aircraft of its own mass (kg) and truth.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawStream {
+    pub(super) mass_kg: Field<[Spanned<f64>; 2]>,
+    pub(super) masses_kg: Field<Vec<Spanned<f64>>>,
+    pub(super) thrust_factor_std: Field<f64>,
+    pub(super) drag_factor_std: Field<f64>,
+    pub(super) load_sheet_error_kg: Field<f64>,
+    pub(super) learners: Field<Vec<Spanned<String>>>,
 }
 
 /// `[drift]`: the random walk of the repetitive truth over flights (ilc-sim's

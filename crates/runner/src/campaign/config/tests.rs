@@ -736,3 +736,125 @@ fn drift_and_the_omega_schedule_are_read_in_their_units() {
     assert_eq!(config.drift, ilc_sim::DriftSettings::default());
     assert_eq!(config.learning.omega_schedule, ilc_estimation::OmegaSchedule::Constant);
 }
+
+/// The default campaign as a stream of `flights` aircraft with `stream`'s keys, planned from
+/// the default plan.
+fn stream_text(flights: usize, stream: &str) -> String {
+    let plan = fixtures().join("plans/a320-pinar1u.toml");
+    let text = default_text();
+    let start = text.find("[reference]").expect("[reference]");
+    let end = start + text[start..].find("\n[").expect("a table after [reference]");
+    format!(
+        "{}[reference]\nplan = {:?}\n\n[stream]\n{stream}\n{}",
+        &text[..start],
+        plan.display().to_string(),
+        &text[end + 1..]
+    )
+    .replacen("flights = 10", &format!("flights = {flights}"), 1)
+}
+
+#[test]
+fn a_stream_loads_its_masses_spreads_and_learners() {
+    let dir = scratch("config-stream");
+    let text = stream_text(3, "mass_kg = [55000.0, 77000.0]\nthrust_factor_std = 0.01");
+    let (_, result) = load_bytes(&dir, text.as_bytes());
+    let stream = result.expect("the stream loads").stream.expect("a stream");
+    assert_eq!(stream.masses, StreamMasses::Uniform { min_kg: 55000.0, max_kg: 77000.0 });
+    assert_eq!((stream.thrust_factor_std, stream.drag_factor_std), (0.01, 0.0));
+    assert_eq!(stream.load_sheet_error_kg, 0.0);
+    assert_eq!(stream.learners, StreamLearner::ALL.to_vec());
+    // Listed learners are reported in one order, whatever the file's.
+    let text = stream_text(
+        3,
+        "masses_kg = [60000.0, 61000.0, 62000.0]\nlearners = [\"iteration\", \"none\"]",
+    );
+    let stream = load_bytes(&dir, text.as_bytes()).1.expect("loads").stream.expect("a stream");
+    assert_eq!(stream.masses, StreamMasses::Listed(vec![60000.0, 61000.0, 62000.0]));
+    assert_eq!(stream.learners, vec![StreamLearner::None, StreamLearner::Iteration]);
+    // Without [stream], none.
+    let (_, result) = load_bytes(&dir, default_text().as_bytes());
+    assert_eq!(result.expect("the default campaign").stream, None);
+}
+
+#[test]
+fn a_bad_stream_is_reported_at_its_key() {
+    let dir = scratch("config-stream-errors");
+    let cases = [
+        (
+            stream_text(3, "mass_kg = [77000.0, 55000.0]"),
+            "mass_kg => stream.mass_kg: [77000, 55000]: expected [min, max] with min <= max",
+        ),
+        (
+            stream_text(3, "mass_kg = [0.0, 55000.0]"),
+            "mass_kg => stream.mass_kg[0]: 0: expected a take-off mass in kg above 0",
+        ),
+        (
+            stream_text(3, "masses_kg = [60000.0, 61000.0]"),
+            "masses_kg => stream.masses_kg: 2 masses: expected one per flight (3, `flights`)",
+        ),
+        (
+            stream_text(2, "masses_kg = [60000.0, -1.0]"),
+            "masses_kg => stream.masses_kg[1]: -1: expected a take-off mass",
+        ),
+        (
+            stream_text(2, "masses_kg = [60000.0, 61000.0]\nmass_kg = [1.0, 2.0]"),
+            "[stream] => stream: expected exactly one of `mass_kg = [min, max]` ... found both",
+        ),
+        (
+            stream_text(2, "thrust_factor_std = 0.01"),
+            "[stream] => stream: expected exactly one of ... found neither",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\ndrag_factor_std = 0.5"),
+            "drag_factor_std => stream.drag_factor_std: 0.5: expected a relative spread in [0, 0.1]",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nload_sheet_error_kg = -5.0"),
+            "load_sheet_error_kg => stream.load_sheet_error_kg: -5: expected a std",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = [\"transfer\"]"),
+            "learners => stream.learners: \"transfer\": expected \"none\" or \"iteration\"",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = [\"none\", \"none\"]"),
+            "learners => stream.learners: \"none\" is listed twice",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = []"),
+            "learners => stream.learners: []: expected at least one of",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nwind = 3"),
+            "wind => stream.wind: unknown field `wind`, expected one of `mass_kg`, `masses_kg`",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]").replacen(
+                "[learning]\n",
+                "[learning]\nlinearization = \"estimated\"\n",
+                1,
+            ),
+            "[stream] => stream: learning.linearization = \"estimated\" is not carried from one \
+             aircraft of a stream to the next: expected \"reference\"",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]").replacen(
+                "[learning]\n",
+                "[learning]\nthrust_effectiveness = \"identified\"\n",
+                1,
+            ),
+            "[stream] => stream: learning.thrust_effectiveness = \"identified\" is not carried",
+        ),
+        (
+            default_text().replacen(
+                "[noise]",
+                "[stream]\nmass_kg = [55000.0, 77000.0]\n\n[noise]",
+                1,
+            ),
+            "[reference] => reference: a stream plans each aircraft's own climb: expected `plan`",
+        ),
+    ];
+    for (text, expected) in cases {
+        check(&dir, &text, expected);
+    }
+}

@@ -1,0 +1,692 @@
+//! A departure stream (`[stream]` in the campaign file): each flight is a new aircraft, with
+//! its own take-off mass, its own fuel-optimal plan for that mass and its own truth around the
+//! fleet's, and the learners of `stream.learners` fly the same aircraft side by side on the
+//! same per-flight noise (common random numbers):
+//!
+//! - `none`: every aircraft flies its own plan;
+//! - `iteration`: the paper's learner, each aircraft the next iteration of one system, its
+//!   state carried from aircraft to aircraft by [`Learner::carried`] (matched by time sample).
+//!
+//! Every aircraft is drawn from the campaign file's `seed` alone ([`aircraft`]), so aircraft
+//! `j` is the same in every campaign of a Monte Carlo run: the campaigns differ in their
+//! noise and drift, and the per-aircraft means and bands compare like with like. Each
+//! aircraft is judged against its own achievable floor ([`Learner::flight_floor`]).
+
+use super::config::{CampaignConfig, ReferenceSource, StreamLearner, StreamMasses};
+use super::run::{AchievableFloor, FlightRecord, FlightSummary, Learner, Trajectory};
+use super::stats::{Band, MonteCarlo, Run};
+use super::{Options, campaign_seed, checkpoint, outdir, output, plots, progress_bar};
+use anyhow::{Context, Result, bail};
+use ilc_atmosphere::speed;
+use ilc_atmosphere::units::KT_M_S;
+use ilc_bada::Configuration;
+use ilc_planner::{Plan, PlanSettings, Reference};
+use ilc_sim::splitmix64;
+use rand_distr::{Distribution, StandardNormal, StandardUniform};
+use rand_pcg::Pcg64;
+use rand_pcg::rand_core::SeedableRng;
+use rayon::prelude::*;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How far above its minimum clean speed `C_v_min V_stall` an aircraft's gate is planned,
+/// kt, where the planner file's gate speed is slower: the gate state varies from flight to
+/// flight by `noise.initial_state_std` (2.5 m/s, about 5 kt, in the realistic campaigns), and
+/// a gate on the minimum speed would start half the flights below it.
+pub const GATE_SPEED_MARGIN_KT: f64 = 5.0;
+
+/// The salt of the aircraft's draws (`seed ^ salt ^ j`), apart from every flight's noise.
+const AIRCRAFT_SEED_SALT: u64 = 0x7374_7265_616d_6163;
+
+/// One aircraft of a stream, as drawn: what its load sheet says and what it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamAircraft {
+    /// Its place in the stream, from 1 (its flight `j`).
+    pub j: usize,
+    /// The load sheet's take-off mass, kg: the learner plans for it.
+    pub mass_kg: f64,
+    /// The true take-off mass, kg: the load sheet's plus the fleet's `truth.mass_offset_kg`
+    /// plus the load sheet's error.
+    pub true_mass_kg: f64,
+    /// The true thrust factor: the fleet's times `1 + thrust_factor_std * w`.
+    pub thrust_factor: f64,
+    /// The true drag factor: the fleet's times `1 + drag_factor_std * w`.
+    pub drag_factor: f64,
+}
+
+/// The aircraft of `config`'s stream, drawn from the file's `seed` (each aircraft from its own
+/// generator, so that aircraft `j` does not depend on the others' draws). `None` without a
+/// stream.
+pub fn aircraft(config: &CampaignConfig) -> Option<Vec<StreamAircraft>> {
+    let stream = config.stream.as_ref()?;
+    let truth = &config.truth;
+    Some(
+        (1..=config.flights)
+            .map(|j| {
+                let mut rng =
+                    Pcg64::seed_from_u64(splitmix64(config.seed ^ AIRCRAFT_SEED_SALT ^ j as u64));
+                // Always the four draws, in this order, whichever are used.
+                let uniform: f64 = StandardUniform.sample(&mut rng);
+                let w: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+                let mass_kg = match &stream.masses {
+                    StreamMasses::Uniform { min_kg, max_kg } => {
+                        min_kg + uniform * (max_kg - min_kg)
+                    }
+                    StreamMasses::Listed(masses) => masses[j - 1],
+                };
+                StreamAircraft {
+                    j,
+                    mass_kg,
+                    true_mass_kg: mass_kg
+                        + truth.mass_offset_kg
+                        + stream.load_sheet_error_kg * w[2],
+                    thrust_factor: truth.thrust_factor * (1.0 + stream.thrust_factor_std * w[0]),
+                    drag_factor: truth.drag_factor * (1.0 + stream.drag_factor_std * w[1]),
+                }
+            })
+            .collect(),
+    )
+}
+
+/// An aircraft's plan: its fuel-optimal climb for its load-sheet mass, from its gate.
+#[derive(Clone, Debug)]
+pub struct PlannedAircraft {
+    /// The aircraft.
+    pub aircraft: StreamAircraft,
+    /// Its gate's calibrated airspeed, m/s: the planner file's, or [`GATE_SPEED_MARGIN_KT`]
+    /// above the aircraft's minimum speed where that is faster.
+    pub gate_cas_m_s: f64,
+    /// Its reference on the learner's grid.
+    pub reference: Reference,
+    /// The plan's fuel, kg.
+    pub plan_fuel_kg: f64,
+    /// The plan's SQP iterations.
+    pub plan_iterations: usize,
+    /// The plan's wall time, ms (the failed warm start's included).
+    pub plan_ms: f64,
+    /// How the plan started.
+    pub warm_start: WarmStart,
+}
+
+/// How an aircraft's plan started.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WarmStart {
+    /// The first aircraft: from the schedule climb.
+    First,
+    /// From the previous aircraft's plan.
+    Converged,
+    /// From the schedule climb after the warm start from the previous plan failed (why).
+    Failed(String),
+}
+
+impl WarmStart {
+    /// As `summary.json` gives it.
+    fn describe(&self) -> String {
+        match self {
+            Self::First => "cold: the first aircraft".into(),
+            Self::Converged => "warm: from the previous aircraft's plan".into(),
+            Self::Failed(why) => format!("cold: the warm start {why}"),
+        }
+    }
+}
+
+/// Plans every aircraft of the stream in the learner's model, each from the previous
+/// aircraft's plan ([`ilc_planner::plan_from`]), the first from the schedule climb. A plan
+/// that fails or does not converge is an error naming the aircraft.
+pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<PlannedAircraft>> {
+    let ReferenceSource::Plan(path) = &config.reference else {
+        bail!("a stream plans its aircraft: expected `reference.plan`");
+    };
+    let (plan_config, problem) = crate::plan::load_problem(path)?;
+    let settings = PlanSettings { intervals: plan_config.intervals, sqp: plan_config.sqp.clone() };
+    let file = path.display();
+    let mut previous: Option<Plan> = None;
+    let mut planned = Vec::with_capacity(stream.len());
+    for aircraft in stream {
+        let j = aircraft.j;
+        let mut problem = problem.clone();
+        problem.model.params = config.learner_model.clone();
+        let i = &mut problem.initial;
+        i.mass_kg = aircraft.mass_kg;
+        let dev = problem.model.params.isa_dev_at(i.along_track_m, i.alt_m);
+        let v_min = problem.model.aircraft.minimum_speed_cas(
+            Configuration::Cruise,
+            i.mass_kg,
+            i.alt_m,
+            dev,
+        );
+        let planned_cas_m_s = speed::tas_to_cas(i.tas_m_s, i.alt_m, dev);
+        let slowest_m_s = v_min + GATE_SPEED_MARGIN_KT * KT_M_S;
+        let gate_cas_m_s = planned_cas_m_s.max(slowest_m_s);
+        if planned_cas_m_s < slowest_m_s {
+            i.tas_m_s = speed::cas_to_tas(slowest_m_s, i.alt_m, dev);
+        }
+        let start = Instant::now();
+        // Warm from the previous aircraft's plan; where that fails to converge, cold from
+        // the schedule climb, as the first aircraft.
+        let warm = previous
+            .as_ref()
+            .map(|previous| ilc_planner::plan_from(problem.clone(), &settings, previous));
+        let (plan, warm_start) = match warm {
+            Some(Ok(plan)) if plan.converged => (Ok(plan), WarmStart::Converged),
+            Some(failed) => {
+                let why = match failed {
+                    Ok(plan) => format!(
+                        "did not converge after {} SQP iterations ({})",
+                        plan.iterations, plan.message
+                    ),
+                    Err(e) => format!("{e:#}"),
+                };
+                (ilc_planner::plan(problem, &settings), WarmStart::Failed(why))
+            }
+            None => (ilc_planner::plan(problem, &settings), WarmStart::First),
+        };
+        let plan = plan.with_context(|| {
+            format!("{file}: the plan of aircraft {j} ({:.0} kg)", aircraft.mass_kg)
+        })?;
+        let plan_ms = start.elapsed().as_secs_f64() * 1e3;
+        if !plan.converged {
+            bail!(
+                "{file}: the plan of aircraft {j} ({:.0} kg) did not converge after {} SQP \
+                 iterations ({}); the stream does not start",
+                aircraft.mass_kg,
+                plan.iterations,
+                plan.message
+            );
+        }
+        let (reference, _) = plan
+            .reference(plan_config.dt_s)
+            .with_context(|| format!("{file}: the reference of aircraft {j}"))?;
+        planned.push(PlannedAircraft {
+            aircraft: aircraft.clone(),
+            gate_cas_m_s,
+            reference,
+            plan_fuel_kg: plan.fuel_kg,
+            plan_iterations: plan.iterations,
+            plan_ms,
+            warm_start,
+        });
+        previous = Some(plan);
+    }
+    Ok(planned)
+}
+
+/// The campaign of aircraft `a` alone: the stream's, with the aircraft's own truth.
+fn aircraft_config(config: &CampaignConfig, a: &StreamAircraft) -> CampaignConfig {
+    let mut own = config.clone();
+    own.truth.thrust_factor = a.thrust_factor;
+    own.truth.drag_factor = a.drag_factor;
+    own.truth.mass_offset_kg = a.true_mass_kg - a.mass_kg;
+    own
+}
+
+/// One learner's flights of one campaign of the stream.
+struct LearnerRun {
+    records: Vec<FlightRecord>,
+}
+
+/// One campaign of the stream: every learner's flights, and each aircraft's achievable floor.
+struct StreamCampaign {
+    learners: Vec<LearnerRun>,
+    floor: AchievableFloor,
+}
+
+/// Runs the stream of `config` (the file `config_path`) and writes its outputs; returns the
+/// console table. Everything is checked and planned before the output directory is touched.
+pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Result<String> {
+    let Options { resume, seeds, quiet, timings, .. } = *options;
+    let Some(stream) = &config.stream else { bail!("{}: no [stream]", config_path.display()) };
+    if resume {
+        bail!("--resume: a stream does not checkpoint its flights yet; run it again with --force");
+    }
+    let file = config_path.display();
+    let out =
+        options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
+    let drawn = aircraft(&config).context("the stream's aircraft")?;
+    let started = Instant::now();
+    let planned = plan(&config, &drawn)?;
+    let planning_s = started.elapsed().as_secs_f64();
+    let waypoints: Vec<(String, f64)> = match &config.route {
+        Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
+        None => Vec::new(),
+    };
+    let model = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
+        .with_context(|| format!("{file}: aircraft.code = {:?}", config.aircraft_code))?;
+    let truth_aircraft = match &config.truth_aircraft {
+        Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
+            .with_context(|| format!("{file}: truth.aircraft.code = {:?}", choice.code))?,
+        None => model.clone(),
+    };
+    let configs: Vec<CampaignConfig> =
+        planned.iter().map(|p| aircraft_config(&config, &p.aircraft)).collect();
+    let started = Instant::now();
+    let learners = planned
+        .iter()
+        .zip(&configs)
+        .map(|(p, own)| {
+            let j = p.aircraft.j;
+            let (m_min, m_max) =
+                (truth_aircraft.minimum_mass_kg(), truth_aircraft.maximum_mass_kg());
+            let true_mass = p.aircraft.true_mass_kg;
+            if !(m_min..=m_max).contains(&true_mass)
+                || !(m_min..=m_max).contains(&p.aircraft.mass_kg)
+            {
+                return Err(config.stream_mass_error(
+                    j,
+                    format!(
+                        "load sheet {:.1} kg, true {true_mass:.1} kg (truth.mass_offset_kg and \
+                         the load sheet's error): expected both within the mass limits \
+                         [{m_min}, {m_max}] kg of {}",
+                        p.aircraft.mass_kg, truth_aircraft.opf.code
+                    ),
+                ));
+            }
+            own.validate_weather(&p.reference)?;
+            Learner::new(own, waypoints.clone(), &model, &truth_aircraft, p.reference.clone())
+                .with_context(|| format!("the learner of aircraft {j}"))
+        })
+        .collect::<Result<Vec<Learner<'_>>>>()?;
+    let linearization_s = started.elapsed().as_secs_f64();
+
+    let files = files(&config, &stream.learners, seeds);
+    let fingerprint = format!("stream {}", config.name);
+    outdir::prepare(&out, &files, &fingerprint, options, config.flights)?;
+
+    let flights = config.flights;
+    let total = seeds * flights * (stream.learners.len() + config.noise_floor_flights);
+    let progress = progress_bar(total, format!("stream {}", config.name), quiet);
+    let flying = Instant::now();
+    let floor_s = std::sync::Mutex::new(0.0);
+    let campaigns: Vec<StreamCampaign> = (0..seeds)
+        .into_par_iter()
+        .map(|i| {
+            let seed = campaign_seed(config.seed, i);
+            let mut runs = Vec::with_capacity(stream.learners.len());
+            for &kind in &stream.learners {
+                let mut state = None;
+                let mut records = Vec::with_capacity(flights);
+                for (learner, p) in learners.iter().zip(&planned) {
+                    let j = p.aircraft.j;
+                    let carried = match (kind, state) {
+                        (StreamLearner::None, _) | (_, None) => None,
+                        (StreamLearner::Iteration, Some(s)) => Some(learner.carried(s)?),
+                    };
+                    let (trajectory, mut after) = learner
+                        .stream_flight(seed, j, carried)
+                        .with_context(|| format!("campaign {i} (seed {seed}), {}", kind.name()))?;
+                    let summary = after.records.last().cloned().context("the flight's record")?;
+                    if i == 0 {
+                        write_trajectory(&out, kind, &p.reference, &trajectory, &summary, &config)?;
+                    }
+                    // The records travel with the state only as far as the update needs (it
+                    // looks at the last flight): the learner's own list keeps them all.
+                    after.records = vec![summary.clone()];
+                    records.push(FlightRecord { summary, trajectory: None });
+                    state = Some(after);
+                    progress.inc(1);
+                }
+                runs.push(LearnerRun { records });
+            }
+            let started = Instant::now();
+            let mut per_flight = Vec::with_capacity(flights);
+            let mut solves = Vec::with_capacity(flights);
+            let mut noisy = Vec::with_capacity(flights);
+            for (learner, p) in learners.iter().zip(&planned) {
+                let (solve, e_w) = learner
+                    .flight_floor(seed, p.aircraft.j, &progress)
+                    .with_context(|| format!("campaign {i} (seed {seed})"))?;
+                per_flight.push(super::run::mean_of(&e_w));
+                solves.push(solve);
+                noisy.push(e_w);
+            }
+            if let Ok(mut s) = floor_s.lock() {
+                *s += started.elapsed().as_secs_f64();
+            }
+            let floor = AchievableFloor {
+                mean: super::run::mean_of(&per_flight),
+                per_flight,
+                solves,
+                flights: noisy,
+            };
+            Ok(StreamCampaign { learners: runs, floor })
+        })
+        .collect::<Result<_>>()?;
+    progress.finish_and_clear();
+    let wall_s = flying.elapsed().as_secs_f64();
+    let floor_cpu_s = floor_s.into_inner().unwrap_or(f64::NAN);
+
+    let write = |name: &str, text: &str| {
+        crate::output::write_new_file(&out.join(name), text.as_bytes(), true)
+    };
+    let mut learners_json = serde_json::Map::new();
+    let mut table = format!(
+        "stream {}: {flights} aircraft, {seeds} campaign{}; e_w / achievable floor per \
+         aircraft (mean over campaigns)\n   j  mass t  floor    ",
+        config.name,
+        if seeds == 1 { "" } else { "s" }
+    );
+    for kind in &stream.learners {
+        let _ = write!(table, "  {:>9}", kind.name());
+    }
+    table.push('\n');
+    let mut ratios_of = Vec::new();
+    let mut curves = Vec::new();
+    for (l, kind) in stream.learners.iter().enumerate() {
+        let runs: Vec<Run<'_>> = campaigns
+            .iter()
+            .map(|c| Run {
+                flights: &c.learners[l].records,
+                noise_floor: f64::NAN,
+                achievable_floor: &c.floor,
+            })
+            .collect();
+        let first = &campaigns[0];
+        write(
+            &format!("flights-{}.csv", kind.name()),
+            &output::flights_csv_of(
+                &first.learners[l].records,
+                f64::NAN,
+                &first.floor,
+                &waypoints,
+                timings,
+            ),
+        )?;
+        let monte_carlo = (seeds > 1).then(|| MonteCarlo::of_runs(&runs));
+        if let Some(mc) = &monte_carlo {
+            write(&format!("monte_carlo-{}.csv", kind.name()), &output::monte_carlo_csv(mc))?;
+        }
+        // Per aircraft, the mean over the campaigns of its e_w over its own floor.
+        let ratios: Vec<Band> = (0..flights)
+            .map(|k| {
+                Band::of(campaigns.iter().map(|c| {
+                    c.learners[l].records[k].summary.weighted_error / c.floor.per_flight[k]
+                }))
+            })
+            .collect();
+        let flights_json: Vec<serde_json::Value> = first.learners[l]
+            .records
+            .iter()
+            .zip(&planned)
+            .zip(&ratios)
+            .map(|((record, p), ratio)| {
+                let mut value =
+                    output::flight_json(&record.summary, f64::NAN, &first.floor, timings);
+                value["mass_kg"] = json!(p.aircraft.mass_kg);
+                value["true_mass_kg"] = json!(p.aircraft.true_mass_kg);
+                value["e_w_over_achievable_floor_monte_carlo"] = json!(ratio);
+                value
+            })
+            .collect();
+        let mut learner = json!({ "flights": flights_json });
+        if let Some(mc) = &monte_carlo {
+            learner["monte_carlo"] = serde_json::to_value(mc)?;
+            if !timings && let Some(flights) = learner["monte_carlo"]["flights"].as_array_mut() {
+                for f in flights {
+                    f["update_ms"] = serde_json::Value::Null;
+                }
+            }
+        }
+        learners_json.insert(kind.name().to_owned(), learner);
+        let mean_error = (0..flights)
+            .map(|k| {
+                Band::of(campaigns.iter().map(|c| c.learners[l].records[k].summary.weighted_error))
+                    .mean
+            })
+            .collect();
+        curves.push((kind.name().to_owned(), mean_error));
+        ratios_of.push(ratios);
+    }
+    for (k, p) in planned.iter().enumerate() {
+        let floor = Band::of(campaigns.iter().map(|c| c.floor.per_flight[k]));
+        let _ = write!(
+            table,
+            " {:>3}  {:>6.2}  {:>7.3}  ",
+            p.aircraft.j,
+            p.aircraft.mass_kg / 1e3,
+            floor.mean
+        );
+        for ratios in &ratios_of {
+            let _ = write!(table, "  {:>9.2}", ratios[k].mean);
+        }
+        table.push('\n');
+    }
+    let aircraft_json: Vec<serde_json::Value> = planned
+        .iter()
+        .map(|p| {
+            let a = &p.aircraft;
+            json!({
+                "j": a.j,
+                "mass_kg": a.mass_kg,
+                "true_mass_kg": a.true_mass_kg,
+                "thrust_factor": a.thrust_factor,
+                "drag_factor": a.drag_factor,
+                "gate_cas_kt": p.gate_cas_m_s / KT_M_S,
+                "samples": p.reference.inputs.len(),
+                "plan_fuel_kg": p.plan_fuel_kg,
+                "plan_iterations": p.plan_iterations,
+                "plan_start": p.warm_start.describe(),
+                "plan_ms": if timings { json!(p.plan_ms) } else { serde_json::Value::Null },
+            })
+        })
+        .collect();
+    let floors_json: Vec<serde_json::Value> = (0..flights)
+        .map(|k| {
+            let band = Band::of(campaigns.iter().map(|c| c.floor.per_flight[k]));
+            json!({
+                "j": k + 1,
+                "achievable_floor": band,
+                "converged": campaigns.iter().all(|c| c.floor.solves[k].converged),
+            })
+        })
+        .collect();
+    let mut summary = json!({
+        "name": config.name,
+        "seed": config.seed,
+        "seeds": seeds,
+        "stream": {
+            "aircraft": aircraft_json,
+            "achievable_floors": floors_json,
+        },
+        "learners": learners_json,
+    });
+    if timings {
+        summary["timings_s"] = json!({
+            "planning": planning_s,
+            "linearisation": linearization_s,
+            "flights_and_floors_wall": wall_s,
+            "achievable_floors_cpu": floor_cpu_s,
+        });
+    }
+    let floors: Vec<f64> = (0..flights)
+        .map(|k| Band::of(campaigns.iter().map(|c| c.floor.per_flight[k])).mean)
+        .collect();
+    write(plots::STREAM_FIGURE, &plots::stream_error(&curves, &floors, seeds)?)?;
+    write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
+    checkpoint::finish(&out, 0..seeds)?;
+    let _ = writeln!(table, "outputs: {}", out.display());
+    Ok(table)
+}
+
+/// The files a stream writes, relative to its output directory.
+fn files(config: &CampaignConfig, learners: &[StreamLearner], seeds: usize) -> Vec<PathBuf> {
+    let mut files = vec![PathBuf::from("summary.json"), PathBuf::from(plots::STREAM_FIGURE)];
+    for kind in learners {
+        files.push(format!("flights-{}.csv", kind.name()).into());
+        if seeds > 1 {
+            files.push(format!("monte_carlo-{}.csv", kind.name()).into());
+        }
+        files.extend((1..=config.flights).map(|j| trajectory_path(Path::new(""), *kind, j)));
+    }
+    files
+}
+
+/// The trajectory file of aircraft `j` under `learner`.
+fn trajectory_path(out: &Path, learner: StreamLearner, j: usize) -> PathBuf {
+    out.join("trajectories").join(learner.name()).join(format!("flight_{j}.csv"))
+}
+
+/// Writes the trajectory of campaign 0's aircraft `summary.j` under `learner`.
+fn write_trajectory(
+    out: &Path,
+    learner: StreamLearner,
+    reference: &Reference,
+    trajectory: &Trajectory,
+    summary: &FlightSummary,
+    config: &CampaignConfig,
+) -> Result<()> {
+    let path = trajectory_path(out, learner, summary.j);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let csv = output::trajectory_csv(reference, trajectory, config.route.as_ref());
+    crate::output::write_new_file(&path, csv.as_bytes(), true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::scratch;
+
+    fn fixtures() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+    }
+
+    /// The stream fixture with its paths made absolute, `flights` aircraft and `stream`'s
+    /// keys in place of its own.
+    fn stream_text(flights: usize, stream: &str) -> String {
+        let text = std::fs::read_to_string(fixtures().join("campaigns/stream.toml"))
+            .expect("the stream fixture");
+        let text = text.replace("\"../", &format!("\"{}/", fixtures().display()));
+        let text = text.replacen("flights = 20", &format!("flights = {flights}"), 1);
+        text.replacen("mass_kg = [55000.0, 77000.0]", stream, 1)
+    }
+
+    fn config_of(dir: &Path, text: &str) -> CampaignConfig {
+        let path = dir.join("stream.toml");
+        std::fs::write(&path, text).expect("write");
+        CampaignConfig::load(&path).expect("the stream loads")
+    }
+
+    #[test]
+    fn the_aircraft_are_drawn_from_the_files_seed_each_on_its_own() {
+        let dir = scratch("stream-draws");
+        let spread = "mass_kg = [55000.0, 77000.0]\nthrust_factor_std = 0.01\n\
+                      drag_factor_std = 0.02\nload_sheet_error_kg = 300.0";
+        let many = aircraft(&config_of(&dir, &stream_text(4000, spread))).expect("a stream");
+        let few = aircraft(&config_of(&dir, &stream_text(5, spread))).expect("a stream");
+        // Aircraft j does not depend on how many follow it.
+        assert_eq!(few[..], many[..5]);
+        let config = config_of(&dir, &stream_text(4000, spread));
+        let n = many.len() as f64;
+        let mean = |f: &dyn Fn(&StreamAircraft) -> f64| many.iter().map(f).sum::<f64>() / n;
+        let std = |f: &dyn Fn(&StreamAircraft) -> f64| {
+            let m = mean(f);
+            (many.iter().map(|a| (f(a) - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        };
+        assert!(many.iter().all(|a| (55000.0..=77000.0).contains(&a.mass_kg)));
+        // Uniform on [55, 77] t: mean 66 t, std 22 / sqrt(12) = 6.35 t; the sampling error
+        // of 4000 draws is about 1.6 % of a std.
+        let mass = |a: &StreamAircraft| a.mass_kg;
+        assert!((mean(&mass) - 66000.0).abs() < 0.05 * 6351.0, "{}", mean(&mass));
+        assert!((std(&mass) / 6351.0 - 1.0).abs() < 0.05, "{}", std(&mass));
+        let (thrust, drag) = (config.truth.thrust_factor, config.truth.drag_factor);
+        let t = |a: &StreamAircraft| a.thrust_factor / thrust - 1.0;
+        let d = |a: &StreamAircraft| a.drag_factor / drag - 1.0;
+        let e = |a: &StreamAircraft| a.true_mass_kg - a.mass_kg - config.truth.mass_offset_kg;
+        assert!((std(&t) / 0.01 - 1.0).abs() < 0.05, "{}", std(&t));
+        assert!((std(&d) / 0.02 - 1.0).abs() < 0.05, "{}", std(&d));
+        assert!((std(&e) / 300.0 - 1.0).abs() < 0.05, "{}", std(&e));
+        assert!(mean(&t).abs() < 0.05 * 0.01 && mean(&e).abs() < 0.05 * 300.0);
+        // A listed sequence is flown as listed, without a spread exactly the fleet's truth.
+        let listed = config_of(&dir, &stream_text(2, "masses_kg = [61000.0, 70500.0]"));
+        let drawn = aircraft(&listed).expect("a stream");
+        assert_eq!(drawn.iter().map(|a| a.mass_kg).collect::<Vec<_>>(), [61000.0, 70500.0]);
+        assert!(drawn.iter().all(|a| a.thrust_factor == listed.truth.thrust_factor
+            && a.drag_factor == listed.truth.drag_factor
+            && a.true_mass_kg == a.mass_kg + listed.truth.mass_offset_kg));
+    }
+
+    #[test]
+    fn each_aircraft_plans_its_own_climb_from_a_gate_above_its_minimum_speed() {
+        let dir = scratch("stream-plans");
+        let config = config_of(&dir, &stream_text(3, "masses_kg = [65000.0, 77000.0, 65000.0]"));
+        let planned = plan(&config, &aircraft(&config).expect("a stream")).expect("plans");
+        let aircraft = crate::perf::load_aircraft(None, "A320").expect("the bundled A320");
+        // The planner file's 220 kt, above 1.3 V_stall at 65 t; at 77 t the minimum speed
+        // (about 226 kt) plus the margin.
+        let alt = planned[0].reference.states[0][ilc_dynamics::vertical::H];
+        let v_min = aircraft.minimum_speed_cas(Configuration::Cruise, 77000.0, alt, 0.0) / KT_M_S;
+        assert!((planned[0].gate_cas_m_s / KT_M_S - 220.0).abs() < 1e-9);
+        assert!((planned[1].gate_cas_m_s / KT_M_S - (v_min + GATE_SPEED_MARGIN_KT)).abs() < 1e-9);
+        assert!(v_min > 220.0, "{v_min}");
+        let masses: Vec<f64> =
+            planned.iter().map(|p| p.reference.states[0][ilc_dynamics::vertical::M]).collect();
+        for (m, want) in masses.iter().zip([65000.0, 77000.0, 65000.0]) {
+            assert!((m - want).abs() < 1e-6, "{m}");
+        }
+        // The heavier climb is longer and burns more; the third, warm from the second, is
+        // the first's optimum again.
+        assert!(planned[1].reference.inputs.len() > planned[0].reference.inputs.len());
+        assert!(planned[1].plan_fuel_kg > planned[0].plan_fuel_kg + 100.0);
+        assert_eq!(planned[2].warm_start, WarmStart::Converged);
+        let relative = (planned[2].plan_fuel_kg / planned[0].plan_fuel_kg - 1.0).abs();
+        assert!(relative < 1e-6, "{relative}");
+    }
+
+    #[test]
+    fn the_learners_fly_the_same_aircraft_on_the_same_noise_and_report_each() {
+        let dir = scratch("stream-run");
+        let text = stream_text(3, "masses_kg = [62000.0, 72000.0, 66000.0]").replacen(
+            "flights = 20\n",
+            "flights = 2\n",
+            1,
+        );
+        let path = dir.join("stream.toml");
+        std::fs::write(&path, text).expect("write");
+        let out = dir.join("out");
+        let options = Options {
+            out: Some(out.clone()),
+            force: false,
+            resume: false,
+            seeds: 2,
+            quiet: true,
+            timings: false,
+        };
+        super::super::campaign(&path, &options).expect("the stream runs");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+                .expect("JSON");
+        let (none, iteration) =
+            (&summary["learners"]["none"]["flights"], &summary["learners"]["iteration"]["flights"]);
+        assert_eq!(none.as_array().map(Vec::len), Some(3));
+        // The first aircraft flies its plan under both, on the same noise; the third differs:
+        // `iteration` learned from the first two (its update for the second, 10 t heavier
+        // than the first, may find its program infeasible and fly the plan).
+        assert_eq!(none[0]["weighted_error"], iteration[0]["weighted_error"]);
+        assert_eq!(iteration[2]["update_status"], "solved", "{iteration:#}");
+        assert_ne!(none[2]["weighted_error"], iteration[2]["weighted_error"]);
+        assert!(none[2]["update_status"].as_str().is_some_and(|s| s.starts_with("none")));
+        for (k, mass) in [62000.0, 72000.0, 66000.0].into_iter().enumerate() {
+            assert_eq!(none[k]["mass_kg"], mass);
+            let floor = summary["stream"]["achievable_floors"][k]["achievable_floor"]["mean"]
+                .as_f64()
+                .expect("a floor");
+            assert!(floor.is_finite() && floor > 0.0);
+        }
+        assert!(out.join(plots::STREAM_FIGURE).exists());
+        for file in ["flights-none.csv", "flights-iteration.csv", "monte_carlo-none.csv"] {
+            let text = std::fs::read_to_string(out.join(file)).expect(file);
+            assert_eq!(text.lines().count(), 4, "{file}");
+        }
+        assert!(out.join("trajectories/iteration/flight_3.csv").exists());
+        assert!(!out.join("checkpoint").exists());
+        // A second run does not overwrite the first; --resume says what it cannot do.
+        let again = super::super::campaign(&path, &options).expect_err("outputs exist");
+        assert!(format!("{again:#}").contains("pass --force"), "{again:#}");
+        let resume = Options { resume: true, ..options };
+        let error = super::super::campaign(&path, &resume).expect_err("no checkpoints");
+        assert!(format!("{error:#}").contains("does not checkpoint"), "{error:#}");
+    }
+}
