@@ -238,9 +238,6 @@ struct StreamCampaign {
 pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Result<String> {
     let Options { resume, seeds, quiet, timings, .. } = *options;
     let Some(stream) = &config.stream else { bail!("{}: no [stream]", config_path.display()) };
-    if resume {
-        bail!("--resume: a stream does not checkpoint its flights yet; run it again with --force");
-    }
     let file = config_path.display();
     let out =
         options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
@@ -291,8 +288,34 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
     let linearization_s = started.elapsed().as_secs_f64();
 
     let files = files(&config, &stream.learners, seeds);
-    let fingerprint = format!("stream {}", config.name);
+    // The run's fingerprint: the file, what it names, the build, and every aircraft's plan.
+    let config_text =
+        std::fs::read(config_path).with_context(|| format!("{file}: cannot read the campaign"))?;
+    let described = format!(
+        "{:?}{:?}{:?}{:?}{:?}",
+        waypoints,
+        config.truth.course,
+        model,
+        truth_aircraft,
+        planned
+            .iter()
+            .map(|p| (&p.aircraft, &p.reference.states, &p.reference.inputs))
+            .collect::<Vec<_>>()
+    );
+    let fingerprint = checkpoint::fingerprint(
+        &[&config_text, described.as_bytes(), &checkpoint::this_build()?],
+        &planned[0].reference,
+        seeds,
+        timings,
+    );
     outdir::prepare(&out, &files, &fingerprint, options, config.flights)?;
+    for kind in &stream.learners {
+        let names: Vec<String> = (1..=config.flights).map(|j| format!("flight_{j}.csv")).collect();
+        let dir = out.join("trajectories").join(kind.name());
+        crate::output::remove_stale_temporaries(&dir, &names)?;
+    }
+    let pairs = seeds * stream.learners.len();
+    checkpoint::remove_temporaries(&out, 0..pairs)?;
 
     let flights = config.flights;
     let total = seeds * flights * (stream.learners.len() + config.noise_floor_flights);
@@ -304,29 +327,44 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         .map(|i| {
             let seed = campaign_seed(config.seed, i);
             let mut runs = Vec::with_capacity(stream.learners.len());
-            for &kind in &stream.learners {
-                let mut state = None;
-                let mut records = Vec::with_capacity(flights);
-                for (learner, p) in learners.iter().zip(&planned) {
+            for (l, &kind) in stream.learners.iter().enumerate() {
+                // Each learner of each campaign checkpoints as a campaign of its own.
+                let pair = i * stream.learners.len() + l;
+                let context = || format!("campaign {i} (seed {seed}), learner {}", kind.name());
+                let mut state = if resume {
+                    checkpoint::load(&out, pair, seed).with_context(context)?
+                } else {
+                    None
+                };
+                let mut records: Vec<FlightSummary> =
+                    state.as_ref().map(|s| s.records.clone()).unwrap_or_default();
+                if records.len() > flights {
+                    bail!("{}: the checkpoint has more flights than the stream", context());
+                }
+                progress.inc(records.len() as u64);
+                for (learner, p) in learners.iter().zip(&planned).skip(records.len()) {
                     let j = p.aircraft.j;
                     let carried = match (kind, state) {
                         (StreamLearner::None, _) | (_, None) => None,
                         (StreamLearner::Iteration, Some(s)) => Some(learner.carried(s)?),
                     };
-                    let (trajectory, mut after) = learner
-                        .stream_flight(seed, j, carried)
-                        .with_context(|| format!("campaign {i} (seed {seed}), {}", kind.name()))?;
+                    let (trajectory, mut after) =
+                        learner.stream_flight(seed, j, carried).with_context(context)?;
                     let summary = after.records.last().cloned().context("the flight's record")?;
                     if i == 0 {
                         write_trajectory(&out, kind, &p.reference, &trajectory, &summary, &config)?;
                     }
-                    // The records travel with the state only as far as the update needs (it
-                    // looks at the last flight): the learner's own list keeps them all.
-                    after.records = vec![summary.clone()];
-                    records.push(FlightRecord { summary, trajectory: None });
+                    // The state carries the learner's records, every aircraft's (`none`
+                    // starts each from nothing): its checkpoint resumes them.
+                    records.push(summary);
+                    after.records = records.clone();
+                    checkpoint::save(&out, pair, seed, &after).with_context(context)?;
                     state = Some(after);
                     progress.inc(1);
                 }
+                let records =
+                    records.into_iter().map(|summary| FlightRecord { summary, trajectory: None });
+                let records: Vec<FlightRecord> = records.collect();
                 runs.push(LearnerRun { records });
             }
             let started = Instant::now();
@@ -504,7 +542,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         .collect();
     write(plots::STREAM_FIGURE, &plots::stream_error(&curves, &floors, seeds)?)?;
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
-    checkpoint::finish(&out, 0..seeds)?;
+    checkpoint::finish(&out, 0..pairs)?;
     let _ = writeln!(table, "outputs: {}", out.display());
     Ok(table)
 }
@@ -682,11 +720,11 @@ mod tests {
         }
         assert!(out.join("trajectories/iteration/flight_3.csv").exists());
         assert!(!out.join("checkpoint").exists());
-        // A second run does not overwrite the first; --resume says what it cannot do.
+        // A second run does not overwrite the first; a finished one has nothing to resume.
         let again = super::super::campaign(&path, &options).expect_err("outputs exist");
         assert!(format!("{again:#}").contains("pass --force"), "{again:#}");
         let resume = Options { resume: true, ..options };
         let error = super::super::campaign(&path, &resume).expect_err("no checkpoints");
-        assert!(format!("{error:#}").contains("does not checkpoint"), "{error:#}");
+        assert!(format!("{error:#}").contains("no checkpoint"), "{error:#}");
     }
 }

@@ -122,11 +122,62 @@ fn a_killed_campaign_that_re_linearises_its_model_resumes_too() {
     );
 }
 
-/// Runs the campaign of [`campaign_file_with`] whole and killed twice and resumed, and
-/// compares every output file.
+/// Runs the campaign of [`campaign_file_with`] whole and killed twice and resumed.
 fn killed_and_resumed(name: &str, learning: &str) {
     let dir = scratch(name);
     let config = campaign_file_with(&dir, 6, learning);
+    killed_and_resumed_file(&dir, &config);
+}
+
+#[test]
+fn a_killed_stream_resumes_to_the_outputs_of_an_uninterrupted_one() {
+    // Each learner of each campaign checkpoints as a campaign; the plans (each warm from the
+    // one before) are planned again, to the same references.
+    let dir = scratch("resume-kill-stream");
+    let masses = [62000.0, 70000.0, 66000.0, 74000.0, 60000.0, 68000.0];
+    killed_and_resumed_file(&dir, &stream_file(&dir, &masses));
+}
+
+/// `fixtures/campaigns/stream.toml` with the aircraft of `masses` and two noise-floor flights.
+fn stream_file(dir: &Path, masses: &[f64]) -> PathBuf {
+    let path = dir.join("stream.toml");
+    let listed: Vec<String> = masses.iter().map(|m| format!("{m:.1}")).collect();
+    let text = crate::common::fixture_text("campaigns/stream.toml")
+        .replacen("flights = 20", &format!("flights = {}", masses.len()), 1)
+        .replacen("flights = 20", "flights = 2", 1)
+        .replacen(
+            "mass_kg = [55000.0, 77000.0]",
+            &format!("masses_kg = [{}]", listed.join(", ")),
+            1,
+        );
+    assert!(text.contains("masses_kg") && text.contains("flights = 2\n"), "the fixture moved");
+    std::fs::write(&path, text).expect("write the stream");
+    path
+}
+
+#[test]
+fn a_stream_gives_the_same_bytes_on_one_and_two_threads() {
+    let dir = scratch("resume-threads-stream");
+    let config = stream_file(&dir, &[64000.0, 72000.0, 58000.0]);
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out_dir = dir.join(format!("out-{threads}"));
+        let out = ilc()
+            .args(["campaign", config.to_str().expect("utf-8"), "--out"])
+            .arg(&out_dir)
+            .args(["--seeds", "3", "--no-timings", "--quiet"])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .expect("runs");
+        assert!(out.status.success(), "{}", stderr(&out));
+        outs.push(out_dir);
+    }
+    assert_same_files(&outs[0], &outs[1]);
+}
+
+/// Runs the campaign file `config` whole and killed twice and resumed, and compares every
+/// output file.
+fn killed_and_resumed_file(dir: &Path, config: &Path) {
     let config = config.to_str().expect("utf-8");
     let (whole, killed) = (dir.join("whole"), dir.join("killed"));
     let common = ["--seeds", "2", "--no-timings", "--quiet"];
