@@ -145,11 +145,35 @@ pub(crate) enum Element {
     InputRate { point: usize },
 }
 
+/// Whether `limit` is a function of the initial point's variables that the initial state
+/// fixes: every limit on the state alone (the initial element fixes `V, gamma, h, m, t`, and
+/// the first point's position is fixed). There it is a constant, which
+/// [`ClimbProblem::validated`] checks.
+pub(crate) fn fixed_at_start(limit: Limit) -> bool {
+    !limit.uses_input()
+}
+
+/// Whether `limit` is a function of what the final element fixes at the last point (level
+/// flight, the cruise Mach): the path-angle limits and M_MO. There it is a constant, which
+/// [`ClimbProblem::validated`] checks.
+pub(crate) fn fixed_at_end(limit: Limit) -> bool {
+    matches!(limit, Limit::GammaMin(_) | Limit::GammaMax(_) | Limit::MaxOperatingMach(_))
+}
+
 /// The program: mesh, elements, variable layout.
 pub(crate) struct Nlp<'a> {
     pub problem: &'a ClimbProblem,
     pub mesh: Mesh,
+    /// The envelope's limits, each a row of every path element but the first and last.
     pub limits: Vec<Limit>,
+    /// The limits of the first and last points: those that the initial state and the final
+    /// condition do not fix ([`fixed_at_start`], [`fixed_at_end`]). A limit on variables that
+    /// the boundary's equalities fix is a constant there, and where it binds (`gamma >= 0`
+    /// at the level end of every climb) its gradient is the equality's: the two rows are
+    /// linearly dependent, their QP multipliers any split of their sum, and the
+    /// interior-point solver's split drifted to large opposite values (1.4e3 to 2.5e5
+    /// against a net -2e-3 at 55 t), which set the merit's weight.
+    boundary_limits: [Vec<Limit>; 2],
     /// The input-rate limits in SI, from the initial state
     /// ([`ilc_envelope::EnvelopeSettings::input_rates`]).
     pub rates: [Option<f64>; vertical::NU],
@@ -177,7 +201,22 @@ impl<'a> Nlp<'a> {
             elements.extend((0..mesh.points() - 1).map(|point| Element::InputRate { point }));
         }
         let n_vars = mesh.points() * NP + 1;
-        Self { problem, mesh, limits, rates, elements, n_vars }
+        let keep = |fixed: fn(Limit) -> bool| -> Vec<Limit> {
+            limits.iter().copied().filter(|l| !fixed(*l)).collect()
+        };
+        let boundary_limits = [keep(fixed_at_start), keep(fixed_at_end)];
+        Self { problem, mesh, limits, boundary_limits, rates, elements, n_vars }
+    }
+
+    /// The limits of the path element at `point`, one row each.
+    pub fn path_limits(&self, point: usize) -> &[Limit] {
+        if point == 0 {
+            &self.boundary_limits[0]
+        } else if point + 1 == self.mesh.points() {
+            &self.boundary_limits[1]
+        } else {
+            &self.limits
+        }
     }
 
     pub fn length_var(&self) -> usize {
@@ -224,7 +263,7 @@ impl<'a> Nlp<'a> {
     pub fn rows(&self, element: &Element) -> usize {
         match *element {
             Element::Defect { .. } => 2 * NS,
-            Element::Path { .. } => self.limits.len(),
+            Element::Path { point } => self.path_limits(point).len(),
             Element::Initial => NS,
             Element::Final => 3,
             Element::Waypoint { index } => {
@@ -284,7 +323,7 @@ impl<'a> Nlp<'a> {
                 let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
                 let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
                 let u = [y[ITHRUST], y[ICL]];
-                self.limits
+                self.path_limits(point)
                     .iter()
                     .map(|limit| limit.value_at(&problem.model, &x, &u, y[IT]) / limit.scale())
                     .collect()
@@ -373,13 +412,14 @@ impl<'a> Nlp<'a> {
                 let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
                 let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
                 let u = [y[ITHRUST], y[ICL]];
-                self.limits.iter().zip(weights).filter(|(_, w)| w.abs() >= WEIGHT_FLOOR).fold(
-                    S::cst(0.0),
-                    |sum, (limit, w)| {
+                self.path_limits(point)
+                    .iter()
+                    .zip(weights)
+                    .filter(|(_, w)| w.abs() >= WEIGHT_FLOOR)
+                    .fold(S::cst(0.0), |sum, (limit, w)| {
                         sum + limit.value_at(&self.problem.model, &x, &u, y[IT]) / limit.scale()
                             * *w
-                    },
-                )
+                    })
             }
             _ => sum(self.eval(element, v)),
         }

@@ -373,7 +373,7 @@ fn solve(
                 costates.push(Costate { along_track_m: c.along_track_m, values, hamiltonian });
             }
             Element::Path { point } => {
-                for ((limit, mu), g) in nlp.limits.iter().zip(multipliers).zip(&rows) {
+                for ((limit, mu), g) in nlp.path_limits(point).iter().zip(multipliers).zip(&rows) {
                     max_limit_value = max_limit_value.max(*g);
                     if *mu > 1e-9 {
                         active.push(ActiveLimit {

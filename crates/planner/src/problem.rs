@@ -99,6 +99,7 @@ impl ClimbProblem {
             ));
         }
         self.check_initial_state_in_envelope()?;
+        self.check_final_condition_in_envelope()?;
         self.waypoints.sort_by(|a, b| a.along_track_m.total_cmp(&b.along_track_m));
         let (behind, ahead): (Vec<_>, Vec<_>) =
             self.waypoints.drain(..).partition(|w| w.along_track_m <= i.along_track_m);
@@ -112,6 +113,38 @@ impl ClimbProblem {
             }
         }
         Ok((self, behind))
+    }
+
+    /// The final condition fixes the path angle (level flight) and the Mach number (the
+    /// cruise Mach), so the limits on them alone ([`crate::nlp::fixed_at_end`]: the path-angle
+    /// limits and M_MO) are constants at the end of the climb, and the program leaves them
+    /// out there: they must hold of the final condition itself.
+    fn check_final_condition_in_envelope(&self) -> Result<(), PlannerError> {
+        let model = &self.model;
+        let h = self.final_alt_m;
+        // Any temperature gives the cruise Mach's limits the same values; the start's.
+        let dev = model.params.isa_dev_at(self.initial.along_track_m, h);
+        let tas = speed::mach_to_tas(self.cruise_mach, h, dev);
+        let x = [tas, 0.0, self.initial.along_track_m, h, self.initial.mass_kg];
+        for limit in
+            limits(model, &self.envelope).into_iter().filter(|l| crate::nlp::fixed_at_end(*l))
+        {
+            let value = limit.value_in_air(model, &x, &[0.0, 0.0], 0.0, dev);
+            if !(value <= 1e-6 * limit.scale()) {
+                let key =
+                    if let Limit::MaxOperatingMach(_) = limit { "cruise_mach" } else { "envelope" };
+                return Err(PlannerError::Problem {
+                    key: key.into(),
+                    message: format!(
+                        "level flight at Mach {} violates {} by {value:.4} (SI); no climb to \
+                         it is feasible",
+                        self.cruise_mach,
+                        limit.name()
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The initial state is fixed, so it must already satisfy every limit of Eq. (22) on the

@@ -5,9 +5,10 @@
 //! `min 1/2 d^T B d + grad J^T d` subject to `c + A_eq d = 0`, `g + A_in d <= 0`. Far from a
 //! solution `B` is the Hessian of the Lagrangian made convex element by element (each
 //! element's Hessian projected onto the positive semi-definite cone); once the KKT residual is
-//! below 1e-3, `B` is the exact Hessian plus `rho A_eq^T A_eq`, a term that vanishes on the
-//! QP's feasible set and so leaves its step and multipliers those of Newton's method, falling
-//! back to the projected form when that step is poor. A small proximal term keeps `B`
+//! below 1e-3, `B` is the exact Hessian plus `rho A^T A` over the equality rows and the
+//! inequality rows held active (those with a multiplier), a term that vanishes where the QP's
+//! solution meets those rows and so leaves its step and multipliers those of Newton's method,
+//! falling back to the projected form when that step is poor. A small proximal term keeps `B`
 //! positive definite. Inequalities far from binding are left out of the QP (the merit
 //! function still counts them). A non-monotone backtracking line search on the l1 merit
 //! function `J + rho (||c||_1 + ||max(g, 0)||_1)` globalises the step, and the multipliers
@@ -191,12 +192,22 @@ const SCREEN: f64 = 1.0;
 /// How the QP's Hessian is made convex.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Curvature {
-    /// The exact Hessian of the Lagrangian plus `rho` times the squared linearised equality
-    /// rows. The added term vanishes on the QP's feasible set (with zero gradient there), so
+    /// The exact Hessian of the Lagrangian plus `rho` times the squared linearised rows that
+    /// the step is to meet: the equalities and the inequalities held active (a multiplier of
+    /// at least [`HELD_MULTIPLIER`]). The added term vanishes where the step meets those rows,
+    /// and its gradient there only shifts their multipliers (which [`solve_qp`] undoes), so
     /// the step and multipliers are the exact-Hessian ones, while it makes `P` positive
-    /// definite when the Hessian is on the null space of the equalities (Finsler). Active
-    /// inequalities are not added: a row the QP makes inactive would bias its multipliers
-    /// (seen as stationarity stuck near 1e-3 on a 120-interval mesh).
+    /// definite when the Hessian is on the null space of those rows (Finsler). The active
+    /// inequalities are needed: the Hessian can have negative curvature that only the active
+    /// limits take out (the thrust limit at nearly every point, the acceleration limit early
+    /// on). At 55 t with the 85 % thrust margin its least eigenvalue on the null space of the
+    /// equalities was -6.8e-3, and +1.4e-4 with the active rows too; with the equalities
+    /// alone `P` was indefinite, clarabel stopped (insufficient progress) at the proximal
+    /// weights 1e-6 and 1e-4, and the weight 1e-2 that convexified it damped every step to
+    /// a linear convergence of a few percent an iteration (200 iterations short of the
+    /// tolerance). A held row that the QP's solution leaves inactive (its exact-Hessian
+    /// multiplier negative) would bias the step: it is released and the QP solved again
+    /// ([`attempt`]).
     Augmented { rho: f64 },
     /// Each element's Hessian projected onto the positive semi-definite cone: always convex,
     /// but it drops negative curvature and so converges only linearly. The fallback.
@@ -218,15 +229,17 @@ struct QpSolution {
     infeasibility: f64,
 }
 
-/// The QP's step and multipliers, or the solver's status. With `elastic = Some(rho)` every
-/// row may be violated at the cost `rho` times its violation (Fletcher's Sl1QP, the
-/// linearisation of the l1 merit function): the QP is then feasible from any point, as the
-/// linearised rows of a poor first guess may not be.
+/// The QP's step and multipliers, or the solver's status. `held` marks the inequality rows
+/// that the exact curvature's augmentation holds active ([`held_rows`]). With
+/// `elastic = Some(rho)` every row may be violated at the cost `rho` times its violation
+/// (Fletcher's Sl1QP, the linearisation of the l1 merit function): the QP is then feasible
+/// from any point, as the linearised rows of a poor first guess may not be.
 fn solve_qp(
     nlp: &Nlp<'_>,
     at: &Iterate<'_>,
     grad: &[f64],
     curvature: Curvature,
+    held: &[Vec<bool>],
     proximal: f64,
     elastic: Option<f64>,
 ) -> Result<Result<QpSolution, SolverStatus>, PlannerError> {
@@ -255,10 +268,10 @@ fn solve_qp(
             }
         }
         if let Curvature::Augmented { rho } = curvature {
-            // rho (a^T d + c)^2 / 2 for each equality row and each active inequality.
+            // rho (a^T d + c)^2 / 2 for each equality row and each inequality held active.
             let equality = Nlp::is_equality(element);
             for (r, value) in lin.values[e].iter().enumerate() {
-                if !equality {
+                if !equality && !held[e][r] {
                     continue;
                 }
                 let row = &lin.jacobians[e][r];
@@ -359,7 +372,59 @@ fn solve_qp(
     for (&(e, r), dual) in origin.iter().zip(&solver.solution.z) {
         out[e][r] = *dual;
     }
+    if let Curvature::Augmented { rho } = curvature {
+        // The QP's stationarity is `H d + grad J + sum_i a_i (z_i + rho (a_i^T d + c_i)) = 0`
+        // over the augmented rows: the exact-Hessian QP's with the multipliers
+        // `z_i + rho (a_i^T d + c_i)`, whatever the rows' residuals at the QP's accuracy.
+        for (e, element) in nlp.elements.iter().enumerate() {
+            let equality = Nlp::is_equality(element);
+            let vars = nlp.vars(element);
+            for (r, value) in lin.values[e].iter().enumerate() {
+                if equality || held[e][r] {
+                    let row = &lin.jacobians[e][r];
+                    let linearized =
+                        value + vars.iter().zip(row).map(|(&v, a)| a * step[v]).sum::<f64>();
+                    out[e][r] += rho * linearized;
+                }
+            }
+        }
+    }
     Ok(Ok(QpSolution { step, multipliers: out, infeasibility }))
+}
+
+/// Inequality rows whose current multiplier is at least this are held active in the exact
+/// curvature's augmentation (the multipliers of rows that do not bind are the QP's
+/// interior-point residue: below 1e-9 on the PINAR1U plans).
+const HELD_MULTIPLIER: f64 = 1e-6;
+
+/// The inequality rows the exact curvature's augmentation holds active: those with a
+/// multiplier of at least [`HELD_MULTIPLIER`] (none for the projected curvature).
+fn held_rows(nlp: &Nlp<'_>, at: &Iterate<'_>, curvature: Curvature) -> Vec<Vec<bool>> {
+    let augmented = matches!(curvature, Curvature::Augmented { .. });
+    nlp.elements
+        .iter()
+        .zip(at.multipliers)
+        .map(|(element, mu)| {
+            let inequality = !Nlp::is_equality(element);
+            mu.iter().map(|&w| augmented && inequality && w >= HELD_MULTIPLIER).collect()
+        })
+        .collect()
+}
+
+/// Releases the held rows whose multiplier in the exact-Hessian QP (`multipliers`, see
+/// [`solve_qp`]) is negative: rows the exact QP would let go, which the augmentation kept
+/// near their bound; whether it released any.
+fn release(multipliers: &[Vec<f64>], held: &mut [Vec<bool>]) -> bool {
+    let mut released = false;
+    for (held, multipliers) in held.iter_mut().zip(multipliers) {
+        for (h, &mu) in held.iter_mut().zip(multipliers) {
+            if *h && mu < 0.0 {
+                *h = false;
+                released = true;
+            }
+        }
+    }
+    released
 }
 
 /// One step's outcome: the accepted point, the QP's multipliers, the step length.
@@ -382,8 +447,8 @@ struct Merit {
     history: Vec<(f64, f64)>,
 }
 
-/// Solves the QP with `curvature` (more proximal weight if the solver fails) and searches
-/// along its step.
+/// Solves the QP with `curvature` (more proximal weight if the solver fails, the held rows
+/// that the solution leaves inactive released) and searches along its step.
 fn attempt(
     nlp: &Nlp<'_>,
     at: &Iterate<'_>,
@@ -393,19 +458,27 @@ fn attempt(
     merit: &mut Merit,
 ) -> Result<Result<Step, NoStep>, PlannerError> {
     let (z, lin) = (at.z, at.lin);
+    let mut held = held_rows(nlp, at, curvature);
     let mut proximal = settings.proximal;
     let solution = loop {
-        match solve_qp(nlp, at, grad, curvature, proximal, None)? {
-            Ok(solution) => break solution,
-            // Linearised rows that no step meets: the elastic QP at the merit's weight.
-            Err(SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible) => {
-                match solve_qp(nlp, at, grad, curvature, proximal, Some(merit.rho))? {
-                    Ok(solution) => break solution,
-                    Err(status) => return Ok(Err(NoStep::Qp(status))),
+        let solution = loop {
+            match solve_qp(nlp, at, grad, curvature, &held, proximal, None)? {
+                Ok(solution) => break solution,
+                // Linearised rows that no step meets: the elastic QP at the merit's weight.
+                Err(SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible) => {
+                    match solve_qp(nlp, at, grad, curvature, &held, proximal, Some(merit.rho))? {
+                        Ok(solution) => break solution,
+                        Err(status) => return Ok(Err(NoStep::Qp(status))),
+                    }
                 }
+                Err(_) if proximal < 1e2 => proximal *= 100.0,
+                Err(status) => return Ok(Err(NoStep::Qp(status))),
             }
-            Err(_) if proximal < 1e2 => proximal *= 100.0,
-            Err(status) => return Ok(Err(NoStep::Qp(status))),
+        };
+        // A held row the step leaves inactive would bias the step through its term: solve
+        // again without it.
+        if !release(&solution.multipliers, &mut held) {
+            break solution;
         }
     };
     let QpSolution { step, multipliers: qp_multipliers, infeasibility: left } = solution;

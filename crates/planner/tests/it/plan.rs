@@ -10,9 +10,10 @@ use ilc_atmosphere::units::{FT_M, KT_M_S};
 use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
 use ilc_dynamics::{Course, Discretization, ModelParameters, VerticalModel, step};
 use ilc_envelope::EnvelopeSettings;
+use ilc_planner::procedure::Procedure;
 use ilc_planner::{
-    ClimbProblem, InitialState, Plan, PlanSettings, PlannerError, SqpSettings, Waypoint, plan,
-    plan_from,
+    ClimbProblem, InitialState, Plan, PlanConfig, PlanSettings, PlannerError, SqpSettings,
+    Waypoint, plan, plan_from,
 };
 
 /// The PINAR1U constraints beyond the start (along-track positions of the WGS84 route).
@@ -96,7 +97,14 @@ fn the_climb_meets_every_constraint_and_looks_like_an_a320() {
 
 #[test]
 fn the_hamiltonian_is_constant_and_zero_with_the_free_final_distance() {
-    let plan = solve(problem(), 60);
+    assert_optimal_control_conditions(&solve(problem(), 60));
+}
+
+/// The necessary conditions of optimal control, from the plan's costates: the Hamiltonian
+/// constant and zero (calm air, free final distance), the mass costate -1 at the end
+/// (transversality: the final mass is free and the cost is `-m_f`) and near it along the
+/// climb.
+fn assert_optimal_control_conditions(plan: &Plan) {
     assert!(!plan.end_held_at_last_waypoint);
     // Scale: the mean fuel burned per metre.
     let scale = plan.fuel_kg / plan.distance_m;
@@ -169,6 +177,11 @@ fn non_convergence_is_reported_and_gives_no_reference() {
 
 #[test]
 fn bad_problems_are_errors() {
+    // Level flight at a cruise Mach above M_MO (0.82) cannot end any climb.
+    let mut p = problem();
+    p.cruise_mach = 0.85;
+    let error = plan(p, &PlanSettings::default()).expect_err("above M_MO");
+    assert!(matches!(&error, PlannerError::Problem { key, .. } if key == "cruise_mach"), "{error}");
     let mut p = problem();
     p.initial.mass_kg = 120_000.0;
     let error = plan(p, &PlanSettings::default()).expect_err("too heavy");
@@ -199,6 +212,61 @@ fn a_thrust_margin_keeps_every_planned_thrust_below_its_fraction() {
     }
     // Less thrust climbs slower and burns more fuel to the same cruise point.
     assert!(margin.time_s > full.time_s && margin.fuel_kg > full.fuel_kg);
+}
+
+/// The campaigns' reference problem, `fixtures/plans/a320-pinar1u-margin.toml` (85 % of the
+/// maximum climb thrust) on the PINAR1U procedure fixture, at `mass_kg`, and its settings.
+fn margin_problem(mass_kg: f64) -> (ClimbProblem, PlanSettings) {
+    let fixture = |path: &str| {
+        let path = format!("{}/../../fixtures/{path}", env!("CARGO_MANIFEST_DIR"));
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+    };
+    let config =
+        PlanConfig::parse("a320-pinar1u-margin.toml", &fixture("plans/a320-pinar1u-margin.toml"))
+            .expect("valid configuration");
+    let procedure = Procedure::parse("LEMD-PINAR1U.toml", &fixture("procedures/LEMD-PINAR1U.toml"))
+        .expect("valid procedure");
+    let aircraft = ilc_bada::bundled::open_a320().expect("bundled");
+    let mut problem = config.problem(aircraft, Some(&procedure));
+    problem.initial.mass_kg = mass_kg;
+    (problem, PlanSettings { intervals: config.intervals, sqp: config.sqp.clone() })
+}
+
+#[test]
+fn the_margin_plan_converges_to_an_optimum_at_light_masses() {
+    // The light end of a departure stream at 85 % of the maximum climb thrust. The exact
+    // Hessian there has negative curvature that only the active thrust limits take out; the
+    // SQP's QP once failed on it and its proximal fallback stalled at stationarity 2e-6 to
+    // 5e-6 (55, 56 t: 200 iterations; 57 t: the line search after 110), while 58 t converged
+    // in 11. Measured since: 8, 9 and 8 iterations.
+    let mut fuel = Vec::new();
+    for mass_kg in [55_000.0, 56_000.0, 57_000.0] {
+        let (problem, settings) = margin_problem(mass_kg);
+        let plan = plan(problem, &settings).expect("plans");
+        assert!(
+            plan.converged && plan.residual.max() <= 1e-6,
+            "{mass_kg} kg: {} after {} iterations: {:?}",
+            plan.message,
+            plan.iterations,
+            plan.residual
+        );
+        assert!(plan.iterations <= 20, "{mass_kg} kg: {} iterations", plan.iterations);
+        assert_optimal_control_conditions(&plan);
+        // The margin, by the OPF's coefficients written here: at most 85 % of the maximum
+        // climb thrust everywhere, and that much nearly everywhere.
+        let model = &plan.problem().model;
+        let mut at_margin = 0;
+        for p in &plan.points {
+            let limit = 0.85 * max_climb_thrust(model, p.alt_m);
+            assert!(p.thrust_n <= limit + 0.1, "{mass_kg} kg: {} N above {limit} N", p.thrust_n);
+            at_margin += usize::from(p.thrust_n > limit - 1.0);
+        }
+        assert!(at_margin as f64 >= 0.9 * plan.points.len() as f64, "{mass_kg} kg: {at_margin}");
+        assert!(plan.max_limit_value <= 1e-6, "{mass_kg} kg: {}", plan.max_limit_value);
+        fuel.push(plan.fuel_kg);
+    }
+    // A heavier aircraft burns more (measured 836.7, 859.1 and 881.9 kg).
+    assert!(fuel.windows(2).all(|w| w[1] > w[0]), "{fuel:?}");
 }
 
 /// A thrust rate tight enough to bind (the default plan's thrust changes by up to 880 N/s):
