@@ -883,12 +883,16 @@ impl<'a> Learner<'a> {
     /// The state `state` of another aircraft's learner (another reference, of `N'` samples)
     /// as this one's, of `N`: the paper's learner carried from one aircraft to the next as
     /// the next iteration of one system, its lifted vectors matched by time sample. The
-    /// disturbance estimate, its covariance blocks, the decision and the speeds' prediction
-    /// errors of samples `k < min(N, N')` are kept; a shorter climb drops the rest, a longer
-    /// one takes the prior for its extra samples (a fresh filter's estimate and `P0`'s
-    /// blocks, a zero decision) and, for the speed errors, the last sample's (the end of the climb, at
-    /// the cruise Mach number, in both). The records and the Kalman filter's count of
-    /// flights go on.
+    /// disturbance estimate, its covariance blocks, the learned air temperature, the decision
+    /// and the speeds' prediction errors of samples `k < min(N, N')` are kept, and a shorter
+    /// climb drops the rest. A longer one takes for its extra samples the prior's covariance
+    /// blocks (`P0`'s), the last kept sample's disturbance estimate and speed errors, a fresh
+    /// filter's temperature and a zero decision. The estimate is held, not reset to the
+    /// prior's: a jump in the predicted deviation between two samples is an acceleration no
+    /// input flies, and with the prior's estimate the update's acceleration rows made the
+    /// program primal infeasible for every aircraft whose climb was longer than the one
+    /// before (10 of 19 updates of `stream.toml`'s campaign 0). The records and the Kalman
+    /// filter's count of flights go on.
     pub fn carried(&self, state: CampaignState) -> Result<CampaignState> {
         if state.effectiveness.is_some() || state.linearized.is_some() {
             bail!(
@@ -898,11 +902,11 @@ impl<'a> Learner<'a> {
         }
         let (n, nd, lifted) = (self.n, self.nd, &self.lifted);
         let prior = KalmanFilter::block(n, lifted.c(), &self.kalman_settings, lifted.d0())?;
-        let kalman = spliced_filter(&state.kalman, prior.state(), n)?;
+        let kalman = spliced_filter(&state.kalman, prior.state(), n, true)?;
         let temperature = match (&state.temperature, self.config.learning.air_temperature) {
             (Some(old), AirTemperature::Measured) => {
                 let prior = temperature::filter(n + 1, &self.config.learning.temperature_std_k)?;
-                Some(spliced_filter(old, prior.state(), n + 1)?)
+                Some(spliced_filter(old, prior.state(), n + 1, false)?)
             }
             (None, AirTemperature::Model) => None,
             _ => bail!("the state carried to another aircraft learns another air temperature"),
@@ -1378,11 +1382,13 @@ impl<'a> Learner<'a> {
 
 /// The block filter's state `old` on another number of samples: `prior`, a fresh filter's
 /// state on `samples` samples, with `old`'s estimate and covariance blocks in the samples
-/// both have; the count of flights is `old`'s.
+/// both have; with `hold`, the samples beyond `old`'s take its last sample's estimate (their
+/// covariance blocks stay the prior's); the count of flights is `old`'s.
 fn spliced_filter(
     old: &ilc_estimation::FilterState,
     prior: ilc_estimation::FilterState,
     samples: usize,
+    hold: bool,
 ) -> Result<ilc_estimation::FilterState> {
     let per_sample = prior.estimate.len() / samples;
     let old_samples = old.estimate.len() / per_sample.max(1);
@@ -1396,6 +1402,12 @@ fn spliced_filter(
     let mut state = prior;
     state.flights = old.flights;
     state.estimate[..keep * per_sample].copy_from_slice(&old.estimate[..keep * per_sample]);
+    if hold && keep > 0 {
+        let last = &old.estimate[(keep - 1) * per_sample..keep * per_sample];
+        for extra in state.estimate[keep * per_sample..].chunks_mut(per_sample) {
+            extra.copy_from_slice(last);
+        }
+    }
     let block = per_sample * per_sample;
     state.covariance[..keep * block].copy_from_slice(&old.covariance[..keep * block]);
     Ok(state)
@@ -1639,13 +1651,16 @@ mod tests {
                 .expect("filter")
                 .state()
         };
-        // Longer: the short climb's samples, then a fresh filter's and a zero decision.
+        // Longer: the short climb's samples, then the prior's covariance and a zero decision.
         let carried = long.carried(state.clone()).expect("carried");
         let (prior, s, c) = (fresh(&long), &state, &carried);
         let (e, p) = (n_short * NX, n_short * NX * NX);
         assert_eq!(c.kalman.flights, s.kalman.flights);
         assert_eq!(c.kalman.estimate[..e], s.kalman.estimate[..]);
-        assert_eq!(c.kalman.estimate[e..], prior.estimate[e..]);
+        // The extra samples hold the last kept sample's estimate, with the prior's covariance.
+        let held = &s.kalman.estimate[e - NX..e];
+        assert!(c.kalman.estimate[e..].chunks(NX).all(|block| block == held));
+        assert_eq!(c.kalman.estimate.len(), n_long * NX);
         assert_eq!(c.kalman.covariance[..p], s.kalman.covariance[..]);
         assert_eq!(c.kalman.covariance[p..], prior.covariance[p..]);
         assert_eq!(c.decision[..n_short * NU], s.decision[..]);
@@ -1655,6 +1670,9 @@ mod tests {
         let t0 = s.temperature.as_ref().expect("learned");
         assert_eq!(t.estimate[..=n_short], t0.estimate[..]);
         assert_eq!(t.estimate.len(), n_long + 1);
+        let fresh_temperature =
+            temperature::filter(n_long + 1, &config.learning.temperature_std_k).expect("filter");
+        assert_eq!(t.estimate[n_short + 1..], fresh_temperature.state().estimate[n_short + 1..]);
         assert_eq!(c.speed_errors.sums[..n_short], s.speed_errors.sums[..]);
         let end = s.speed_errors.sums[n_short - 1];
         assert!(c.speed_errors.sums[n_short..].iter().all(|v| *v == end));
