@@ -155,10 +155,9 @@ fn stream_file(dir: &Path, masses: &[f64]) -> PathBuf {
     path
 }
 
-#[test]
-fn a_stream_gives_the_same_bytes_on_one_and_two_threads() {
-    let dir = scratch("resume-threads-stream");
-    let config = stream_file(&dir, &[64000.0, 72000.0, 58000.0]);
+/// Runs `config` with `--seeds 3 --no-timings` on one and on two threads, checks that the
+/// two give the same files, and returns their output directories.
+fn on_one_and_two_threads(dir: &Path, config: &Path) -> Vec<PathBuf> {
     let mut outs = Vec::new();
     for threads in ["1", "2"] {
         let out_dir = dir.join(format!("out-{threads}"));
@@ -173,6 +172,14 @@ fn a_stream_gives_the_same_bytes_on_one_and_two_threads() {
         outs.push(out_dir);
     }
     assert_same_files(&outs[0], &outs[1]);
+    outs
+}
+
+#[test]
+fn a_stream_gives_the_same_bytes_on_one_and_two_threads() {
+    let dir = scratch("resume-threads-stream");
+    let config = stream_file(&dir, &[64000.0, 72000.0, 58000.0]);
+    let outs = on_one_and_two_threads(&dir, &config);
 }
 
 /// Runs the campaign file `config` whole and killed twice and resumed, and compares every
@@ -279,20 +286,7 @@ fn a_checkpoint_is_not_resumed_when_the_weather_files_temperature_changed() {
 fn the_same_seed_gives_the_same_bytes_on_one_and_two_threads() {
     let dir = scratch("resume-threads");
     let config = campaign_file(&dir, 3);
-    let mut outs = Vec::new();
-    for threads in ["1", "2"] {
-        let out_dir = dir.join(format!("out-{threads}"));
-        let out = ilc()
-            .args(["campaign", config.to_str().expect("utf-8"), "--out"])
-            .arg(&out_dir)
-            .args(["--seeds", "3", "--no-timings", "--quiet"])
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .expect("runs");
-        assert!(out.status.success(), "{}", stderr(&out));
-        outs.push(out_dir);
-    }
-    assert_same_files(&outs[0], &outs[1]);
+    let outs = on_one_and_two_threads(&dir, &config);
     let summary: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(outs[0].join("summary.json")).expect("summary"),
     )
