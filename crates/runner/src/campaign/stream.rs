@@ -242,19 +242,35 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
     let out =
         options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
     let drawn = aircraft(&config).context("the stream's aircraft")?;
-    let started = Instant::now();
-    let planned = plan(&config, &drawn)?;
-    let planning_s = started.elapsed().as_secs_f64();
-    let waypoints: Vec<(String, f64)> = match &config.route {
-        Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
-        None => Vec::new(),
-    };
     let model = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
         .with_context(|| format!("{file}: aircraft.code = {:?}", config.aircraft_code))?;
     let truth_aircraft = match &config.truth_aircraft {
         Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
             .with_context(|| format!("{file}: truth.aircraft.code = {:?}", choice.code))?,
         None => model.clone(),
+    };
+    // Every aircraft's masses within the limits before any is planned.
+    for a in &drawn {
+        let (m_min, m_max) = (truth_aircraft.minimum_mass_kg(), truth_aircraft.maximum_mass_kg());
+        let (planned, true_mass) = (a.mass_kg, a.true_mass_kg);
+        if !(m_min..=m_max).contains(&true_mass) || !(m_min..=m_max).contains(&planned) {
+            return Err(config.stream_mass_error(
+                a.j,
+                format!(
+                    "load sheet {planned:.1} kg, true {true_mass:.1} kg (truth.mass_offset_kg and \
+                     the load sheet's error): expected both within the mass limits [{m_min}, \
+                     {m_max}] kg of {}",
+                    truth_aircraft.opf.code
+                ),
+            ));
+        }
+    }
+    let started = Instant::now();
+    let planned = plan(&config, &drawn)?;
+    let planning_s = started.elapsed().as_secs_f64();
+    let waypoints: Vec<(String, f64)> = match &config.route {
+        Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
+        None => Vec::new(),
     };
     let configs: Vec<CampaignConfig> =
         planned.iter().map(|p| aircraft_config(&config, &p.aircraft)).collect();
@@ -264,22 +280,6 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         .zip(&configs)
         .map(|(p, own)| {
             let j = p.aircraft.j;
-            let (m_min, m_max) =
-                (truth_aircraft.minimum_mass_kg(), truth_aircraft.maximum_mass_kg());
-            let true_mass = p.aircraft.true_mass_kg;
-            if !(m_min..=m_max).contains(&true_mass)
-                || !(m_min..=m_max).contains(&p.aircraft.mass_kg)
-            {
-                return Err(config.stream_mass_error(
-                    j,
-                    format!(
-                        "load sheet {:.1} kg, true {true_mass:.1} kg (truth.mass_offset_kg and \
-                         the load sheet's error): expected both within the mass limits \
-                         [{m_min}, {m_max}] kg of {}",
-                        p.aircraft.mass_kg, truth_aircraft.opf.code
-                    ),
-                ));
-            }
             own.validate_weather(&p.reference)?;
             Learner::new(own, waypoints.clone(), &model, &truth_aircraft, p.reference.clone())
                 .with_context(|| format!("the learner of aircraft {j}"))
@@ -534,7 +534,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
             "planning": planning_s,
             "linearisation": linearization_s,
             "flights_and_floors_wall": wall_s,
-            "achievable_floors_cpu": floor_cpu_s,
+            "achievable_floors_summed_over_campaigns": floor_cpu_s,
         });
     }
     let floors: Vec<f64> = (0..flights)
@@ -671,6 +671,29 @@ mod tests {
         assert_eq!(planned[2].warm_start, WarmStart::Converged);
         let relative = (planned[2].plan_fuel_kg / planned[0].plan_fuel_kg - 1.0).abs();
         assert!(relative < 1e-6, "{relative}");
+    }
+
+    #[test]
+    fn a_mass_outside_the_aircrafts_limits_is_an_error_at_the_streams_masses() {
+        let dir = scratch("stream-mass");
+        let text = stream_text(2, "masses_kg = [60000.0, 90000.0]");
+        let path = dir.join("stream.toml");
+        std::fs::write(&path, &text).expect("write");
+        let options = Options {
+            out: Some(dir.join("out")),
+            force: false,
+            resume: false,
+            seeds: 1,
+            quiet: true,
+            timings: false,
+        };
+        let error = format!("{:#}", super::super::campaign(&path, &options).expect_err("90 t"));
+        let line = crate::testing::line_starting(&text, "masses_kg");
+        let head =
+            format!("{}:{line}: stream.mass_kg: aircraft 2: load sheet 90000.0 kg", path.display());
+        assert!(error.starts_with(&head), "{error}");
+        assert!(error.contains("expected both within the mass limits"), "{error}");
+        assert!(!dir.join("out").exists(), "nothing is written");
     }
 
     #[test]
