@@ -179,7 +179,7 @@ fn on_one_and_two_threads(dir: &Path, config: &Path) -> Vec<PathBuf> {
 fn a_stream_gives_the_same_bytes_on_one_and_two_threads() {
     let dir = scratch("resume-threads-stream");
     let config = stream_file(&dir, &[64000.0, 72000.0, 58000.0]);
-    let outs = on_one_and_two_threads(&dir, &config);
+    on_one_and_two_threads(&dir, &config);
 }
 
 /// Runs the campaign file `config` whole and killed twice and resumed, and compares every
