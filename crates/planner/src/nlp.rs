@@ -219,6 +219,18 @@ impl<'a> Nlp<'a> {
         }
     }
 
+    /// The state `x`, input `u` and time of the path element at `point` from its scaled
+    /// variables `v` (the point's and the length), as its limits read them.
+    fn path_point<S: Scalar>(
+        &self,
+        point: usize,
+        v: &[S],
+    ) -> ([S; vertical::NX], [S; vertical::NU], S) {
+        let y = unscale(&v[..NP], &POINT_SCALE);
+        let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
+        ([y[IV], y[IG], s_m, y[IH], y[IM]], [y[ITHRUST], y[ICL]], y[IT])
+    }
+
     pub fn length_var(&self) -> usize {
         self.n_vars - 1
     }
@@ -319,13 +331,10 @@ impl<'a> Nlp<'a> {
                 rows
             }
             Element::Path { point } => {
-                let y = unscale(&v[..NP], &POINT_SCALE);
-                let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
-                let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
-                let u = [y[ITHRUST], y[ICL]];
+                let (x, u, t) = self.path_point(point, v);
                 self.path_limits(point)
                     .iter()
-                    .map(|limit| limit.value_at(&problem.model, &x, &u, y[IT]) / limit.scale())
+                    .map(|limit| limit.value_at(&problem.model, &x, &u, t) / limit.scale())
                     .collect()
             }
             Element::Initial => {
@@ -408,17 +417,13 @@ impl<'a> Nlp<'a> {
             |rows: Vec<S>| rows.iter().zip(weights).fold(S::cst(0.0), |s, (r, w)| s + *r * *w);
         match *element {
             Element::Path { point } => {
-                let y = unscale(&v[..NP], &POINT_SCALE);
-                let s_m = self.mesh.position(point, v[NP] * LENGTH_SCALE);
-                let x = [y[IV], y[IG], s_m, y[IH], y[IM]];
-                let u = [y[ITHRUST], y[ICL]];
+                let (x, u, t) = self.path_point(point, v);
                 self.path_limits(point)
                     .iter()
                     .zip(weights)
                     .filter(|(_, w)| w.abs() >= WEIGHT_FLOOR)
                     .fold(S::cst(0.0), |sum, (limit, w)| {
-                        sum + limit.value_at(&self.problem.model, &x, &u, y[IT]) / limit.scale()
-                            * *w
+                        sum + limit.value_at(&self.problem.model, &x, &u, t) / limit.scale() * *w
                     })
             }
             _ => sum(self.eval(element, v)),
@@ -475,23 +480,13 @@ impl<'a> Nlp<'a> {
             });
             // The point's variables and then the length, as positions in `vars`.
             let local: Vec<usize> = (q * NP..(q + 1) * NP).chain([length]).collect();
-            let base: Vec<HyperDual64> =
-                local.iter().map(|&a| HyperDual64::from(z[vars[a]])).collect();
-            for a in 0..local.len() {
-                for b in a..local.len() {
-                    let mut v = base.clone();
-                    if a == b {
-                        v[a] = HyperDual64::new(z[vars[local[a]]], 1.0, 1.0, 0.0);
-                    } else {
-                        v[a] = HyperDual64::new(z[vars[local[a]]], 1.0, 0.0, 0.0);
-                        v[b] = HyperDual64::new(z[vars[local[b]]], 0.0, 1.0, 0.0);
-                    }
-                    let value = -self.weighted_slope(interval, q, &v[..NP], v[NP], &c).eps1eps2;
-                    let (i, k) = (local[a], local[b]);
-                    hess[i][k] += value;
-                    if i != k {
-                        hess[k][i] += value;
-                    }
+            let at: Vec<f64> = local.iter().map(|&a| z[vars[a]]).collect();
+            let point = hyper_dual_hessian(&at, |v| {
+                -self.weighted_slope(interval, q, &v[..NP], v[NP], &c).eps1eps2
+            });
+            for (a, row) in point.iter().enumerate() {
+                for (b, value) in row.iter().enumerate() {
+                    hess[local[a]][local[b]] += value;
                 }
             }
         }
@@ -507,27 +502,35 @@ impl<'a> Nlp<'a> {
         }
         let vars = self.vars(element);
         let n = vars.len();
-        let mut hess = vec![vec![0.0; n]; n];
         if !Self::curved(element) {
-            return hess;
+            return vec![vec![0.0; n]; n];
         }
-        let base: Vec<HyperDual64> = vars.iter().map(|&i| HyperDual64::from(z[i])).collect();
-        for a in 0..n {
-            for b in a..n {
-                let mut v = base.clone();
-                if a == b {
-                    v[a] = HyperDual64::new(z[vars[a]], 1.0, 1.0, 0.0);
-                } else {
-                    v[a] = HyperDual64::new(z[vars[a]], 1.0, 0.0, 0.0);
-                    v[b] = HyperDual64::new(z[vars[b]], 0.0, 1.0, 0.0);
-                }
-                let value = self.weighted_rows(element, &v, weights).eps1eps2;
-                hess[a][b] = value;
-                hess[b][a] = value;
-            }
-        }
-        hess
+        let at: Vec<f64> = vars.iter().map(|&i| z[i]).collect();
+        hyper_dual_hessian(&at, |v| self.weighted_rows(element, v, weights).eps1eps2)
     }
+}
+
+/// The Hessian of the scalar `f` at `at` (symmetric), by one hyper-dual evaluation per pair
+/// of variables: `f` returns the `eps1 eps2` part of its value at the hyper-dual point.
+fn hyper_dual_hessian(at: &[f64], f: impl Fn(&[HyperDual64]) -> f64) -> Vec<Vec<f64>> {
+    let n = at.len();
+    let base: Vec<HyperDual64> = at.iter().map(|&x| HyperDual64::from(x)).collect();
+    let mut hess = vec![vec![0.0; n]; n];
+    for a in 0..n {
+        for b in a..n {
+            let mut v = base.clone();
+            if a == b {
+                v[a] = HyperDual64::new(at[a], 1.0, 1.0, 0.0);
+            } else {
+                v[a] = HyperDual64::new(at[a], 1.0, 0.0, 0.0);
+                v[b] = HyperDual64::new(at[b], 0.0, 1.0, 0.0);
+            }
+            let value = f(&v);
+            hess[a][b] = value;
+            hess[b][a] = value;
+        }
+    }
+    hess
 }
 
 #[cfg(test)]

@@ -161,6 +161,12 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i - 1] + f * (ys[i] - ys[i - 1])
 }
 
+/// Where the mesh's free final segment starts, m along track: at the last waypoint, or at
+/// the start without one.
+fn free_start_m(problem: &ClimbProblem) -> f64 {
+    problem.waypoints.last().map_or(problem.initial.along_track_m, |w| w.along_track_m)
+}
+
 /// The schedule climb (APF speeds, maximum climb thrust) of `problem` and the mesh for its
 /// length: every plan of a problem is on this mesh, however it is started.
 fn schedule_mesh(
@@ -178,7 +184,7 @@ fn schedule_mesh(
     let s: Vec<f64> = samples.iter().map(|c| i.along_track_m + c.distance_m).collect();
     let end_m = *s.last().unwrap_or(&i.along_track_m);
     let stops: Vec<f64> = problem.waypoints.iter().map(|w| w.along_track_m).collect();
-    let free_start = stops.last().copied().unwrap_or(i.along_track_m);
+    let free_start = free_start_m(problem);
     if end_m - free_start < 2.0 * nlp::MIN_FINAL_LENGTH_M {
         return Err(PlannerError::InitialGuess(format!(
             "the schedule climb reaches {} m at {:.0} m along track, before the last waypoint \
@@ -198,8 +204,7 @@ fn initial_guess(
     let model = &problem.model;
     let (mesh, climb, s) = schedule_mesh(problem, intervals)?;
     let samples = &climb.samples;
-    let stops: Vec<f64> = problem.waypoints.iter().map(|w| w.along_track_m).collect();
-    let free_start = stops.last().copied().unwrap_or(problem.initial.along_track_m);
+    let free_start = free_start_m(problem);
     let end_m = *s.last().unwrap_or(&problem.initial.along_track_m);
     let column = |f: &dyn Fn(&ilc_bada::climb::ClimbSample) -> f64| -> Vec<f64> {
         samples.iter().map(f).collect()
@@ -244,8 +249,7 @@ fn guess_from(
     previous: &Plan,
 ) -> Result<(Mesh, Vec<f64>), PlannerError> {
     let i = &problem.initial;
-    let stops: Vec<f64> = problem.waypoints.iter().map(|w| w.along_track_m).collect();
-    let free_start = stops.last().copied().unwrap_or(i.along_track_m);
+    let free_start = free_start_m(problem);
     let end_m = previous.points.last().map_or(i.along_track_m, |p| p.along_track_m);
     if end_m - free_start < 2.0 * nlp::MIN_FINAL_LENGTH_M {
         return Err(PlannerError::InitialGuess(format!(
