@@ -222,14 +222,9 @@ fn aircraft_config(config: &CampaignConfig, a: &StreamAircraft) -> CampaignConfi
     own
 }
 
-/// One learner's flights of one campaign of the stream.
-struct LearnerRun {
-    records: Vec<FlightRecord>,
-}
-
 /// One campaign of the stream: every learner's flights, and each aircraft's achievable floor.
 struct StreamCampaign {
-    learners: Vec<LearnerRun>,
+    learners: Vec<Vec<FlightRecord>>,
     floor: AchievableFloor,
 }
 
@@ -365,7 +360,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                 let records =
                     records.into_iter().map(|summary| FlightRecord { summary, trajectory: None });
                 let records: Vec<FlightRecord> = records.collect();
-                runs.push(LearnerRun { records });
+                runs.push(records);
             }
             let started = Instant::now();
             let mut per_flight = Vec::with_capacity(flights);
@@ -409,13 +404,16 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         let _ = write!(table, "  {:>9}", kind.name());
     }
     table.push('\n');
+    // Each aircraft's floor over the campaigns.
+    let floors: Vec<Band> =
+        (0..flights).map(|k| Band::of(campaigns.iter().map(|c| c.floor.per_flight[k]))).collect();
     let mut ratios_of = Vec::new();
     let mut curves = Vec::new();
     for (l, kind) in stream.learners.iter().enumerate() {
         let runs: Vec<Run<'_>> = campaigns
             .iter()
             .map(|c| Run {
-                flights: &c.learners[l].records,
+                flights: &c.learners[l],
                 noise_floor: f64::NAN,
                 achievable_floor: &c.floor,
             })
@@ -424,7 +422,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         write(
             &format!("flights-{}.csv", kind.name()),
             &output::flights_csv_of(
-                &first.learners[l].records,
+                &first.learners[l],
                 f64::NAN,
                 &first.floor,
                 &waypoints,
@@ -438,13 +436,14 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         // Per aircraft, the mean over the campaigns of its e_w over its own floor.
         let ratios: Vec<Band> = (0..flights)
             .map(|k| {
-                Band::of(campaigns.iter().map(|c| {
-                    c.learners[l].records[k].summary.weighted_error / c.floor.per_flight[k]
-                }))
+                Band::of(
+                    campaigns
+                        .iter()
+                        .map(|c| c.learners[l][k].summary.weighted_error / c.floor.per_flight[k]),
+                )
             })
             .collect();
         let flights_json: Vec<serde_json::Value> = first.learners[l]
-            .records
             .iter()
             .zip(&planned)
             .zip(&ratios)
@@ -469,21 +468,19 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         learners_json.insert(kind.name().to_owned(), learner);
         let mean_error = (0..flights)
             .map(|k| {
-                Band::of(campaigns.iter().map(|c| c.learners[l].records[k].summary.weighted_error))
-                    .mean
+                Band::of(campaigns.iter().map(|c| c.learners[l][k].summary.weighted_error)).mean
             })
             .collect();
         curves.push((kind.name().to_owned(), mean_error));
         ratios_of.push(ratios);
     }
     for (k, p) in planned.iter().enumerate() {
-        let floor = Band::of(campaigns.iter().map(|c| c.floor.per_flight[k]));
         let _ = write!(
             table,
             " {:>3}  {:>6.2}  {:>7.3}  ",
             p.aircraft.j,
             p.aircraft.mass_kg / 1e3,
-            floor.mean
+            floors[k].mean
         );
         for ratios in &ratios_of {
             let _ = write!(table, "  {:>9.2}", ratios[k].mean);
@@ -511,10 +508,9 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         .collect();
     let floors_json: Vec<serde_json::Value> = (0..flights)
         .map(|k| {
-            let band = Band::of(campaigns.iter().map(|c| c.floor.per_flight[k]));
             json!({
                 "j": k + 1,
-                "achievable_floor": band,
+                "achievable_floor": floors[k],
                 "converged": campaigns.iter().all(|c| c.floor.solves[k].converged),
             })
         })
@@ -537,10 +533,8 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
             "achievable_floors_summed_over_campaigns": floor_cpu_s,
         });
     }
-    let floors: Vec<f64> = (0..flights)
-        .map(|k| Band::of(campaigns.iter().map(|c| c.floor.per_flight[k])).mean)
-        .collect();
-    write(plots::STREAM_FIGURE, &plots::stream_error(&curves, &floors, seeds)?)?;
+    let floor_means: Vec<f64> = floors.iter().map(|f| f.mean).collect();
+    write(plots::STREAM_FIGURE, &plots::stream_error(&curves, &floor_means, seeds)?)?;
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
     checkpoint::finish(&out, 0..pairs)?;
     let _ = writeln!(table, "outputs: {}", out.display());
