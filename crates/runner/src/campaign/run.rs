@@ -365,6 +365,18 @@ struct Campaign {
     speed_errors: SpeedErrors,
 }
 
+/// The lifted model (Eqs. (9)-(11)) of `lin`: every state an output, from the plan's
+/// initial state; in reference mode (`gains`) closed by the tracking controller.
+fn lifted_of<const NZ: usize>(
+    lin: &ilc_dynamics::linearize::Linearization<NZ, NU>,
+    gains: Option<&[Matrix<NU, NZ>]>,
+) -> Result<LiftedSystem> {
+    Ok(match gains {
+        None => LiftedSystem::from_linearization(lin, &OutputSelection::all(NZ), &[0.0; NZ])?,
+        Some(gains) => closed_loop(lin, gains)?,
+    })
+}
+
 /// The lifted model of a campaign: its own, if it has one, else the learner's.
 fn model<'c>(own: &'c Option<LiftedSystem>, base: &'c LiftedSystem) -> &'c LiftedSystem {
     own.as_ref().unwrap_or(base)
@@ -395,10 +407,7 @@ impl<'a> Learner<'a> {
             FlightMode::Reference { q, r } => Some(lqr_gains(&lin.a, &lin.b, q, r)),
         };
         let nd = if gains.is_some() { NX } else { NU };
-        let lifted = match &gains {
-            None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
-            Some(gains) => closed_loop(&lin, gains)?,
-        };
+        let lifted = lifted_of(&lin, gains.as_deref())?;
         let state_cost = Scaling::new(n, &learning.state_scale, &learning.state_weight, None)?;
         let input_cost = match &gains {
             None => Scaling::new(n, &learning.input_scale, &[1.0; NU], None)?,
@@ -563,10 +572,7 @@ impl<'a> Learner<'a> {
         let disc = Discretization::new(reference.dt_s);
         let states = along.unwrap_or(&reference.states);
         let lin = linearize_along(model, &disc, states, &reference.inputs)?;
-        Ok(match &self.gains {
-            None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NX), &[0.0; NX])?,
-            Some(gains) => closed_loop(&lin, gains)?,
-        })
+        lifted_of(&lin, self.gains.as_deref())
     }
 
     /// Checks a resumed identification: a factor in [`KAPPA_RANGE`], finite sums (the

@@ -42,9 +42,9 @@ use anyhow::{Context, Result};
 use faer::Col;
 use ilc_dynamics::linearize::{Linearization, Matrix, discrete_jacobians};
 use ilc_dynamics::vertical::{NU, NX, THRUST};
-use ilc_dynamics::{OutputSelection, VerticalModel};
+use ilc_dynamics::VerticalModel;
 use ilc_envelope::EnvelopeSettings;
-use ilc_lifted::{LiftedSystem, Scaling, closed_loop};
+use ilc_lifted::{LiftedSystem, Scaling};
 use ilc_sim::{
     Flight, FlightDrift, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB, splitmix64,
 };
@@ -204,10 +204,7 @@ fn truth_lifted<const NZ: usize>(
         lin.a.push(a);
         lin.b.push(b);
     }
-    Ok(match gains {
-        None => LiftedSystem::from_linearization(&lin, &OutputSelection::all(NZ), &[0.0; NZ])?,
-        Some(gains) => closed_loop(&lin, gains)?,
-    })
+    super::lifted_of(&lin, gains)
 }
 
 /// `values` with `extra` appended, as long as the augmented state `NZ`.
