@@ -40,9 +40,9 @@
 use super::{Learner, is_complete, lifted_deviation};
 use anyhow::{Context, Result};
 use faer::Col;
+use ilc_dynamics::VerticalModel;
 use ilc_dynamics::linearize::{Linearization, Matrix, discrete_jacobians};
 use ilc_dynamics::vertical::{NU, NX, THRUST};
-use ilc_dynamics::VerticalModel;
 use ilc_envelope::EnvelopeSettings;
 use ilc_lifted::{LiftedSystem, Scaling};
 use ilc_sim::{
