@@ -227,6 +227,11 @@ pub struct Flight {
     /// its true state plus the error of [`crate::NoiseSettings::temperature_std_k`]. With the
     /// measured altitude it gives the learner the air's temperature along the flight.
     pub measured_temperature_k: Vec<f64>,
+    /// The wind the aircraft reports at each sample, `[north, east]` m/s (the direction it
+    /// blows towards): the true wind at its true state plus the error of
+    /// [`crate::NoiseSettings::wind_std_m_s`] on each component. With the measured position
+    /// and altitude it gives a learner the wind along the flight.
+    pub measured_wind_m_s: Vec<[f64; 2]>,
     /// Saturations and envelope exceedances, in order of their first sample.
     pub events: Vec<EnvelopeEvent>,
     /// Why the flight stopped early, if it did (`None`: all inputs flown).

@@ -41,6 +41,8 @@ pub(crate) enum Source {
     InitialState,
     /// The error of the reported air temperature ([`crate::NoiseSettings::temperature_std_k`]).
     AirData,
+    /// The error of the reported wind ([`crate::NoiseSettings::wind_std_m_s`]).
+    Downlink,
 }
 
 impl Source {
@@ -57,6 +59,8 @@ impl Source {
             Source::InitialState => 0xA409_3822_299F_31D0,
             // And the 64 after those.
             Source::AirData => 0x082E_FA98_EC4E_6C89,
+            // And the 64 after those.
+            Source::Downlink => 0x4528_21E6_38D0_1377,
         }
     }
 }

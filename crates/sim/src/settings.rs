@@ -44,6 +44,11 @@ pub struct NoiseSettings {
     /// total-temperature probe, and the downlink's resolution (Mode-S EHS reports it in
     /// 0.25 K steps).
     pub temperature_std_k: f64,
+    /// Standard deviation of the error of each horizontal component of the wind the
+    /// aircraft reports at each sample ([`crate::Flight::measured_wind_m_s`]), m/s: the
+    /// wind a Mode-S EHS or ADS-B downlink gives, the ground velocity less the air velocity
+    /// (true airspeed on the heading), so the errors of both.
+    pub wind_std_m_s: f64,
 }
 
 impl NoiseSettings {
@@ -66,6 +71,7 @@ impl NoiseSettings {
             non_negative(&format!("noise.initial_state_std[{i}] ({name})"), std)?;
         }
         non_negative("noise.temperature_std_k", self.temperature_std_k)?;
+        non_negative("noise.wind_std_m_s", self.wind_std_m_s)?;
         Ok(())
     }
 }

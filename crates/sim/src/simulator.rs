@@ -10,10 +10,10 @@ use crate::noise::{GaussMarkov, standard_normal};
 use crate::seed::{Source, source_rng};
 use crate::settings::{NoiseSettings, Scenario, TruthEffects, validate_discretization};
 use ilc_atmosphere::isa;
-use ilc_atmosphere::wind::WindModel;
+use ilc_atmosphere::wind::{WindField, WindModel, WindQuery};
 use ilc_bada::Aircraft;
 use ilc_dynamics::vertical::{self, GAMMA, H, M, NU, NX, THRUST, V, VerticalModel, X};
-use ilc_dynamics::{Discretization, Dynamics, step};
+use ilc_dynamics::{Course, Discretization, Dynamics, step};
 use ilc_envelope::{EnvelopeSettings, Limit, limits};
 
 /// The name of a saturation at maximum climb thrust: that of the envelope's upper thrust
@@ -266,6 +266,14 @@ impl Simulator {
                 + noise.temperature_std_k * standard_normal(&mut air_data_rng)
         };
 
+        let mut downlink_rng = source_rng(seed, Source::Downlink);
+        let course = &self.truth.params.course;
+        let mut measure_wind = |model: &FlightModel, x: &[f64; NX], t_s: f64| -> [f64; 2] {
+            let [north, east] = true_wind(model, course, x, t_s);
+            let mut error = || noise.wind_std_m_s * standard_normal(&mut downlink_rng);
+            [north + error(), east + error()]
+        };
+
         let mut flight = Flight {
             states: Vec::with_capacity(n + 1),
             measured: Vec::with_capacity(n + 1),
@@ -274,6 +282,7 @@ impl Simulator {
             conditions,
             isa_dev_k: Vec::with_capacity(n + 1),
             measured_temperature_k: Vec::with_capacity(n + 1),
+            measured_wind_m_s: Vec::with_capacity(n + 1),
             events: Vec::new(),
             stopped: None,
         };
@@ -293,6 +302,7 @@ impl Simulator {
         let isa_dev_k = model.truth().params.isa_dev_at(x[X], x[H]);
         flight.isa_dev_k.push(isa_dev_k);
         flight.measured_temperature_k.push(measure_temperature(&x, isa_dev_k));
+        flight.measured_wind_m_s.push(measure_wind(&model, &x, 0.0));
         flight.measured.push(measure(&x));
 
         let mut log = EventLog::default();
@@ -329,6 +339,7 @@ impl Simulator {
             let isa_dev_k = model.truth().params.isa_dev_at(x[X], x[H]);
             flight.isa_dev_k.push(isa_dev_k);
             flight.measured_temperature_k.push(measure_temperature(&x, isa_dev_k));
+            flight.measured_wind_m_s.push(measure_wind(&model, &x, t_s + dt));
             flight.measured.push(measure(&x));
             flight.applied_inputs.push(u);
             flight.gusts.push([accel, turn]);
@@ -587,6 +598,26 @@ impl Controller for Feedforward<'_> {
     fn command(&mut self, k: usize, _measured: &[f64; NX]) -> [f64; NU] {
         self.0[k]
     }
+}
+
+/// The true wind at the state `x` of a flight of `model`, at `t_s` into it, as the vector
+/// `[north, east]` m/s it blows towards: the model's wind resolved on its course (which a
+/// drifted direction has turned, [`Simulator::fly_drifted`]) and turned back to the north
+/// and east of the track `course` the aircraft flies.
+fn true_wind(model: &FlightModel, course: &Course, x: &[f64; NX], t_s: f64) -> [f64; 2] {
+    let params = &model.truth().params;
+    let query = WindQuery {
+        alt_m: x[H],
+        along_track_m: x[X],
+        time_s: t_s,
+        course_rad: params.course.at(x[X]),
+    };
+    let wind = params.wind.wind(&query);
+    let (sin_c, cos_c) = course.at(x[X]).sin_cos();
+    [
+        wind.along_m_s * cos_c - wind.cross_m_s * sin_c,
+        wind.along_m_s * sin_c + wind.cross_m_s * cos_c,
+    ]
 }
 
 #[cfg(test)]

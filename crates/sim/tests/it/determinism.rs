@@ -18,6 +18,7 @@ fn all_noise() -> NoiseSettings {
         wind_scale_std: 0.1,
         initial_state_std: [2.0, 4e-3, 300.0, 30.0, 300.0],
         temperature_std_k: 0.5,
+        wind_std_m_s: 2.0,
     }
 }
 
@@ -33,6 +34,7 @@ fn windy_truth() -> ModelParameters {
     }
 }
 
+/// Every number of a flight but its reported wind (see [`bits_with_wind`]).
 fn bits(flight: &Flight) -> Vec<u64> {
     let rows = flight.states.iter().chain(&flight.measured).flat_map(|x| x.map(f64::to_bits));
     let inputs =
@@ -43,6 +45,13 @@ fn bits(flight: &Flight) -> Vec<u64> {
         .collect()
 }
 
+/// Every number of a flight, its reported wind too (the wind of the aircraft's own track:
+/// a flight on a turned course reports another).
+fn bits_with_wind(flight: &Flight) -> Vec<u64> {
+    let wind = flight.measured_wind_m_s.iter().flat_map(|w| w.map(f64::to_bits));
+    bits(flight).into_iter().chain(wind).collect()
+}
+
 #[test]
 fn the_same_seed_gives_the_same_flight_and_another_seed_another() {
     let reference = reference();
@@ -50,13 +59,14 @@ fn the_same_seed_gives_the_same_flight_and_another_seed_another() {
     let fly = |seed| sim.fly(&reference.states[0], &reference.inputs, seed);
     let (a, b, c) = (fly(flight_seed(5, 0)), fly(flight_seed(5, 0)), fly(flight_seed(5, 1)));
     assert!(a.completed() && c.completed());
-    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(bits_with_wind(&a), bits_with_wind(&b));
     assert_eq!(a.events, b.events);
     // Every source differs with the seed.
     assert_ne!(a.conditions.isa_dev_k, c.conditions.isa_dev_k);
     assert_ne!(a.conditions.wind_scale, c.conditions.wind_scale);
     assert_ne!(a.gusts[0], c.gusts[0]);
     assert_ne!(a.measured[1], c.measured[1]);
+    assert_ne!(a.measured_wind_m_s[1], c.measured_wind_m_s[1]);
     assert!((0..5).all(|i| a.states[0][i] != c.states[0][i]), "every gate state varies");
     let noise = |f: &Flight, k: usize| f.measured[k][3] - f.states[k][3];
     assert!((1..50).all(|k| noise(&a, k) != noise(&c, k)));

@@ -29,6 +29,7 @@ fn noise() -> NoiseSettings {
         wind_scale_std: 0.05,
         initial_state_std: [0.0; 5],
         temperature_std_k: 0.5,
+        wind_std_m_s: 2.0,
     }
 }
 

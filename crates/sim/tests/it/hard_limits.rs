@@ -317,6 +317,7 @@ fn nominal_climbs_with_disturbances_and_strong_gusts_are_not_stopped() {
         wind_scale_std: 0.1,
         initial_state_std: [0.0; 5],
         temperature_std_k: 0.5,
+        wind_std_m_s: 2.0,
     };
     let truth = ModelParameters {
         thrust_factor: 0.92,

@@ -208,3 +208,68 @@ fn the_gate_state_varies_about_the_planned_one_with_the_configured_std() {
         }
     }
 }
+
+#[test]
+fn the_reported_wind_is_the_true_winds_north_and_east_with_the_configured_error() {
+    use ilc_atmosphere::wind::{ProfileRow, WindModel, WindProfile};
+    use ilc_dynamics::{Course, RouteLeg};
+    use ilc_sim::{Feedforward, FlightDrift};
+    // A wind of 30 m/s from 250 deg at every altitude, on a route that turns from 120 deg
+    // to 10 deg at 8 km: what the aircraft reports does not depend on its course. The
+    // flight's wind is 1.1 times the field's, and the drift veers it by 7 deg.
+    let (speed, from_deg, scale, veer_deg) = (30.0, 250.0_f64, 1.1, 7.0_f64);
+    let wind = WindProfile::new(&[ProfileRow {
+        alt_m: 0.0,
+        speed_m_s: speed,
+        from_direction_rad: from_deg.to_radians(),
+    }])
+    .expect("a wind");
+    let legs = [
+        RouteLeg { start_m: 0.0, course_rad: 120f64.to_radians() },
+        RouteLeg { start_m: 8000.0, course_rad: 10f64.to_radians() },
+    ];
+    let truth = ModelParameters {
+        wind: WindModel::Profile(wind),
+        course: Course::route(&legs).expect("a route"),
+        ..ModelParameters::nominal()
+    };
+    let reference = reference();
+    let fly = |sigma: f64| {
+        let noise = NoiseSettings { wind_std_m_s: sigma, ..NoiseSettings::none() };
+        let sim = simulator(&reference, truth.clone(), noise);
+        let drift = FlightDrift {
+            wind_scale: scale,
+            wind_direction_rad: veer_deg.to_radians(),
+            ..FlightDrift::NONE
+        };
+        let inputs = &reference.inputs[..300];
+        let flight =
+            sim.fly_drifted(&reference.states[0], 300, &mut Feedforward(inputs), 5, &drift);
+        assert!(flight.completed(), "{:?}", flight.stopped);
+        assert!(flight.states[300][2] > 8000.0, "the flight flies both legs");
+        flight
+    };
+    // It blows towards 250 + 7 + 180 deg.
+    let towards = (from_deg + veer_deg).to_radians();
+    let expected = [-scale * speed * towards.cos(), -scale * speed * towards.sin()];
+    let quiet = fly(0.0);
+    assert_eq!(quiet.measured_wind_m_s.len(), quiet.states.len());
+    for (k, w) in quiet.measured_wind_m_s.iter().enumerate() {
+        for i in 0..2 {
+            assert!((w[i] - expected[i]).abs() < 1e-9, "sample {k}: {w:?} vs {expected:?}");
+        }
+    }
+    let sigma = 2.0;
+    let noisy = fly(sigma);
+    let sequences: Vec<Vec<f64>> = (0..2)
+        .map(|i| noisy.measured_wind_m_s.iter().map(|w| w[i] - expected[i]).collect())
+        .collect();
+    let (mean, sample_std, lag1, n) = moments(&sequences);
+    let n = n as f64;
+    assert!((sample_std / sigma - 1.0).abs() < 5.0 / (2.0 * n).sqrt(), "s = {sample_std}");
+    assert!(mean.abs() < 5.0 * sigma / n.sqrt(), "mean = {mean}");
+    assert!(lag1.abs() < 5.0 / n.sqrt(), "lag-1 = {lag1}");
+    // Its own generator: the flight is the quiet one's.
+    assert_eq!(noisy.states, quiet.states);
+    assert_eq!(noisy.measured, quiet.measured);
+}

@@ -679,6 +679,7 @@ impl Checker<'_> {
                 expected,
             )?,
             temperature_std_k: std(&n.temperature_std_k, "noise.temperature_std_k")?,
+            wind_std_m_s: std(&n.wind_std_m_s, "noise.wind_std_m_s")?,
         })
     }
 

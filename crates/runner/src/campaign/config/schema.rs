@@ -145,6 +145,7 @@ pub(super) struct RawNoise {
     pub(super) wind_scale_std: Field<f64>,
     pub(super) initial_state_std: Field<[Spanned<f64>; 5]>,
     pub(super) temperature_std_k: Field<f64>,
+    pub(super) wind_std_m_s: Field<f64>,
 }
 
 #[derive(Deserialize, Default)]
