@@ -12,7 +12,9 @@
 //! stored as the bits of its `f64` (`u64`), so that a resumed campaign continues bit for
 //! bit, NaN included, and every state and record carries a checksum of its content.
 
-use super::run::{CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors};
+use super::run::{
+    CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors, TransferState,
+};
 use crate::output;
 use anyhow::{Context, Result, bail};
 use ilc_dynamics::vertical::NX;
@@ -24,7 +26,7 @@ use std::path::{Path, PathBuf};
 /// The checkpoint directory's name inside the output directory.
 pub const DIR: &str = "checkpoint";
 /// The format tag of both files.
-const FORMAT: &str = "ilc-campaign-checkpoint-8";
+const FORMAT: &str = "ilc-campaign-checkpoint-9";
 
 /// The checkpoint directory of the output directory `out`.
 pub fn dir(out: &Path) -> PathBuf {
@@ -302,6 +304,13 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "previous_input": bits(&e.previous_input),
         })),
         "linearized": state.linearized.as_ref().map(|states| bits(&states.concat())),
+        "transfer": state.transfer.as_ref().map(|t| json!({
+            "flights": t.flights,
+            "atmosphere": bits(&t.atmosphere.concat()),
+            "atmosphere_variance": bits(&t.atmosphere_variance.concat()),
+            "factors": bits(&t.factors),
+            "factors_covariance": bits(&t.factors_covariance),
+        })),
     });
     output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
 }
@@ -351,6 +360,30 @@ impl Reader<'_> {
             estimate: self.floats(&v["estimate"], &format!("{key}.estimate"))?,
             covariance: self.floats(&v["covariance"], &format!("{key}.covariance"))?,
         })
+    }
+
+    /// The transfer learner's estimate (`transfer`), of this build's shape.
+    fn transfer(&self, v: &Value) -> Result<TransferState> {
+        let triples = |key: &str| -> Result<Vec<[f64; 3]>> {
+            let values = self.floats(&v[key], &format!("transfer.{key}"))?;
+            if values.len() % 3 != 0 {
+                return Err(self.bad(&format!("transfer.{key}")));
+            }
+            Ok(values.chunks(3).map(|c| [c[0], c[1], c[2]]).collect())
+        };
+        let state = TransferState {
+            flights: usize::try_from(self.u64(&v["flights"], "transfer.flights")?)
+                .map_err(|_| self.bad("transfer.flights"))?,
+            atmosphere: triples("atmosphere")?,
+            atmosphere_variance: triples("atmosphere_variance")?,
+            factors: self.floats(&v["factors"], "transfer.factors")?,
+            factors_covariance: self
+                .floats(&v["factors_covariance"], "transfer.factors_covariance")?,
+        };
+        if !state.fits() {
+            return Err(self.bad("transfer"));
+        }
+        Ok(state)
     }
 
     /// The flights' prediction errors of the speeds (`speed_errors`).
@@ -546,6 +579,10 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
             Value::Null => None,
             states => Some(r.states(states, "linearized")?),
         },
+        transfer: match &json["transfer"] {
+            Value::Null => None,
+            t => Some(r.transfer(t)?),
+        },
     }))
 }
 
@@ -618,6 +655,15 @@ mod tests {
                 [170.0, 0.1, 1.0 / 3.0, 4e3, 6.6e4],
                 [-0.0, 1e-310, 2.0, 3.0, 4.0],
             ]),
+            transfer: Some({
+                let mut t = TransferState::new(&Default::default());
+                t.flights = 2;
+                t.atmosphere[3] = [-12.5, 1.0 / 3.0, -8.25];
+                t.atmosphere_variance[3] = [9.0, 1e-300, 0.25];
+                t.factors[1] = -0.02;
+                t.factors_covariance[9] = 1.0 / 7.0;
+                t
+            }),
         }
     }
 

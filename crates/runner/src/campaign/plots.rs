@@ -25,6 +25,8 @@ const PALETTE: [RGBColor; 3] =
     [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44)];
 /// The stream's figure ([`stream_error`]).
 pub const STREAM_FIGURE: &str = "fig_stream_error.svg";
+/// The transfer learner's atmosphere against the truth's, in a stream's output directory.
+pub const TRANSFER_FIGURE: &str = "fig_transfer_atmosphere.svg";
 
 /// Title of Fig. 3.
 const FIG3_TITLE: &str = "Fig. 3: flown path over flights (altitude over along-track distance)";
@@ -816,6 +818,46 @@ pub fn stream_error(curves: &[(String, Vec<f64>)], floor: &[f64], seeds: usize) 
         let area = titled(root, "Weighted state error e_w over the aircraft of a stream")?;
         let caption = format!("each flight a new aircraft of its own mass and plan; {what}");
         error_panel(&area, &caption, &series)
+    })
+}
+
+/// The transfer learner's estimate of the atmosphere after aircraft `aircraft` against the
+/// truth's repetitive one at that aircraft's departure (`profiles`: altitude, estimate,
+/// truth): the north and east wind and the temperature deviation over altitude.
+pub fn transferred_atmosphere(
+    profiles: &[(f64, [f64; 3], [f64; 3])],
+    aircraft: usize,
+) -> Result<String> {
+    register_font()?;
+    let panel = |c: usize| -> Vec<Curve> {
+        let points = |truth: bool| -> Vec<(f64, f64)> {
+            finite_points(
+                profiles.iter().map(|(h, e, t)| (if truth { t[c] } else { e[c] }, h / 1e3)),
+            )
+        };
+        vec![
+            Curve {
+                points: points(false),
+                colour: PALETTE[0],
+                stroke: Stroke::Solid,
+                width: 2,
+                label: Some(format!("estimate after aircraft {aircraft}")),
+            },
+            Curve::desired(points(true), "truth (repetitive, its departure)"),
+        ]
+    };
+    let names = [
+        ("north wind", "wind towards north, m/s"),
+        ("east wind", "wind towards east, m/s"),
+        ("temperature", "deviation from ISA, K"),
+    ];
+    render(SIZE_ONE_PANEL, |root| {
+        let area = titled(root, "The transfer learner's atmosphere along the route")?;
+        let panels = area.split_evenly((1, 3));
+        for (c, (panel_area, (caption, x_desc))) in panels.iter().zip(names).enumerate() {
+            line_panel(panel_area, caption, (x_desc, "altitude h, km"), &panel(c))?;
+        }
+        Ok(())
     })
 }
 

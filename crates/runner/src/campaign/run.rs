@@ -30,8 +30,10 @@ use std::time::Instant;
 mod achievable;
 mod margin;
 mod temperature;
+pub(crate) mod transfer;
 pub use achievable::{AchievableFloor, FloorSolve};
 pub use margin::SpeedErrors;
+pub use transfer::TransferState;
 
 /// How far above `V_MO` the overspeed warning sounds, kt: the A320's (its FCOM: the warning
 /// at `V_MO` + 4 kt or `M_MO` + 0.006), which the outputs count the flights that reached.
@@ -220,6 +222,9 @@ pub struct CampaignState {
     /// inputs), when it re-linearises (`learning.linearization = "estimated"`; none before
     /// its first measured flight).
     pub linearized: Option<Vec<[f64; NX]>>,
+    /// The transfer learner's estimate of what a stream's aircraft share (a stream's
+    /// `transfer` learner only).
+    pub transfer: Option<TransferState>,
 }
 
 /// The identification of the thrust effectiveness `kappa` (`learning.thrust_effectiveness =
@@ -867,6 +872,7 @@ impl<'a> Learner<'a> {
             speed_errors: campaign.speed_errors.clone(),
             effectiveness: campaign.identified.clone(),
             linearized: campaign.linearized.clone(),
+            transfer: None,
         }
     }
 
@@ -939,6 +945,7 @@ impl<'a> Learner<'a> {
             speed_errors: SpeedErrors { flights: state.speed_errors.flights, sums },
             effectiveness: None,
             linearized: None,
+            transfer: None,
         })
     }
 
@@ -1068,6 +1075,19 @@ impl<'a> Learner<'a> {
     /// loop, or the tracking controller on the reference `x* + r~`; the repetitive truth
     /// drifted by `drift`.
     fn fly(&self, sim: &Simulator, decision: &Col<f64>, seed: u64, drift: &FlightDrift) -> Flight {
+        self.fly_from(sim, &self.reference.states[0], decision, seed, drift)
+    }
+
+    /// [`Learner::fly`] from the gate state `gate` in place of the planned one (its mass the
+    /// planned one with `sim`'s mass offset; the flight's own gate deviation on top).
+    fn fly_from(
+        &self,
+        sim: &Simulator,
+        gate: &[f64; NX],
+        decision: &Col<f64>,
+        seed: u64,
+        drift: &FlightDrift,
+    ) -> Flight {
         let (reference, n) = (&self.reference, self.n);
         match &self.gains {
             None => {
@@ -1075,7 +1095,7 @@ impl<'a> Learner<'a> {
                     .map(|k| std::array::from_fn(|i| reference.inputs[k][i] + decision[k * NU + i]))
                     .collect();
                 let mut controller = Feedforward(&inputs);
-                sim.fly_drifted(&reference.states[0], n, &mut controller, seed, drift)
+                sim.fly_drifted(gate, n, &mut controller, seed, drift)
             }
             Some(gains) => {
                 let tracked: Vec<[f64; NX]> = (0..n)
@@ -1083,7 +1103,7 @@ impl<'a> Learner<'a> {
                     .collect();
                 let mut controller =
                     Tracking { reference: &tracked, feedforward: &reference.inputs, gains };
-                sim.fly_drifted(&reference.states[0], n, &mut controller, seed, drift)
+                sim.fly_drifted(gate, n, &mut controller, seed, drift)
             }
         }
     }

@@ -13,6 +13,7 @@
 //! aircraft is judged against its own achievable floor ([`Learner::flight_floor`]).
 
 use super::config::{CampaignConfig, ReferenceSource, StreamLearner, StreamMasses};
+use super::run::transfer::{self, TransferState};
 use super::run::{AchievableFloor, FlightRecord, FlightSummary, Learner, Trajectory};
 use super::stats::{Band, MonteCarlo, Run};
 use super::{Options, campaign_seed, checkpoint, outdir, output, plots, progress_bar};
@@ -226,6 +227,8 @@ fn aircraft_config(config: &CampaignConfig, a: &StreamAircraft) -> CampaignConfi
 struct StreamCampaign {
     learners: Vec<Vec<FlightRecord>>,
     floor: AchievableFloor,
+    /// The transfer learner's estimate after the last aircraft, if it flew.
+    transfer: Option<TransferState>,
 }
 
 /// Runs the stream of `config` (the file `config_path`) and writes its outputs; returns the
@@ -317,11 +320,13 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
     let progress = progress_bar(total, format!("stream {}", config.name), quiet);
     let flying = Instant::now();
     let floor_s = std::sync::Mutex::new(0.0);
+    let learner_s = std::sync::Mutex::new(vec![0.0; stream.learners.len()]);
     let campaigns: Vec<StreamCampaign> = (0..seeds)
         .into_par_iter()
         .map(|i| {
             let seed = campaign_seed(config.seed, i);
             let mut runs = Vec::with_capacity(stream.learners.len());
+            let mut transfer = None;
             for (l, &kind) in stream.learners.iter().enumerate() {
                 // Each learner of each campaign checkpoints as a campaign of its own.
                 let pair = i * stream.learners.len() + l;
@@ -337,14 +342,19 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                     bail!("{}: the checkpoint has more flights than the stream", context());
                 }
                 progress.inc(records.len() as u64);
+                let started = Instant::now();
                 for (learner, p) in learners.iter().zip(&planned).skip(records.len()) {
                     let j = p.aircraft.j;
-                    let carried = match (kind, state) {
-                        (StreamLearner::None, _) | (_, None) => None,
-                        (StreamLearner::Iteration, Some(s)) => Some(learner.carried(s)?),
-                    };
-                    let (trajectory, mut after) =
-                        learner.stream_flight(seed, j, carried).with_context(context)?;
+                    let (trajectory, mut after) = match (kind, state) {
+                        (StreamLearner::Transfer, state) => learner.transfer_flight(seed, j, state),
+                        (StreamLearner::None, _) | (_, None) => {
+                            learner.stream_flight(seed, j, None)
+                        }
+                        (StreamLearner::Iteration, Some(s)) => {
+                            learner.stream_flight(seed, j, Some(learner.carried(s)?))
+                        }
+                    }
+                    .with_context(context)?;
                     let summary = after.records.last().cloned().context("the flight's record")?;
                     if i == 0 {
                         write_trajectory(&out, kind, &p.reference, &trajectory, &summary, &config)?;
@@ -356,6 +366,12 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                     checkpoint::save(&out, pair, seed, &after).with_context(context)?;
                     state = Some(after);
                     progress.inc(1);
+                }
+                if let Ok(mut s) = learner_s.lock() {
+                    s[l] += started.elapsed().as_secs_f64();
+                }
+                if kind == StreamLearner::Transfer {
+                    transfer = state.and_then(|s| s.transfer);
                 }
                 let records =
                     records.into_iter().map(|summary| FlightRecord { summary, trajectory: None });
@@ -383,12 +399,13 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                 solves,
                 flights: noisy,
             };
-            Ok(StreamCampaign { learners: runs, floor })
+            Ok(StreamCampaign { learners: runs, floor, transfer })
         })
         .collect::<Result<_>>()?;
     progress.finish_and_clear();
     let wall_s = flying.elapsed().as_secs_f64();
     let floor_cpu_s = floor_s.into_inner().unwrap_or(f64::NAN);
+    let learner_cpu_s = learner_s.into_inner().unwrap_or_default();
 
     let write = |name: &str, text: &str| {
         crate::output::write_new_file(&out.join(name), text.as_bytes(), true)
@@ -531,10 +548,23 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
             "linearisation": linearization_s,
             "flights_and_floors_wall": wall_s,
             "achievable_floors_summed_over_campaigns": floor_cpu_s,
+            "learners_summed_over_campaigns": stream
+                .learners
+                .iter()
+                .zip(&learner_cpu_s)
+                .map(|(kind, s)| (kind.name().to_owned(), json!(s)))
+                .collect::<serde_json::Map<_, _>>(),
         });
     }
     let floor_means: Vec<f64> = floors.iter().map(|f| f.mean).collect();
     write(plots::STREAM_FIGURE, &plots::stream_error(&curves, &floor_means, seeds)?)?;
+    if let Some(estimate) = &campaigns[0].transfer {
+        let last = planned.last().context("a stream has an aircraft")?;
+        let drift = config.drift_of(campaign_seed(config.seed, 0), last.aircraft.j);
+        let profiles = transfer_profiles(estimate, &config, &drift, &last.reference);
+        summary["learners"]["transfer"]["estimate"] = profiles_json(estimate, &profiles);
+        write(plots::TRANSFER_FIGURE, &plots::transferred_atmosphere(&profiles, last.aircraft.j)?)?;
+    }
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
     checkpoint::finish(&out, 0..pairs)?;
     let _ = writeln!(table, "outputs: {}", out.display());
@@ -544,6 +574,9 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
 /// The files a stream writes, relative to its output directory.
 fn files(config: &CampaignConfig, learners: &[StreamLearner], seeds: usize) -> Vec<PathBuf> {
     let mut files = vec![PathBuf::from("summary.json"), PathBuf::from(plots::STREAM_FIGURE)];
+    if learners.contains(&StreamLearner::Transfer) {
+        files.push(PathBuf::from(plots::TRANSFER_FIGURE));
+    }
     for kind in learners {
         files.push(format!("flights-{}.csv", kind.name()).into());
         if seeds > 1 {
@@ -552,6 +585,56 @@ fn files(config: &CampaignConfig, learners: &[StreamLearner], seeds: usize) -> V
         files.extend((1..=config.flights).map(|j| trajectory_path(Path::new(""), *kind, j)));
     }
     files
+}
+
+/// The transfer learner's atmosphere against the truth's, per altitude node it has
+/// measured: `(altitude m, estimate [north m/s, east m/s, K], truth)`, the truth the
+/// repetitive one (drifted by `drift`, without a flight's own variation) where the last
+/// aircraft's plan `reference` passes that altitude.
+pub(crate) type Profiles = Vec<(f64, [f64; 3], [f64; 3])>;
+
+fn transfer_profiles(
+    estimate: &TransferState,
+    config: &CampaignConfig,
+    drift: &ilc_sim::FlightDrift,
+    reference: &Reference,
+) -> Profiles {
+    estimate
+        .atmosphere
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.iter().all(|v| v.is_finite()))
+        .map(|(i, v)| {
+            let h = i as f64 * transfer::ALTITUDE_STEP_M;
+            let states = &reference.states;
+            let x = states
+                .iter()
+                .find(|s| s[ilc_dynamics::vertical::H] >= h)
+                .unwrap_or(&states[states.len() - 1])[ilc_dynamics::vertical::X];
+            (h, *v, transfer::true_atmosphere(&config.truth, drift, x, h))
+        })
+        .collect()
+}
+
+/// `summary.json`'s `learners.transfer.estimate`.
+fn profiles_json(estimate: &TransferState, profiles: &Profiles) -> serde_json::Value {
+    let column = |c: usize, truth: bool| -> Vec<f64> {
+        profiles.iter().map(|(_, e, t)| if truth { t[c] } else { e[c] }).collect()
+    };
+    let nodes = transfer::MACH_NODES.len();
+    json!({
+        "altitude_m": profiles.iter().map(|p| p.0).collect::<Vec<f64>>(),
+        "wind_north_m_s": column(0, false),
+        "wind_east_m_s": column(1, false),
+        "isa_dev_k": column(2, false),
+        "true_wind_north_m_s": column(0, true),
+        "true_wind_east_m_s": column(1, true),
+        "true_isa_dev_k": column(2, true),
+        "mach_nodes": transfer::MACH_NODES,
+        "thrust_error": estimate.factors[..nodes],
+        "drag_error": estimate.factors[nodes..],
+        "aircraft_learned_from": estimate.flights,
+    })
 }
 
 /// The trajectory file of aircraft `j` under `learner`.
@@ -688,6 +771,108 @@ mod tests {
         assert!(error.starts_with(&head), "{error}");
         assert!(error.contains("expected both within the mass limits"), "{error}");
         assert!(!dir.join("out").exists(), "nothing is written");
+    }
+
+    /// The text of `stream_text` with its `[section]` table replaced by `table`.
+    fn with_table(text: &str, section: &str, table: &str) -> String {
+        let start = text.find(&format!("\n[{section}]\n")).expect("the section") + 1;
+        let end = text[start + 1..].find("\n[").map_or(text.len(), |e| start + 1 + e + 1);
+        format!("{}{table}\n{}", &text[..start], &text[end..])
+    }
+
+    #[test]
+    fn the_transfer_learner_learns_the_fleets_thrust_error_and_the_routes_atmosphere() {
+        // A noise-free stream of four aircraft with a drift-free truth: 3 % less thrust
+        // than the model, ISA-6, and a westerly veering with height; no effects the
+        // model lacks. What the learner ends with is compared with that truth.
+        let dir = scratch("stream-transfer");
+        let text = stream_text(
+            4,
+            "masses_kg = [60000.0, 75000.0, 57000.0, 70000.0]\nlearners = [\"none\", \"transfer\"]",
+        );
+        let text = with_table(
+            &text,
+            "truth",
+            "[truth]\nthrust_factor = 0.97\nisa_dev_k = -6.0\nwind = [\n\
+             { alt_m = 0.0, speed_kt = 20.0, from_deg = 260.0 },\n\
+             { alt_m = 5000.0, speed_kt = 50.0, from_deg = 280.0 },\n\
+             { alt_m = 11000.0, speed_kt = 70.0, from_deg = 290.0 },\n]\n",
+        );
+        let text = with_table(&text, "drift", "");
+        let text = with_table(&text, "noise", "[noise]\n");
+        let text = with_table(&text, "noise_floor", "[noise_floor]\nflights = 1\n");
+        let path = dir.join("stream.toml");
+        std::fs::write(&path, &text).expect("write");
+        let out = dir.join("out");
+        let options = Options {
+            out: Some(out.clone()),
+            force: false,
+            resume: false,
+            seeds: 1,
+            quiet: true,
+            timings: false,
+        };
+        super::super::campaign(&path, &options).expect("the stream runs");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+                .expect("JSON");
+        let transfer = &summary["learners"]["transfer"];
+        let estimate = &transfer["estimate"];
+        let floats = |key: &str| -> Vec<f64> {
+            estimate[key].as_array().expect(key).iter().map(|v| v.as_f64().expect(key)).collect()
+        };
+        assert_eq!(estimate["aircraft_learned_from"], 4);
+        // The wind by hand: a profile interpolated in north and east, 5000 m between the
+        // first two rows; it blows towards from + 180 deg.
+        let vector = |speed_kt: f64, from_deg: f64| {
+            let speed = speed_kt * KT_M_S;
+            let from = from_deg.to_radians();
+            [-speed * from.cos(), -speed * from.sin()]
+        };
+        let rows = [
+            (0.0, vector(20.0, 260.0)),
+            (5000.0, vector(50.0, 280.0)),
+            (11000.0, vector(70.0, 290.0)),
+        ];
+        let truth_at = |h: f64| -> [f64; 2] {
+            let i = rows.iter().rposition(|r| r.0 <= h).unwrap_or(0).min(rows.len() - 2);
+            let (a, b) = (rows[i], rows[i + 1]);
+            let f = ((h - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+            [a.1[0] + f * (b.1[0] - a.1[0]), a.1[1] + f * (b.1[1] - a.1[1])]
+        };
+        let (altitudes, north, east, isa) = (
+            floats("altitude_m"),
+            floats("wind_north_m_s"),
+            floats("wind_east_m_s"),
+            floats("isa_dev_k"),
+        );
+        assert!(altitudes.len() >= 15, "{altitudes:?}");
+        for (k, &h) in altitudes.iter().enumerate() {
+            let want = truth_at(h);
+            // Exact downlinks fitted on 500 m hat functions: the profile's breakpoints are
+            // nodes, so the fit is the profile but at the climb's ends (a node the samples
+            // weigh on from one side only).
+            assert!((north[k] - want[0]).abs() < 0.3, "{h} m: north {} vs {}", north[k], want[0]);
+            assert!((east[k] - want[1]).abs() < 0.3, "{h} m: east {} vs {}", east[k], want[1]);
+            assert!((isa[k] + 6.0).abs() < 0.05, "{h} m: {} K", isa[k]);
+        }
+        // The fleet's thrust error per Mach node, and no drag error: along one climb the two
+        // push on the path alike, and only the masses' different drags tell them apart, so
+        // each is known to about a third of the error (the flights' predictions below are
+        // what the pair is for).
+        for thrust in transfer["estimate"]["thrust_error"].as_array().expect("thrust") {
+            let thrust = thrust.as_f64().expect("a number");
+            assert!((thrust + 0.03).abs() < 0.01, "{thrust}");
+        }
+        let drag = estimate["drag_error"][0].as_f64().expect("drag");
+        assert!(drag.abs() < 0.01, "{drag}");
+        // The last aircraft, learned from three others, flies close to its own floor.
+        let ratio = transfer["flights"][3]["e_w_over_achievable_floor"].as_f64().expect("ratio");
+        let none = summary["learners"]["none"]["flights"][3]["e_w_over_achievable_floor"]
+            .as_f64()
+            .expect("ratio");
+        assert!(ratio < 1.05 && none > 3.0 * ratio, "transfer {ratio}, none {none}");
+        assert!(out.join(plots::TRANSFER_FIGURE).exists());
     }
 
     #[test]

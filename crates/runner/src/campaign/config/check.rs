@@ -5,8 +5,8 @@ use super::schema::*;
 use super::{
     AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
     FailurePolicy, FlightMode, InitialDeviation, Learning, Linearization, MeasuredInput,
-    ReferenceSource, StreamLearner, StreamMasses, StreamSettings, ThrustEffectiveness, Truth,
-    WeatherFormat,
+    ReferenceSource, StreamLearner, StreamMasses, StreamSettings, ThrustEffectiveness,
+    TransferSettings, Truth, WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
 use anyhow::Result;
@@ -1077,6 +1077,7 @@ impl Checker<'_> {
         raw_reference: &Spanned<RawReference>,
         reference: &ReferenceSource,
         learning: &Learning,
+        mode: &FlightMode,
     ) -> Result<Option<StreamSettings>> {
         let Some(raw) = raw else { return Ok(None) };
         let span = raw.span();
@@ -1224,13 +1225,71 @@ impl Checker<'_> {
                 ),
             ));
         }
+        if learners.contains(&StreamLearner::Transfer)
+            && matches!(mode, FlightMode::Reference { .. })
+        {
+            return Err(self.fail(
+                Some(span),
+                "stream.learners",
+                "\"transfer\" flies feedforward (its fleet force error is a thrust on the \
+                 input): expected `flight.mode = \"feedforward\"`, or no \"transfer\""
+                    .to_owned(),
+            ));
+        }
+        let transfer = self.transfer(s.transfer)?;
         Ok(Some(StreamSettings {
             masses,
             thrust_factor_std,
             drag_factor_std,
             load_sheet_error_kg,
             learners,
+            transfer,
             masses_line: self.line(Some(masses_span)),
         }))
+    }
+
+    /// `[stream.transfer]`: every std finite and positive, the drifts at least 0.
+    fn transfer(&self, raw: Field<RawTransfer>) -> Result<TransferSettings> {
+        let (t, _) = section(raw);
+        let d = TransferSettings::default();
+        let std = |field: &Field<f64>, key: &str, default: f64, unit: &str| {
+            self.number(field, key, default, positive, &format!("a std above 0, {unit}"))
+        };
+        let drift = |field: &Field<f64>, key: &str, default: f64, unit: &str| {
+            self.number(field, key, default, finite_nonnegative, &format!("a std >= 0, {unit}"))
+        };
+        Ok(TransferSettings {
+            wind_std_m_s: std(
+                &t.wind_std_m_s,
+                "stream.transfer.wind_std_m_s",
+                d.wind_std_m_s,
+                "m/s",
+            )?,
+            wind_drift_m_s: drift(
+                &t.wind_drift_m_s,
+                "stream.transfer.wind_drift_m_s",
+                d.wind_drift_m_s,
+                "m/s",
+            )?,
+            temperature_std_k: std(
+                &t.temperature_std_k,
+                "stream.transfer.temperature_std_k",
+                d.temperature_std_k,
+                "K",
+            )?,
+            temperature_drift_k: drift(
+                &t.temperature_drift_k,
+                "stream.transfer.temperature_drift_k",
+                d.temperature_drift_k,
+                "K",
+            )?,
+            factor_std: std(&t.factor_std, "stream.transfer.factor_std", d.factor_std, "relative")?,
+            aircraft_factor_std: std(
+                &t.aircraft_factor_std,
+                "stream.transfer.aircraft_factor_std",
+                d.aircraft_factor_std,
+                "relative",
+            )?,
+        })
     }
 }

@@ -264,17 +264,23 @@ pub enum StreamLearner {
     /// vectors (the estimate, its covariance, the decision) are matched by time sample, cut
     /// to a shorter aircraft's climb and padded with the prior for a longer one.
     Iteration,
+    /// Learns what the stream shares in a form no trajectory owns: the atmosphere along the
+    /// route from what the flights downlink, and the fleet's force error as factors on the
+    /// thrust and the drag by Mach number; each aircraft's update is solved on its own
+    /// model with that estimate (docs/stream.md).
+    Transfer,
 }
 
 impl StreamLearner {
     /// Every learner, in the order a stream runs and reports them.
-    pub const ALL: [Self; 2] = [Self::None, Self::Iteration];
+    pub const ALL: [Self; 3] = [Self::None, Self::Iteration, Self::Transfer];
 
     /// Its name in `stream.learners` and the outputs.
     pub fn name(self) -> &'static str {
         match self {
             Self::None => "none",
             Self::Iteration => "iteration",
+            Self::Transfer => "transfer",
         }
     }
 }
@@ -295,9 +301,46 @@ pub struct StreamSettings {
     pub load_sheet_error_kg: f64,
     /// The learners flown side by side, in [`StreamLearner::ALL`]'s order.
     pub learners: Vec<StreamLearner>,
+    /// The transfer learner's filters.
+    pub transfer: TransferSettings,
     /// The line of `stream.mass_kg` or `stream.masses_kg`, for the mass errors found after
     /// loading.
     pub(crate) masses_line: usize,
+}
+
+/// The filters of the transfer learner (`[stream.transfer]`): what it assumes of the
+/// atmosphere's variation between departures and of the aircraft's spread about the fleet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransferSettings {
+    /// The std of a departure's own wind about the morning's, per component and altitude,
+    /// m/s, the downlink's error included: the measurement noise of the wind's filter.
+    pub wind_std_m_s: f64,
+    /// The std of the morning's wind's change from one departure to the next, m/s: the
+    /// filter's process noise.
+    pub wind_drift_m_s: f64,
+    /// The same two for the temperature deviation, K.
+    pub temperature_std_k: f64,
+    /// The process noise of the temperature deviation, K per departure.
+    pub temperature_drift_k: f64,
+    /// The prior std of the fleet's thrust and drag factors about the model's (relative).
+    pub factor_std: f64,
+    /// The std of one aircraft's factors about the fleet's (relative): what keeps an
+    /// aircraft's own error, and what its flight's noise leaves in its fit, out of the
+    /// fleet's estimate.
+    pub aircraft_factor_std: f64,
+}
+
+impl Default for TransferSettings {
+    fn default() -> Self {
+        Self {
+            wind_std_m_s: 3.0,
+            wind_drift_m_s: 1.0,
+            temperature_std_k: 0.5,
+            temperature_drift_k: 0.2,
+            factor_std: 0.05,
+            aircraft_factor_std: 0.003,
+        }
+    }
 }
 
 /// An aircraft of a BADA 3 directory, or of the bundled data set (`bada_dir` `None`).
@@ -481,7 +524,8 @@ impl CampaignConfig {
         };
         let hard_limits = checker.hard_limits(raw.hard_limits)?;
         let drift = checker.drift(raw.drift)?;
-        let stream = checker.stream(raw.stream, flights, &raw.reference, &reference, &learning)?;
+        let stream =
+            checker.stream(raw.stream, flights, &raw.reference, &reference, &learning, &mode)?;
         Ok(Self {
             name,
             seed: raw.seed,

@@ -40,6 +40,20 @@ pub(super) struct RawStream {
     pub(super) drag_factor_std: Field<f64>,
     pub(super) load_sheet_error_kg: Field<f64>,
     pub(super) learners: Field<Vec<Spanned<String>>>,
+    pub(super) transfer: Field<RawTransfer>,
+}
+
+/// `[stream.transfer]`: the transfer learner's filters (standard deviations, SI but the
+/// factors, which are relative).
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawTransfer {
+    pub(super) wind_std_m_s: Field<f64>,
+    pub(super) wind_drift_m_s: Field<f64>,
+    pub(super) temperature_std_k: Field<f64>,
+    pub(super) temperature_drift_k: Field<f64>,
+    pub(super) factor_std: Field<f64>,
+    pub(super) aircraft_factor_std: Field<f64>,
 }
 
 /// `[drift]`: the random walk of the repetitive truth over flights (ilc-sim's

@@ -813,8 +813,32 @@ fn a_bad_stream_is_reported_at_its_key() {
             "load_sheet_error_kg => stream.load_sheet_error_kg: -5: expected a std",
         ),
         (
-            stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = [\"transfer\"]"),
-            "learners => stream.learners: \"transfer\": expected \"none\" or \"iteration\"",
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = [\"fleet\"]"),
+            "learners => stream.learners: \"fleet\": expected \"none\", \"iteration\" or \"transfer\"",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\n\n[stream.transfer]\nwind_std_m_s = 0.0"),
+            "wind_std_m_s => stream.transfer.wind_std_m_s: 0: expected a std above 0, m/s",
+        ),
+        (
+            stream_text(
+                2,
+                "mass_kg = [55000.0, 77000.0]\n\n[stream.transfer]\ntemperature_drift_k = -1.0",
+            ),
+            "temperature_drift_k => stream.transfer.temperature_drift_k: -1: expected a std >= 0, K",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\n\n[stream.transfer]\ngain = 0.5"),
+            "gain => stream.transfer.gain: unknown field `gain`, expected one of `wind_std_m_s`",
+        ),
+        (
+            stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = [\"transfer\"]").replacen(
+                "[noise]",
+                "[flight]\nmode = \"reference\"\n\n[noise]",
+                1,
+            ),
+            "[stream] => stream.learners: \"transfer\" flies feedforward ... expected \
+             `flight.mode = \"feedforward\"`",
         ),
         (
             stream_text(2, "mass_kg = [55000.0, 77000.0]\nlearners = [\"none\", \"none\"]"),

@@ -69,6 +69,14 @@ const OBJECTIVE_SLACK: f64 = 1e-6;
 /// that they are neither the learner's nor the noise floor's.
 const FLOOR_SEED_SALT: u64 = 0x6163_6869_6576_6162;
 
+/// When a Gauss-Newton solve of the update's program stops: after `max_iterations`, or when
+/// e_w changes by less than `tolerance` (relative) between iterations.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Stopping {
+    pub(super) max_iterations: usize,
+    pub(super) tolerance: f64,
+}
+
 /// One Gauss-Newton solve of the achievable floor's decision for one repetitive truth.
 #[derive(Clone, Debug)]
 pub struct FloorSolve {
@@ -326,9 +334,27 @@ impl Learner<'_> {
         drift: &FlightDrift,
         start: Col<f64>,
     ) -> Result<FloorSolve> {
+        let limits = Stopping { max_iterations: MAX_ITERATIONS, tolerance: TOLERANCE };
+        self.program_solve(quiet, drift, start, &self.reference.states[0], limits)
+    }
+
+    /// The update's program solved by Gauss-Newton on the noise-free aircraft `quiet` (its
+    /// repetitive truth drifted by `drift`) flying from the gate state `gate`, from `start`:
+    /// the floor's solve ([`Learner::floor_solve`], from the planned gate), and the transfer
+    /// learner's on its transferred model, from the aircraft's measured gate.
+    pub(super) fn program_solve(
+        &self,
+        quiet: &Simulator,
+        drift: &FlightDrift,
+        start: Col<f64>,
+        gate: &[f64; NX],
+        limits: Stopping,
+    ) -> Result<FloorSolve> {
         match quiet.spool_lag() {
-            None => self.gauss_newton::<NX>(quiet, drift, None, start),
-            Some(lag) => self.gauss_newton::<{ NX + 1 }>(quiet, drift, Some(&lag), start),
+            None => self.gauss_newton::<NX>(quiet, drift, None, start, gate, limits),
+            Some(lag) => {
+                self.gauss_newton::<{ NX + 1 }>(quiet, drift, Some(&lag), start, gate, limits)
+            }
         }
     }
 
@@ -340,6 +366,8 @@ impl Learner<'_> {
         drift: &FlightDrift,
         lag: Option<&SpoolLag>,
         start: Col<f64>,
+        gate: &[f64; NX],
+        Stopping { max_iterations, tolerance }: Stopping,
     ) -> Result<FloorSolve> {
         let (n, reference, learning) = (self.n, &self.reference, &self.config.learning);
         let model = quiet.repetitive_model(drift);
@@ -381,7 +409,7 @@ impl Learner<'_> {
         };
 
         let mut decision = start;
-        let mut flight = self.fly(quiet, &decision, 0, drift);
+        let mut flight = self.fly_from(quiet, gate, &decision, 0, drift);
         if !is_complete(&flight, n) {
             let why =
                 flight.stopped.as_ref().map_or("it ended early".to_string(), |s| s.to_string());
@@ -399,7 +427,7 @@ impl Learner<'_> {
         // The trust region on the decision's change (scaled, max norm); none at first.
         let mut radius: Option<f64> = None;
         let status = loop {
-            if iterations == MAX_ITERATIONS {
+            if iterations == max_iterations {
                 break "max_iterations".to_string();
             }
             iterations += 1;
@@ -473,11 +501,11 @@ impl Learner<'_> {
                 // The model of the truth about this flight sees nothing left to gain: a
                 // stationary point of the program (for l1 and l-inf, whose objective has
                 // kinks there, no step may lower it by rounding's worth).
-                if !limited && before - predicted <= TOLERANCE * before {
+                if !limited && before - predicted <= tolerance * before {
                     break Err(STATIONARY.to_string());
                 }
                 let trial_decision = from_program(&solution.input);
-                let trial_flight = self.fly(quiet, &trial_decision, 0, drift);
+                let trial_flight = self.fly_from(quiet, gate, &trial_decision, 0, drift);
                 let after = if is_complete(&trial_flight, n) {
                     objective(&solution.input, &trial_flight)
                 } else {
@@ -508,7 +536,7 @@ impl Learner<'_> {
             last_change = (next_e_w - e_w).abs() / e_w;
             (decision, flight, e_w) = (next_decision, next_flight, next_e_w);
             // A step the trust region cut short is no evidence of convergence.
-            if last_change < TOLERANCE {
+            if last_change < tolerance {
                 break "converged".to_string();
             }
         };
