@@ -268,11 +268,22 @@ fn flight_tick_label(value: f64) -> String {
 /// for the legend; ties go to the upper right, then lower right, upper left, lower left.
 pub(crate) fn emptiest_corner(
     points: impl IntoIterator<Item = (f64, f64)>,
+    x_span: (f64, f64),
+    y_span: (f64, f64),
+) -> SeriesLabelPosition {
+    emptiest_corner_and_count(points, x_span, y_span).0
+}
+
+/// About the size of a legend box of a few entries, as fractions of the axes.
+const LEGEND_BOX: (f64, f64) = (0.35, 0.4);
+
+/// [`emptiest_corner`] and how many of the points lie in that corner's box.
+fn emptiest_corner_and_count(
+    points: impl IntoIterator<Item = (f64, f64)>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
-) -> SeriesLabelPosition {
-    // About the size of a legend box of a few entries, as fractions of the axes.
-    let (width, height) = (0.35, 0.4);
+) -> (SeriesLabelPosition, usize) {
+    let (width, height) = LEGEND_BOX;
     let mut counts = [0_usize; 4];
     for (x, y) in points {
         let (u, v) = ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
@@ -290,7 +301,7 @@ pub(crate) fn emptiest_corner(
         SeriesLabelPosition::LowerLeft,
     ];
     let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
-    corners[best].clone()
+    (corners[best].clone(), counts[best])
 }
 
 /// Key points of a log axis over `low..high`: the sparsest of 1, 1-2-5 and 1-9 per decade
@@ -716,8 +727,14 @@ fn error_panel(area: &Area<'_>, caption: &str, series: &ErrorSeries) -> Result<(
         let legend = emptiest_corner(log_points, x_span, (y0.log10(), y1.log10()));
         draw_chart!((y0..y1).log_scale().with_key_points(log_ticks(y0, y1)), legend);
     } else {
-        let top = if high.is_finite() && high > 0.0 { high * 1.1 } else { 1.0 };
-        let legend = emptiest_corner(occupied, x_span, (0.0, top));
+        let mut top = if high.is_finite() && high > 0.0 { high * 1.1 } else { 1.0 };
+        let (mut legend, covered) = emptiest_corner_and_count(occupied, x_span, (0.0, top));
+        if covered > 0 {
+            // Every corner holds a point: the axis rises until the top strip of a legend's
+            // height is free of them.
+            top = high / (1.0 - LEGEND_BOX.1) * 1.02;
+            legend = SeriesLabelPosition::UpperRight;
+        }
         draw_chart!(0.0..top, legend);
     }
     Ok(())
