@@ -15,27 +15,28 @@
 //! resolves it on each leg of the route: the along-track change of the wind an aircraft meets
 //! enters through the route's course.
 //!
-//! **The fleet's force error.** `theta`: the relative errors of the thrust and of the drag,
-//! each a hat function of the Mach number on [`MACH_NODES`]. Along the path they are the force
-//! `f = sum_i phi_i(M) (theta_T,i T - theta_D,i D)`, which in the point-mass model of Eq. (23)
-//! is a thrust ([`Learner::force_basis`]). After a flight, the nominal aircraft in that
-//! flight's own fitted atmosphere, flown from its measured gate state with its applied inputs
-//! plus `f` at the estimate, predicts its measured flight; the residual is, to first order,
-//! `r = H (theta - theta_hat) + v` with `H = F Psi`, the lifted model's response to the
-//! basis's thrusts. The flight's own fit `theta~ = theta_hat + (H^T R^-1 H)^-1 H^T R^-1 r`
-//! (`R` the Kalman measurement covariance of `learning.kalman_measurement_std`, the mass left
-//! out: the fleet's fuel-flow error acts on it, not on the forces) enters the fleet's filter
-//! with the covariance `(H^T R^-1 H)^-1 + sigma_a^2 I` (`aircraft_factor_std`): an
-//! aircraft's own deviation from the fleet is zero-mean over the fleet and is weighed as noise,
-//! not learned ([`Learner::learn_factors`]).
+//! **The fleet's force error.** `theta`: the relative errors of the thrust, a hat function of
+//! the Mach number on [`MACH_NODES`], and of the drag ([`DRAG_MACH_NODES`], one: a factor).
+//! Along the path they are the force `f = sum_l psi_l(M) theta_T,l T - theta_D D`, which in
+//! the point-mass model of Eq. (23) is a thrust ([`Learner::force_basis`]). After a flight,
+//! the nominal aircraft in that flight's own fitted atmosphere, flown from its measured gate
+//! state with its applied inputs plus `f` at the estimate, predicts its measured flight; the
+//! residual is, to first order, `r = F Psi (theta - theta^) + F_0 e_0 + v`: `F Psi` the
+//! lifted model's (Eq. (11)) response to the basis's thrusts, `F_0 e_0` the free response of
+//! the gate's measurement error, fitted beside `theta` and dropped. The flight's own fit
+//! `theta~` (weighted by `R^-1`, `R` the Kalman measurement covariance of
+//! `learning.kalman_measurement_std`, the mass left out: the fleet's fuel-flow error acts on
+//! it, not on the forces) enters the fleet's filter with its covariance plus
+//! `sigma_a^2 I` (`aircraft_factor_std`): an aircraft's own deviation from the fleet is
+//! zero-mean over the fleet and is weighed as noise, not learned ([`Learner::learn_factors`]).
 //!
-//! **The update.** At aircraft `j`'s gate, the nominal aircraft in the estimated atmosphere,
-//! with `f` at the estimate, flies `u* + u~` without noise; its deviation `e` from the plan,
-//! less `F u~`, is the disturbance `d` the update of Eq. (16) predicts with, at the gate with
-//! the aircraft's measured initial deviation. [`ITERATIONS`] such solves, each from the
-//! decision of the one before, are Gauss-Newton on the transferred model
-//! ([`Learner::transfer_at_gate`]). The envelope rows read the estimated temperature, and the
-//! speed margin is measured from the flights so far.
+//! **The update.** At aircraft `j`'s gate the nominal aircraft in the estimated atmosphere,
+//! without noise, is its transferred model. With the force error as a thrust along the plan,
+//! the model without it flies `u* + v` as the aircraft with it flies `u* + v - f`; `v` is the
+//! update's program (Eq. (16), with the envelope of Eq. (22) in the model's air) solved by
+//! the achievable floor's Gauss-Newton ([`Learner::program_solve`]: the model linearised
+//! about its own flight at each step) from the aircraft's measured gate, to [`TOLERANCE`] or
+//! [`MAX_ITERATIONS`] ([`Learner::transfer_at_gate`]).
 
 use super::FloorSolve;
 use super::achievable::Stopping;
@@ -64,14 +65,18 @@ pub const ALTITUDE_TOP_M: f64 = 15_000.0;
 /// The least weight of a flight's samples on a node (the sum of their hat functions there)
 /// for its fit to measure that node: two samples' worth.
 pub const MIN_NODE_WEIGHT: f64 = 2.0;
-/// The Mach numbers of the hat functions of the fleet's thrust and drag errors: a departure's
-/// climb from about Mach 0.3 at the gate to its cruise Mach number, and the drag rise above 0.7.
+/// The Mach numbers of the hat functions of the fleet's thrust error: a departure's climb from
+/// about Mach 0.3 at the gate to its cruise Mach number. Three nodes hold a factor, a lapse
+/// with Mach and its curvature; four thrust and four drag nodes, which one climb cannot tell
+/// apart, transferred worse (`docs/stream.md`).
 pub const MACH_NODES: [f64; 3] = [0.3, 0.55, 0.8];
-/// The Mach numbers of the hat functions of the fleet's drag error.
+/// The Mach numbers of the hat functions of the fleet's drag error: one, a factor (the
+/// masses' different drags are what separate it from the thrust's).
 pub const DRAG_MACH_NODES: [f64; 1] = [0.5];
 /// The parameters of the fleet's force error: the thrust's per Mach node, then the drag's.
 pub const FACTORS: usize = MACH_NODES.len() + DRAG_MACH_NODES.len();
-/// The update's solves at a gate on the transferred model (Gauss-Newton steps).
+/// The most Gauss-Newton iterations of the update at a gate on the transferred model (it
+/// converges in 3-4 on `stream.toml`).
 pub const MAX_ITERATIONS: usize = 10;
 /// The relative change of the transferred model's e_w between Gauss-Newton iterations below
 /// which the update at a gate has converged: the model is not known to better than this.
