@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 23] = [
+pub const SCENARIOS: [&str; 24] = [
     "default",
     "l1",
     "linf",
@@ -38,6 +38,7 @@ pub const SCENARIOS: [&str; 23] = [
     "realistic-reference",
     "cold-heavy-reference",
     "stream",
+    "stream-spread",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are
@@ -284,6 +285,7 @@ pub fn run(root: &Path) -> Result<()> {
     let cold = run_seeds(root, "cold-heavy", CRITERIA_SEEDS)?;
     failures.extend(envelope_criteria(&[("default", &default), ("cold-heavy", &cold)])?);
     failures.extend(input_criteria(root, &default, &cold)?);
+    failures.extend(stream_criteria(root)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
     }
@@ -293,6 +295,87 @@ pub fn run(root: &Path) -> Result<()> {
          and the thrust varies no more than the flyable-inputs target allows"
     );
     Ok(())
+}
+
+/// The first aircraft of a stream the transfer learner is judged from: it has learned from
+/// three others (the stream issue's targets).
+const STREAM_FROM_AIRCRAFT: usize = 4;
+/// The most a transfer learner's aircraft may fly above its own achievable floor from
+/// [`STREAM_FROM_AIRCRAFT`] on (the Monte Carlo mean of its e_w over its floor).
+const STREAM_MAX_RATIO: f64 = 1.3;
+
+/// Per aircraft, the Monte Carlo mean of a stream learner's e_w over the aircraft's floor.
+fn stream_ratios(summary: &Value, learner: &str) -> Result<Vec<f64>> {
+    let flights = summary["learners"][learner]["flights"]
+        .as_array()
+        .with_context(|| format!("the stream has no learner {learner}"))?;
+    flights
+        .iter()
+        .map(|f| {
+            f["e_w_over_achievable_floor_monte_carlo"]["mean"]
+                .as_f64()
+                .with_context(|| format!("{learner}: aircraft {} has no ratio", f["j"]))
+        })
+        .collect()
+}
+
+/// The stream issue's targets over 8 seeds: on `stream.toml` the transfer learner's ratio is
+/// at most 1.3 on every aircraft from the fourth, and its mean over them below the
+/// `iteration` learner's (the aircraft it is not below are reported); with a per-aircraft
+/// spread of 1 % (`stream-spread.toml`) it is never worse than `none`.
+fn stream_criteria(root: &Path) -> Result<Vec<String>> {
+    let mut failures = Vec::new();
+    let from = STREAM_FROM_AIRCRAFT - 1;
+    let stream = run_seeds(root, "stream", CRITERIA_SEEDS)?;
+    let (transfer, iteration) =
+        (stream_ratios(&stream, "transfer")?, stream_ratios(&stream, "iteration")?);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    for (k, ratio) in transfer.iter().enumerate().skip(from) {
+        if !(*ratio <= STREAM_MAX_RATIO) {
+            failures.push(format!(
+                "stream: the transfer learner's aircraft {} flies {ratio:.3} times its floor \
+                 (at most {STREAM_MAX_RATIO})",
+                k + 1
+            ));
+        }
+    }
+    let (t, i) = (mean(&transfer[from..]), mean(&iteration[from..]));
+    if !(t < i) {
+        failures.push(format!(
+            "stream: the transfer learner's mean ratio from aircraft {STREAM_FROM_AIRCRAFT}, \
+             {t:.3}, is not below the iteration learner's {i:.3}"
+        ));
+    }
+    let above: Vec<String> = (from..transfer.len())
+        .filter(|&k| transfer[k] >= iteration[k])
+        .map(|k| format!("{} ({:.3} vs {:.3})", k + 1, transfer[k], iteration[k]))
+        .collect();
+    println!(
+        "stream over {CRITERIA_SEEDS} seeds, e_w over each aircraft's floor from aircraft \
+         {STREAM_FROM_AIRCRAFT}: transfer {t:.3} (at most {:.3}), iteration {i:.3}; transfer \
+         not below iteration on aircraft {}",
+        transfer[from..].iter().copied().fold(f64::MIN, f64::max),
+        if above.is_empty() { "none".to_string() } else { above.join(", ") }
+    );
+    let spread = run_seeds(root, "stream-spread", CRITERIA_SEEDS)?;
+    let (transfer, none) = (stream_ratios(&spread, "transfer")?, stream_ratios(&spread, "none")?);
+    for (k, (t, n)) in transfer.iter().zip(&none).enumerate() {
+        if !(t <= n) {
+            failures.push(format!(
+                "stream-spread: the transfer learner's aircraft {} flies {t:.3} times its floor, \
+                 worse than none's {n:.3}",
+                k + 1
+            ));
+        }
+    }
+    println!(
+        "stream-spread over {CRITERIA_SEEDS} seeds: transfer {:.3} from aircraft \
+         {STREAM_FROM_AIRCRAFT} ({:.3} at most), none {:.3}",
+        mean(&transfer[from..]),
+        transfer[from..].iter().copied().fold(f64::MIN, f64::max),
+        mean(&none[from..])
+    );
+    Ok(failures)
 }
 
 /// The first flight of the envelope criterion: the learning issue's envelope target.
