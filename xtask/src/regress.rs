@@ -329,6 +329,14 @@ fn stream_criteria(root: &Path) -> Result<Vec<String>> {
     let stream = run_seeds(root, "stream", CRITERIA_SEEDS)?;
     let (transfer, iteration) =
         (stream_ratios(&stream, "transfer")?, stream_ratios(&stream, "iteration")?);
+    if transfer.len() < STREAM_FROM_AIRCRAFT || transfer.len() != iteration.len() {
+        bail!(
+            "stream: {} transfer and {} iteration aircraft; the criteria need the same number, \
+             at least {STREAM_FROM_AIRCRAFT}",
+            transfer.len(),
+            iteration.len()
+        );
+    }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     for (k, ratio) in transfer.iter().enumerate().skip(from) {
         if !(*ratio <= STREAM_MAX_RATIO) {
@@ -359,6 +367,9 @@ fn stream_criteria(root: &Path) -> Result<Vec<String>> {
     );
     let spread = run_seeds(root, "stream-spread", CRITERIA_SEEDS)?;
     let (transfer, none) = (stream_ratios(&spread, "transfer")?, stream_ratios(&spread, "none")?);
+    if transfer.len() < STREAM_FROM_AIRCRAFT || transfer.len() != none.len() {
+        bail!("stream-spread: {} transfer and {} none aircraft", transfer.len(), none.len());
+    }
     for (k, (t, n)) in transfer.iter().zip(&none).enumerate() {
         if !(t <= n) {
             failures.push(format!(

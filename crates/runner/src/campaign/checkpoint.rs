@@ -692,6 +692,20 @@ mod tests {
             a.as_ref().map(|states| states.concat().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
         };
         assert_eq!(along_bits(&loaded.linearized), along_bits(&saved.linearized));
+        // The transfer state's unmeasured nodes are NaN: compared by their bits.
+        let transfer_bits = |t: &Option<TransferState>| {
+            t.as_ref().map(|t| {
+                let all = [
+                    t.atmosphere.concat(),
+                    t.atmosphere_variance.concat(),
+                    t.factors.clone(),
+                    t.factors_covariance.clone(),
+                ];
+                (t.flights, all.map(|v| bits(&v)))
+            })
+        };
+        assert!(saved.transfer.as_ref().is_some_and(|t| t.atmosphere[0][0].is_nan()));
+        assert_eq!(transfer_bits(&loaded.transfer), transfer_bits(&saved.transfer));
         assert_eq!(loaded.records.len(), 3);
         for (a, b) in loaded.records.iter().zip(&saved.records) {
             assert_eq!(record_json(a), record_json(b));

@@ -773,6 +773,25 @@ mod tests {
         assert!(!dir.join("out").exists(), "nothing is written");
     }
 
+    /// Runs the stream file `text` in `dir` over `seeds` campaigns (no timings, quiet) into
+    /// `dir/out`; returns that directory, the options and its summary.
+    fn run_stream(dir: &Path, text: &str, seeds: usize) -> (PathBuf, Options, serde_json::Value) {
+        let path = dir.join("stream.toml");
+        std::fs::write(&path, text).expect("write");
+        let out = dir.join("out");
+        let options = Options {
+            out: Some(out.clone()),
+            force: false,
+            resume: false,
+            seeds,
+            quiet: true,
+            timings: false,
+        };
+        super::super::campaign(&path, &options).expect("the stream runs");
+        let summary = std::fs::read_to_string(out.join("summary.json")).expect("read");
+        (out, options, serde_json::from_str(&summary).expect("JSON"))
+    }
+
     /// The text of `stream_text` with its `[section]` table replaced by `table`.
     fn with_table(text: &str, section: &str, table: &str) -> String {
         let start = text.find(&format!("\n[{section}]\n")).expect("the section") + 1;
@@ -801,21 +820,7 @@ mod tests {
         let text = with_table(&text, "drift", "");
         let text = with_table(&text, "noise", "[noise]\n");
         let text = with_table(&text, "noise_floor", "[noise_floor]\nflights = 1\n");
-        let path = dir.join("stream.toml");
-        std::fs::write(&path, &text).expect("write");
-        let out = dir.join("out");
-        let options = Options {
-            out: Some(out.clone()),
-            force: false,
-            resume: false,
-            seeds: 1,
-            quiet: true,
-            timings: false,
-        };
-        super::super::campaign(&path, &options).expect("the stream runs");
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
-                .expect("JSON");
+        let (out, _, summary) = run_stream(&dir, &text, 1);
         let transfer = &summary["learners"]["transfer"];
         let estimate = &transfer["estimate"];
         let floats = |key: &str| -> Vec<f64> {
@@ -883,21 +888,8 @@ mod tests {
             "flights = 2\n",
             1,
         );
+        let (out, options, summary) = run_stream(&dir, &text, 2);
         let path = dir.join("stream.toml");
-        std::fs::write(&path, text).expect("write");
-        let out = dir.join("out");
-        let options = Options {
-            out: Some(out.clone()),
-            force: false,
-            resume: false,
-            seeds: 2,
-            quiet: true,
-            timings: false,
-        };
-        super::super::campaign(&path, &options).expect("the stream runs");
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
-                .expect("JSON");
         let (none, iteration) =
             (&summary["learners"]["none"]["flights"], &summary["learners"]["iteration"]["flights"]);
         assert_eq!(none.as_array().map(Vec::len), Some(3));

@@ -69,12 +69,17 @@ const OBJECTIVE_SLACK: f64 = 1e-6;
 /// that they are neither the learner's nor the noise floor's.
 const FLOOR_SEED_SALT: u64 = 0x6163_6869_6576_6162;
 
-/// When a Gauss-Newton solve of the update's program stops: after `max_iterations`, or when
-/// e_w changes by less than `tolerance` (relative) between iterations.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Stopping {
+/// A Gauss-Newton solve of the update's program ([`Learner::program_solve`]): the gate state
+/// the aircraft flies from; when it stops (after `max_iterations`, or when e_w changes by
+/// less than `tolerance`, relative, between iterations); and `command_below_n`, per sample
+/// `k = 0..N`, how far the thrust the aircraft is commanded lies below the model's (N; none:
+/// the same), whose engine limits then bound the aircraft's command.
+#[derive(Clone, Debug)]
+pub(super) struct ProgramSolve {
+    pub(super) gate: [f64; NX],
     pub(super) max_iterations: usize,
     pub(super) tolerance: f64,
+    pub(super) command_below_n: Option<Vec<f64>>,
 }
 
 /// One Gauss-Newton solve of the achievable floor's decision for one repetitive truth.
@@ -334,27 +339,29 @@ impl Learner<'_> {
         drift: &FlightDrift,
         start: Col<f64>,
     ) -> Result<FloorSolve> {
-        let limits = Stopping { max_iterations: MAX_ITERATIONS, tolerance: TOLERANCE };
-        self.program_solve(quiet, drift, start, &self.reference.states[0], limits)
+        let options = ProgramSolve {
+            gate: self.reference.states[0],
+            max_iterations: MAX_ITERATIONS,
+            tolerance: TOLERANCE,
+            command_below_n: None,
+        };
+        self.program_solve(quiet, drift, start, &options)
     }
 
     /// The update's program solved by Gauss-Newton on the noise-free aircraft `quiet` (its
-    /// repetitive truth drifted by `drift`) flying from the gate state `gate`, from `start`:
-    /// the floor's solve ([`Learner::floor_solve`], from the planned gate), and the transfer
-    /// learner's on its transferred model, from the aircraft's measured gate.
+    /// repetitive truth drifted by `drift`) from `start`, as `options` says: the floor's solve
+    /// ([`Learner::floor_solve`], from the planned gate), and the transfer learner's on its
+    /// transferred model, from the aircraft's measured gate.
     pub(super) fn program_solve(
         &self,
         quiet: &Simulator,
         drift: &FlightDrift,
         start: Col<f64>,
-        gate: &[f64; NX],
-        limits: Stopping,
+        options: &ProgramSolve,
     ) -> Result<FloorSolve> {
         match quiet.spool_lag() {
-            None => self.gauss_newton::<NX>(quiet, drift, None, start, gate, limits),
-            Some(lag) => {
-                self.gauss_newton::<{ NX + 1 }>(quiet, drift, Some(&lag), start, gate, limits)
-            }
+            None => self.gauss_newton::<NX>(quiet, drift, None, start, options),
+            Some(lag) => self.gauss_newton::<{ NX + 1 }>(quiet, drift, Some(&lag), start, options),
         }
     }
 
@@ -366,9 +373,10 @@ impl Learner<'_> {
         drift: &FlightDrift,
         lag: Option<&SpoolLag>,
         start: Col<f64>,
-        gate: &[f64; NX],
-        Stopping { max_iterations, tolerance }: Stopping,
+        options: &ProgramSolve,
     ) -> Result<FloorSolve> {
+        let ProgramSolve { gate, max_iterations, tolerance, .. } = options;
+        let (max_iterations, tolerance) = (*max_iterations, *tolerance);
         let (n, reference, learning) = (self.n, &self.reference, &self.config.learning);
         let model = quiet.repetitive_model(drift);
         let disc = *quiet.discretization();
@@ -458,6 +466,7 @@ impl Learner<'_> {
                 &at_point,
                 &planned,
                 (mu, lag.is_some()),
+                options.command_below_n.as_deref(),
             )?;
             let current = to_program(&decision);
             let mut attempts = 0usize;
@@ -555,7 +564,7 @@ impl Learner<'_> {
     /// program's constraints. With a lag (`lag = (mu, true)`) the thrust limits bound the
     /// command and the other limits the delivered thrust `mu T_e + (1 - mu) T_c`; in
     /// reference mode they pass through the feedback `gains`. `at_point` is the decision at
-    /// the point (the program's layout).
+    /// the point (the program's layout); `command_below_n` is [`ProgramSolve`]'s.
     fn floor_constraints<const NZ: usize>(
         &self,
         truth: &VerticalModel,
@@ -564,6 +573,7 @@ impl Learner<'_> {
         at_point: &Col<f64>,
         planned: &[[f64; NZ]],
         (mu, lagged): (f64, bool),
+        command_below_n: Option<&[f64]>,
     ) -> Result<ConstraintSet> {
         let (n, dt) = (self.n, self.reference.dt_s);
         let settings = EnvelopeSettings::default();
@@ -610,6 +620,16 @@ impl Learner<'_> {
                     }
                     Var::Input { k, i } => {
                         rhs += c * at_point[k * nd + i];
+                        // The engine bounds the aircraft's command, `f_k` below the model's:
+                        // `c (v - f) <= rhs` (feedforward, where the decision is the input).
+                        let engine = row.name == THRUST_MAX_CLIMB || row.name == THRUST_IDLE;
+                        if let Some(below) = command_below_n
+                            && engine
+                            && i == THRUST
+                            && gains.is_none()
+                        {
+                            rhs += c * below[k];
+                        }
                         terms.push((var, c));
                     }
                 }

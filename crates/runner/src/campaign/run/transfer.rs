@@ -39,7 +39,7 @@
 //! [`MAX_ITERATIONS`] ([`Learner::transfer_at_gate`]).
 
 use super::FloorSolve;
-use super::achievable::Stopping;
+use super::achievable::ProgramSolve;
 use super::{
     AtGate, Campaign, CampaignState, Learner, SpeedErrors, Trajectory, is_complete,
     lifted_deviation, margin,
@@ -212,6 +212,11 @@ pub fn true_atmosphere(
     x_m: f64,
     h_m: f64,
 ) -> [f64; 3] {
+    // A weather file's temperature and wind at the flight's own start, as it flies them.
+    let temperature = match &truth.temperature {
+        Some(field) => field.starting_at(drift.start_s).deviation(x_m, h_m) + truth.isa_dev_k,
+        None => truth.isa_dev_k,
+    };
     // On a northbound track the along-track component is the north one, the cross-track
     // component (to the right) the east one.
     let query = WindQuery { alt_m: h_m, along_track_m: x_m, time_s: 0.0, course_rad: 0.0 };
@@ -219,11 +224,7 @@ pub fn true_atmosphere(
     let (north, east) = (wind.along_m_s * drift.wind_scale, wind.cross_m_s * drift.wind_scale);
     // Veered by the drift's angle (clockwise).
     let (sin_a, cos_a) = drift.wind_direction_rad.sin_cos();
-    [
-        north * cos_a - east * sin_a,
-        north * sin_a + east * cos_a,
-        truth.isa_dev_at(x_m, h_m) + drift.isa_dev_k,
-    ]
+    [north * cos_a - east * sin_a, north * sin_a + east * cos_a, temperature + drift.isa_dev_k]
 }
 
 /// One flight's atmosphere from what it downlinked: the least-squares fit of the north and
@@ -402,8 +403,7 @@ impl Learner<'_> {
             gradient[(p, 0)] = (0..n * NX).map(|r| responses[p][r] * weight(r) * residual[r]).sum();
         }
         // The directions the flight does not tell apart (the thrust and drag of one Mach
-        // node, nearly), made solvable by a ridge far below any the flight determines;
-        // the mass's response (weighed zero) is the ridge's alone.
+        // node, nearly), made solvable by a ridge far below any the flight determines.
         let largest = (0..unknowns).map(|p| information[(p, p)]).fold(0.0, f64::max);
         if !(largest > 0.0) {
             return Ok(true);
@@ -411,11 +411,13 @@ impl Learner<'_> {
         for p in 0..unknowns {
             information[(p, p)] += 1e-12 * largest;
         }
-        let inverse = |m: &Mat<f64>| -> Result<Mat<f64>> {
-            let llt = m.llt(Side::Lower).map_err(|e| anyhow::anyhow!("{e:?}"))?;
-            Ok(llt.solve(Mat::<f64>::identity(m.nrows(), m.nrows())))
+        // A flight whose fit the factorisation refuses (not positive definite in rounding)
+        // teaches nothing; the stream goes on.
+        let inverse = |m: &Mat<f64>| -> Option<Mat<f64>> {
+            let llt = m.llt(Side::Lower).ok()?;
+            Some(llt.solve(Mat::<f64>::identity(m.nrows(), m.nrows())))
         };
-        let joint = inverse(&information).context("the flight's fit of the factors")?;
+        let Some(joint) = inverse(&information) else { return Ok(false) };
         let fitted = &joint * &gradient;
         let own_covariance = Mat::from_fn(FACTORS, FACTORS, |r, c| joint[(r, c)]);
         let innovation = Mat::from_fn(FACTORS, 1, |r, _| fitted[(r, 0)]);
@@ -425,7 +427,8 @@ impl Learner<'_> {
         let total = Mat::from_fn(FACTORS, FACTORS, |r, c| {
             prior[(r, c)] + own_covariance[(r, c)] + if r == c { spread } else { 0.0 }
         });
-        let gain = &prior * inverse(&total).context("the factors' innovation")?;
+        let Some(total_inverse) = inverse(&total) else { return Ok(false) };
+        let gain = &prior * total_inverse;
         let step = &gain * &innovation;
         let posterior = &prior - &gain * &prior;
         for p in 0..FACTORS {
@@ -474,32 +477,39 @@ impl Learner<'_> {
                 0.0
             }
         });
-        let gate: [f64; NX] = std::array::from_fn(|i| reference.states[0][i] + x0[i]);
-        let stopping = Stopping { max_iterations: MAX_ITERATIONS, tolerance: TOLERANCE };
+        let measured: [f64; NX] = std::array::from_fn(|i| reference.states[0][i] + x0[i]);
         let calm = FlightDrift::NONE;
-        let mut solve = self.program_solve(&sim, &calm, force.clone(), &gate, stopping)?;
-        let mut gate = gate;
-        if solve.iterations <= 1 && solve.status.starts_with("update") {
-            // The measured gate leaves the program no decision (a slow gate below a
-            // heavy aircraft's minimum speed, which no thrust leaves in one sample): the
-            // decision for the planned gate, at the measured mass.
+        let below: Vec<f64> = (0..n).map(|k| force[k * NU + THRUST]).collect();
+        let options = |gate: [f64; NX]| ProgramSolve {
+            gate,
+            max_iterations: MAX_ITERATIONS,
+            tolerance: TOLERANCE,
+            command_below_n: Some(below.clone()),
+        };
+        // A solve that took no step from a program without a solution, or whose first flight
+        // stopped, has no decision of its own.
+        let solved = |solve: &FloorSolve| {
+            let failed_first = solve.iterations <= 1 && solve.status.starts_with("update");
+            solve.noise_free_weighted_error.is_finite() && !failed_first
+        };
+        let mut solve = self.program_solve(&sim, &calm, force.clone(), &options(measured))?;
+        if !solved(&solve) {
+            // The measured gate leaves the program no decision (a heavy aircraft measured
+            // below its minimum speed, which no thrust leaves in one sample): the decision for
+            // the planned gate at the measured mass.
             let mut planned = reference.states[0];
-            planned[M] = gate[M];
-            let from_plan = self.program_solve(&sim, &calm, force.clone(), &planned, stopping)?;
-            if from_plan.noise_free_weighted_error.is_finite() {
-                solve = FloorSolve {
-                    status: format!(
-                        "{} from the measured gate; from the planned one {}",
-                        solve.status, from_plan.status
-                    ),
-                    ..from_plan
-                };
-                gate = planned;
-            }
+            planned[M] = measured[M];
+            let from_plan = self.program_solve(&sim, &calm, force.clone(), &options(planned))?;
+            let status = format!(
+                "{} from the measured gate; from the planned one {}",
+                solve.status, from_plan.status
+            );
+            solve = FloorSolve { status, ..from_plan };
         }
         let (mut handed, mut predicted_speeds) = (None, None);
-        if solve.noise_free_weighted_error.is_finite() {
-            let flight = self.fly_from(&sim, &gate, &solve.decision, 0, &calm);
+        if solved(&solve) {
+            // What the transferred model predicts for the aircraft, from its measured gate.
+            let flight = self.fly_from(&sim, &measured, &solve.decision, 0, &calm);
             if is_complete(&flight, n) {
                 let offset: Vec<f64> = flight
                     .isa_dev_k
