@@ -82,6 +82,16 @@ pub(super) struct ProgramSolve {
     pub(super) command_below_n: Option<Vec<f64>>,
 }
 
+/// How the program's engine rows read the input: with a spool lag (`lagged`, `mu` of
+/// [`SpoolLag`]) the thrust limits bound the command and the others the delivered thrust;
+/// `command_below_n` is [`ProgramSolve`]'s.
+#[derive(Clone, Copy)]
+struct EngineRows<'a> {
+    mu: f64,
+    lagged: bool,
+    command_below_n: Option<&'a [f64]>,
+}
+
 /// One Gauss-Newton solve of the achievable floor's decision for one repetitive truth.
 #[derive(Clone, Debug)]
 pub struct FloorSolve {
@@ -465,8 +475,11 @@ impl Learner<'_> {
                 gains.as_deref(),
                 &at_point,
                 &planned,
-                (mu, lag.is_some()),
-                options.command_below_n.as_deref(),
+                EngineRows {
+                    mu,
+                    lagged: lag.is_some(),
+                    command_below_n: options.command_below_n.as_deref(),
+                },
             )?;
             let current = to_program(&decision);
             let mut attempts = 0usize;
@@ -564,7 +577,7 @@ impl Learner<'_> {
     /// program's constraints. With a lag (`lag = (mu, true)`) the thrust limits bound the
     /// command and the other limits the delivered thrust `mu T_e + (1 - mu) T_c`; in
     /// reference mode they pass through the feedback `gains`. `at_point` is the decision at
-    /// the point (the program's layout); `command_below_n` is [`ProgramSolve`]'s.
+    /// the point (the program's layout); the last how the engine's rows read the input.
     fn floor_constraints<const NZ: usize>(
         &self,
         truth: &VerticalModel,
@@ -572,8 +585,7 @@ impl Learner<'_> {
         gains: Option<&[Matrix<NU, NZ>]>,
         at_point: &Col<f64>,
         planned: &[[f64; NZ]],
-        (mu, lagged): (f64, bool),
-        command_below_n: Option<&[f64]>,
+        EngineRows { mu, lagged, command_below_n }: EngineRows<'_>,
     ) -> Result<ConstraintSet> {
         let (n, dt) = (self.n, self.reference.dt_s);
         let settings = EnvelopeSettings::default();
