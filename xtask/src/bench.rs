@@ -126,3 +126,59 @@ pub fn update(root: &Path, criterion_args: &[String]) -> Result<()> {
     }
     Ok(())
 }
+
+/// `cargo xtask bench stream`: one run of `fixtures/campaigns/stream.toml` over 8 campaigns
+/// with its three learners (release build), timed by the stream itself (`timings_s` of its
+/// summary), printed as one JSON line: the planning and linearisation time, each learner's
+/// and the achievable floors' time summed over the campaigns, the wall time of the flights,
+/// and the time without the floors on this machine's threads. A single run, as the issue's
+/// 60 s target is one: criterion's sampling of a minute-long run would take an hour.
+pub fn stream(root: &Path) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let config = root.join("fixtures/campaigns/stream.toml");
+    let out = target_dir(root).join("bench-stream");
+    let started = std::time::Instant::now();
+    let status = Command::new(&cargo)
+        .args(["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .args(["--force", "--seeds", "8", "--quiet"])
+        .current_dir(root)
+        .status()
+        .with_context(|| format!("could not start {cargo}"))?;
+    if !status.success() {
+        bail!("ilc campaign {} failed", config.display());
+    }
+    let total_s = started.elapsed().as_secs_f64();
+    let path = out.join("summary.json");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let summary: serde_json::Value = serde_json::from_str(&text)?;
+    let t = &summary["timings_s"];
+    let number = |v: &serde_json::Value, key: &str| {
+        v[key].as_f64().with_context(|| format!("{}: no timings_s.{key}", path.display()))
+    };
+    let learners = t["learners_summed_over_campaigns"].as_object().with_context(|| {
+        format!("{}: no timings_s.learners_summed_over_campaigns", path.display())
+    })?;
+    let learners_cpu_s: f64 = learners.values().filter_map(serde_json::Value::as_f64).sum();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (planning, linearisation) = (number(t, "planning")?, number(t, "linearisation")?);
+    let line = serde_json::json!({
+        "bench": "stream",
+        "aircraft": summary["stream"]["aircraft"].as_array().map_or(0, Vec::len),
+        "seeds": summary["seeds"],
+        "total_s": total_s,
+        "planning_s": planning,
+        "linearisation_s": linearisation,
+        "learners_summed_s": learners,
+        "floors_summed_s": number(t, "achievable_floors_summed_over_campaigns")?,
+        "flights_and_floors_wall_s": number(t, "flights_and_floors_wall")?,
+        "threads": threads,
+        "without_floors_s": planning + linearisation + learners_cpu_s / threads as f64,
+        "target_without_floors_s": 60.0,
+    });
+    println!("{line}");
+    Ok(())
+}

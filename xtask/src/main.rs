@@ -58,7 +58,8 @@ enum Task {
     /// e_w or final altitude error outside its band.
     Regress,
     /// Run the criterion benchmarks (release build). `bench update [ARGS]` runs the learning
-    /// update's benchmark and prints one JSON line per sample count.
+    /// update's benchmark and prints one JSON line per sample count; `bench stream` times one
+    /// 8-campaign run of the departure stream and prints one JSON line.
     Bench {
         /// `update`, then or else extra arguments for criterion (a name filter,
         /// `--measurement-time 3`, ...).
@@ -137,6 +138,9 @@ fn main() -> Result<()> {
         Task::SlurmTest => slurm::run(&workspace_root()),
         Task::Bench { args } if args.first().is_some_and(|a| a == "update") => {
             bench::update(&workspace_root(), &args[1..])
+        }
+        Task::Bench { args } if args.first().is_some_and(|a| a == "stream") => {
+            bench::stream(&workspace_root())
         }
         Task::Bench { args } => {
             let mut all = vec!["bench", "--workspace", "--bench", "*", "--"];
