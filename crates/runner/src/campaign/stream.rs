@@ -587,12 +587,12 @@ fn files(config: &CampaignConfig, learners: &[StreamLearner], seeds: usize) -> V
     files
 }
 
-/// The transfer learner's atmosphere against the truth's, per altitude node it has
-/// measured: `(altitude m, estimate [north m/s, east m/s, K], truth)`, the truth the
-/// repetitive one (drifted by `drift`, without a flight's own variation) where the last
-/// aircraft's plan `reference` passes that altitude.
-pub(crate) type Profiles = Vec<(f64, [f64; 3], [f64; 3])>;
+/// Per altitude node, `(altitude m, estimate [north m/s, east m/s, K], truth)`.
+type Profiles = Vec<(f64, [f64; 3], [f64; 3])>;
 
+/// The transfer learner's atmosphere against the truth's, per altitude node it has
+/// measured, the truth the repetitive one (drifted by `drift`, without a flight's own
+/// variation) where the last aircraft's plan `reference` passes that altitude.
 fn transfer_profiles(
     estimate: &TransferState,
     config: &CampaignConfig,
