@@ -1158,8 +1158,14 @@ impl Checker<'_> {
             "a std of the load sheet's mass error in kg, at least 0",
         )?;
         let names: Vec<&str> = StreamLearner::ALL.iter().map(|l| l.name()).collect();
-        let learners = match &s.learners {
-            None => StreamLearner::ALL.to_vec(),
+        let learners: Vec<StreamLearner> = match &s.learners {
+            // Every learner the flight mode allows (`transfer` flies feedforward only).
+            None => StreamLearner::ALL
+                .into_iter()
+                .filter(|l| {
+                    *l != StreamLearner::Transfer || matches!(mode, FlightMode::Feedforward)
+                })
+                .collect(),
             Some(listed) => {
                 let mut chosen = Vec::new();
                 for value in listed.get_ref() {

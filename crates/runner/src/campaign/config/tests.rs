@@ -777,6 +777,20 @@ fn a_stream_loads_its_masses_spreads_and_learners() {
 }
 
 #[test]
+fn a_stream_without_learners_flies_every_learner_its_mode_allows() {
+    let dir = scratch("config-stream-learners");
+    let text = stream_text(2, "mass_kg = [55000.0, 77000.0]");
+    let all = load_bytes(&dir, text.as_bytes()).1.expect("loads");
+    let learners = all.stream.expect("a stream").learners;
+    assert_eq!(learners, StreamLearner::ALL);
+    // The transfer learner flies feedforward: a stream in reference mode leaves it out.
+    let reference = text.replacen("[noise]", "[flight]\nmode = \"reference\"\n\n[noise]", 1);
+    let config = load_bytes(&dir, reference.as_bytes()).1.expect("loads");
+    let learners = config.stream.expect("a stream").learners;
+    assert_eq!(learners, [StreamLearner::None, StreamLearner::Iteration]);
+}
+
+#[test]
 fn a_bad_stream_is_reported_at_its_key() {
     let dir = scratch("config-stream-errors");
     let cases = [
