@@ -58,6 +58,16 @@ impl<S: Scalar> Wind<S> {
         }
     }
 
+    /// The wind's `[north, east]` components (the vector it blows towards) on a track of
+    /// course `course_rad`: the inverse of resolving it there.
+    pub fn north_east(&self, course_rad: f64) -> [S; 2] {
+        let (sin_c, cos_c) = course_rad.sin_cos();
+        [
+            self.along_m_s * cos_c - self.cross_m_s * sin_c,
+            self.along_m_s * sin_c + self.cross_m_s * cos_c,
+        ]
+    }
+
     /// Resolve a wind given by its north and east components (and their altitude derivatives)
     /// on a track of course `course_rad`.
     fn from_north_east(north: S, east: S, d_north: S, d_east: S, course_rad: f64) -> Self {
@@ -513,6 +523,17 @@ mod tests {
 
     fn deg(d: f64) -> f64 {
         d.to_radians()
+    }
+
+    #[test]
+    fn north_and_east_come_back_from_a_wind_resolved_on_any_course() {
+        let (north, east): (f64, f64) = (-7.5, 12.25);
+        for course_deg in [0.0, 37.0, 120.0, 215.0, 359.0] {
+            let c: f64 = deg(course_deg);
+            let wind = Wind::from_north_east(north, east, 0.0, 0.0, c);
+            let [n, e] = wind.north_east(c);
+            assert!((n - north).abs() < 1e-12 && (e - east).abs() < 1e-12, "{course_deg}: {n} {e}");
+        }
     }
 
     #[test]

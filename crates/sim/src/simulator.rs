@@ -612,12 +612,7 @@ fn true_wind(model: &FlightModel, course: &Course, x: &[f64; NX], t_s: f64) -> [
         time_s: t_s,
         course_rad: params.course.at(x[X]),
     };
-    let wind = params.wind.wind(&query);
-    let (sin_c, cos_c) = course.at(x[X]).sin_cos();
-    [
-        wind.along_m_s * cos_c - wind.cross_m_s * sin_c,
-        wind.along_m_s * sin_c + wind.cross_m_s * cos_c,
-    ]
+    params.wind.wind(&query).north_east(course.at(x[X]))
 }
 
 #[cfg(test)]

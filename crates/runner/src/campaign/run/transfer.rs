@@ -217,11 +217,9 @@ pub fn true_atmosphere(
         Some(field) => field.starting_at(drift.start_s).deviation(x_m, h_m) + truth.isa_dev_k,
         None => truth.isa_dev_k,
     };
-    // On a northbound track the along-track component is the north one, the cross-track
-    // component (to the right) the east one.
     let query = WindQuery { alt_m: h_m, along_track_m: x_m, time_s: 0.0, course_rad: 0.0 };
-    let wind = truth.wind.starting_at(drift.start_s).wind(&query);
-    let (north, east) = (wind.along_m_s * drift.wind_scale, wind.cross_m_s * drift.wind_scale);
+    let [north, east] = truth.wind.starting_at(drift.start_s).wind(&query).north_east(0.0);
+    let (north, east) = (north * drift.wind_scale, east * drift.wind_scale);
     // Veered by the drift's angle (clockwise).
     let (sin_a, cos_a) = drift.wind_direction_rad.sin_cos();
     [north * cos_a - east * sin_a, north * sin_a + east * cos_a, temperature + drift.isa_dev_k]
@@ -272,22 +270,6 @@ impl Learner<'_> {
         self.config.stream.as_ref().map(|s| s.transfer.clone()).unwrap_or_default()
     }
 
-    /// The learner's model's parameters in the atmosphere `wind` and `temperature`, on the
-    /// route's course the truth flies.
-    fn transferred_params(
-        &self,
-        wind: WindModel,
-        temperature: AlongTrackTemperature,
-    ) -> ModelParameters {
-        ModelParameters {
-            wind,
-            temperature: Some(temperature),
-            isa_dev_k: 0.0,
-            course: self.config.truth.course.clone(),
-            ..self.config.learner_model.clone()
-        }
-    }
-
     /// The learner's aircraft in the atmosphere `wind` and `temperature` (the route's course
     /// the truth flies), without noise: the transferred model.
     fn transferred(
@@ -295,7 +277,13 @@ impl Learner<'_> {
         wind: WindModel,
         temperature: AlongTrackTemperature,
     ) -> Result<Simulator> {
-        let truth = self.transferred_params(wind, temperature);
+        let truth = ModelParameters {
+            wind,
+            temperature: Some(temperature),
+            isa_dev_k: 0.0,
+            course: self.config.truth.course.clone(),
+            ..self.config.learner_model.clone()
+        };
         Ok(Simulator::new(
             self.aircraft.clone(),
             Scenario { truth, noise: NoiseSettings::none() },
