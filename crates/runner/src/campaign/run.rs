@@ -734,7 +734,12 @@ impl<'a> Learner<'a> {
                     &learning.omega_std,
                     &learning.kalman_measurement_std,
                 );
-                *by += z * model.max(flown[row.k - 1][i]);
+                *by += z * margin::spread(
+                    model,
+                    flown[row.k - 1][i],
+                    campaign.speed_errors.flights,
+                    learning.speed_margin_prior_flights,
+                );
             }
         }
         campaign.update.tighten(&by).context("the envelope rows' tightening")?;

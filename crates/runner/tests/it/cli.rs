@@ -792,6 +792,32 @@ fn an_identified_thrust_effectiveness_lets_a_noise_free_campaign_pass_the_models
 }
 
 #[test]
+fn a_margin_pooled_with_the_flights_lets_a_noise_free_reference_mode_campaign_converge() {
+    // default-reference.toml without its noise: the speed margin's noise model (its filter's
+    // `M`, 1.5 m/s on the speed) holds the learned reference off M_MO by about 3 m/s, which
+    // the flights, predicted to within a fraction of that, do not need. Pooled with what
+    // they show, the margin shrinks with each flight.
+    let dir = scratch("cli-margin-pooled");
+    let larger =
+        weighted_errors(&noise_free_flights_of("default-reference", &dir, 4, "", "larger"));
+    let pooled = weighted_errors(&noise_free_flights_of(
+        "default-reference",
+        &dir,
+        4,
+        "\nspeed_margin_prior_flights = 1",
+        "pooled",
+    ));
+    // Flights 1 and 2 are the same: the first update has no flight's error to pool.
+    assert_eq!(larger[..2], pooled[..2]);
+    // Measured: 3.8 and 2.9 with the larger, 0.3 and 0.3 pooled (the achievable floor's
+    // decision gives 0.085).
+    assert!(
+        pooled[2] < 0.2 * larger[2] && pooled[3] < 0.2 * larger[3],
+        "{larger:?} against {pooled:?}"
+    );
+}
+
+#[test]
 fn a_model_re_linearised_along_the_estimated_trajectory_converges_sooner_on_a_heavy_aircraft() {
     // cold-heavy.toml's true aircraft (3 t heavy, 5 % short of thrust, 5 % more drag, ISA-15)
     // without its noise: the model linearised along the reference answers the large change

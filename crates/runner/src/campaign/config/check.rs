@@ -942,6 +942,20 @@ impl Checker<'_> {
             finite_nonnegative,
             "a finite number >= 0",
         )?;
+        // Absent: the larger of the two spreads (no default number).
+        let speed_margin_prior_flights = l
+            .speed_margin_prior_flights
+            .is_some()
+            .then(|| {
+                self.number(
+                    &l.speed_margin_prior_flights,
+                    "learning.speed_margin_prior_flights",
+                    f64::NAN,
+                    |v| v.is_finite() && v > 0.0,
+                    "a finite number of flights > 0",
+                )
+            })
+            .transpose()?;
         let measurement_cutoff_s = self.number(
             &l.measurement_cutoff_s,
             "learning.measurement_cutoff_s",
@@ -954,6 +968,7 @@ impl Checker<'_> {
             air_temperature,
             temperature_std_k,
             speed_margin_sigma,
+            speed_margin_prior_flights,
             thrust_effectiveness,
             linearization,
             omega_schedule,

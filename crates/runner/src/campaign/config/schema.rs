@@ -185,6 +185,7 @@ pub(super) struct RawLearning {
     pub(super) air_temperature: Field<String>,
     pub(super) temperature_std_k: Field<[Spanned<f64>; 3]>,
     pub(super) speed_margin_sigma: Field<f64>,
+    pub(super) speed_margin_prior_flights: Field<f64>,
     pub(super) measurement_cutoff_s: Field<f64>,
     /// `[learning.weather]`: the learner's forecast, a weather file its model and the
     /// reference's plan fly through.

@@ -24,6 +24,18 @@
 //!
 //! With a normal error of that spread, the predicted speed at the tightened limit is
 //! exceeded with the one-sided probability of `z` (2.3 % at the default `z = 2`).
+//!
+//! [`spread`] combines the two. By default it takes the larger, so the noise model, whose `M`
+//! is a tuning of the filter, sets the margin wherever the flights scatter less than it says
+//! (even without noise). With `learning.speed_margin_prior_flights = nu0` it pools them as a
+//! conjugate prior does the variance of a zero-mean normal (Gelman et al., *Bayesian Data
+//! Analysis*, 3rd ed., Sec. 2.6, the scaled inverse-chi-square prior):
+//! `s(k)^2 = (nu0 s_model(k)^2 + n s_flown(k)^2) / (nu0 + n)` after `n` flights with a
+//! prediction. The noise model holds before the first such flight and counts as `nu0` of them
+//! after it. Each flight counts once, not once per sample of its window: the samples a minute
+//! apart share the gusts (20 s time constant) and the measurement smoother's (20 s), so a
+//! flight gives about one independent look at the spread, and the prior fades no faster than
+//! that.
 
 use faer::MatRef;
 use ilc_atmosphere::{isa, speed};
@@ -67,6 +79,19 @@ pub(super) fn predicted_spread(
         }
     }
     variance.max(0.0).sqrt()
+}
+
+/// `s(k)` of a row: the learner's own `model` (`s_model`) and the `flown` (`s_flown`) standard
+/// deviations of the prediction's error, the latter from `flights` flights. `None`: the larger;
+/// `Some(nu0)`: pooled with the noise model as `nu0` prior flights (the module's doc).
+pub(super) fn spread(model: f64, flown: f64, flights: usize, prior_flights: Option<f64>) -> f64 {
+    match prior_flights {
+        None => model.max(flown),
+        Some(nu0) => {
+            let n = flights as f64;
+            ((nu0 * model * model + n * flown * flown) / (nu0 + n)).sqrt()
+        }
+    }
 }
 
 /// The calibrated airspeed (m/s) and Mach number of a state in air `isa_dev_k` from ISA.
@@ -203,6 +228,44 @@ mod tests {
         slow.add(&ahead, &vec![x; n + 1], &vec![t; n + 1]);
         assert!(slow.spreads(3).iter().flatten().all(|s| *s == 0.0));
         assert!(SpeedErrors::new(n).spreads(3).iter().flatten().all(|s| *s == 0.0));
+    }
+
+    #[test]
+    fn pooling_counts_the_noise_model_as_flights_of_its_spread() {
+        // The pooled spread of 2 prior flights and 3 measured ones is that of the 5 flights
+        // together, 2 of them scattering as the noise model says: their errors summed by
+        // `SpeedErrors` as if they had been flown.
+        let (n, a, b) = (12, 0.004, 0.0015);
+        let x = [240.0, 0.0, 0.0, 9144.0, 6e4];
+        let t = isa::temperature(x[H], 0.0);
+        let base = speeds(&x, 0.0);
+        // A flight whose every sample is `e` above its prediction (CAS 100 e m/s).
+        let flight = |errors: &mut SpeedErrors, e: f64| {
+            let predicted: Vec<[f64; 2]> = vec![[base[0] - 100.0 * e, base[1] - e]; n];
+            errors.add(&predicted, &vec![x; n + 1], &vec![t; n + 1]);
+        };
+        let (mut prior, mut flown, mut all) =
+            (SpeedErrors::new(n), SpeedErrors::new(n), SpeedErrors::new(n));
+        for _ in 0..2 {
+            flight(&mut prior, a);
+            flight(&mut all, a);
+        }
+        for _ in 0..3 {
+            flight(&mut flown, b);
+            flight(&mut all, b);
+        }
+        let (model, measured, together) = (prior.spreads(2), flown.spreads(2), all.spreads(2));
+        for k in 0..n {
+            for i in 0..2 {
+                let pooled = spread(model[k][i], measured[k][i], 3, Some(2.0));
+                assert!((pooled / together[k][i] - 1.0).abs() < 1e-9, "{pooled} {together:?}");
+            }
+        }
+        // No flight yet: the noise model alone; many: the flights'; by default the larger.
+        assert_eq!(spread(a, b, 0, Some(2.0)), a);
+        assert!((spread(a, b, 100_000, Some(2.0)) / b - 1.0).abs() < 1e-4);
+        assert_eq!(spread(a, b, 3, None), a);
+        assert_eq!(spread(b, a, 3, None), a);
     }
 
     #[test]
