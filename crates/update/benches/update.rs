@@ -4,10 +4,10 @@
 //! medians and prints them as JSON lines.
 //!
 //! The condensed form runs only up to N = 600: its dense KKT system grows as N^2 in memory
-//! and N^3 in time, and at N = 2400 one update would take minutes. At N = 600 one condensed
-//! update takes tens of seconds, which criterion's sampling would repeat some 55 times, so it
-//! is timed outside criterion as `SINGLE_RUNS` single runs, printed as an `ilc-bench-single`
-//! line whose median `cargo xtask bench update` reports.
+//! and N^3 in time, and at N = 2400 one update would take some 64 times N = 600's. At N = 600
+//! one condensed update takes about 100 s on 2 cores, which criterion's sampling would repeat
+//! some 55 times, so it is timed outside criterion as `SINGLE_RUNS` single runs, printed as
+//! an `ilc-bench-single` line whose median `cargo xtask bench update` reports.
 // criterion's macros generate undocumented items.
 #![allow(missing_docs)]
 
