@@ -61,6 +61,18 @@ impl ModelParameters {
         }
     }
 
+    /// Reads the weather fields from a flight's start, `start_s` after their time origin, on:
+    /// the wind where it changes with time, and the temperature field (which a flight reads at
+    /// its start).
+    pub fn start_at(&mut self, start_s: f64) {
+        if self.wind.varies_in_time() {
+            self.wind = self.wind.starting_at(start_s);
+        }
+        if let Some(field) = &self.temperature {
+            self.temperature = Some(field.starting_at(start_s));
+        }
+    }
+
     /// The initial mass of a flight planned at `planned_mass_kg`.
     pub fn initial_mass_kg(&self, planned_mass_kg: f64) -> f64 {
         planned_mass_kg + self.mass_offset_kg

@@ -364,13 +364,8 @@ impl Simulator {
             truth.params.wind = WindModel::sum(known, variation.scaled(wind_scale));
             wind_scale = 1.0;
         }
-        // A wind that changes with time is read from the flight's own start on.
-        if truth.params.wind.varies_in_time() {
-            truth.params.wind = truth.params.wind.starting_at(drift.start_s);
-        }
-        if let Some(field) = &truth.params.temperature {
-            truth.params.temperature = Some(field.starting_at(drift.start_s));
-        }
+        // A weather file's fields are read from the flight's own start on.
+        truth.params.start_at(drift.start_s);
         FlightModel::new(truth, wind_scale).with_effects(&self.effects)
     }
 

@@ -599,6 +599,8 @@ fn transfer_profiles(
     drift: &ilc_sim::FlightDrift,
     reference: &Reference,
 ) -> Profiles {
+    let mut started = config.truth.clone();
+    started.start_at(drift.start_s);
     estimate
         .atmosphere
         .iter()
@@ -611,7 +613,7 @@ fn transfer_profiles(
                 .iter()
                 .find(|s| s[ilc_dynamics::vertical::H] >= h)
                 .unwrap_or(&states[states.len() - 1])[ilc_dynamics::vertical::X];
-            (h, *v, transfer::true_atmosphere(&config.truth, drift, x, h))
+            (h, *v, transfer::true_atmosphere(&started, drift, x, h))
         })
         .collect()
 }

@@ -595,7 +595,7 @@ impl Learner<'_> {
             .transpose()?;
         let mut about_point = ConstraintSet::new(n, NZ, NU);
         for (r, row) in delivered.rows().iter().enumerate() {
-            let thrust_limit = row.name == THRUST_MAX_CLIMB || row.name == THRUST_IDLE;
+            let thrust_limit = is_thrust_limit(row.name);
             let row = match &commanded {
                 Some(commanded) if thrust_limit => &commanded.rows()[r],
                 _ => row,
@@ -623,6 +623,9 @@ impl Learner<'_> {
         for row in about_point.rows() {
             let mut rhs = row.rhs;
             let mut terms = Vec::with_capacity(row.terms.len());
+            // The engine bounds the aircraft's command, `f_k` below the model's:
+            // `c (v - f) <= rhs` (feedforward, where the decision is the input).
+            let below = command_below_n.filter(|_| gains.is_none() && is_thrust_limit(row.name));
             for &(var, c) in &row.terms {
                 match var {
                     Var::State { k: 0, .. } => {}
@@ -632,13 +635,8 @@ impl Learner<'_> {
                     }
                     Var::Input { k, i } => {
                         rhs += c * at_point[k * nd + i];
-                        // The engine bounds the aircraft's command, `f_k` below the model's:
-                        // `c (v - f) <= rhs` (feedforward, where the decision is the input).
-                        let engine = row.name == THRUST_MAX_CLIMB || row.name == THRUST_IDLE;
-                        if let Some(below) = command_below_n
-                            && engine
+                        if let Some(below) = below
                             && i == THRUST
-                            && gains.is_none()
                         {
                             rhs += c * below[k];
                         }
@@ -650,6 +648,11 @@ impl Learner<'_> {
         }
         Ok(set)
     }
+}
+
+/// Whether the row `name` is one of the engine's thrust limits (max climb or idle).
+fn is_thrust_limit(name: &str) -> bool {
+    name == THRUST_MAX_CLIMB || name == THRUST_IDLE
 }
 
 /// Bounds each entry of the decision `v` (the program's layout, `scale.len()` entries per

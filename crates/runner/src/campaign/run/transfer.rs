@@ -203,22 +203,20 @@ pub fn fields_of(
     Ok(Some((WindModel::AlongTrack(wind), temperature)))
 }
 
-/// The repetitive atmosphere of the truth `truth` for a flight drifted by `drift` (its own
+/// The repetitive atmosphere of the truth `started` for a flight drifted by `drift` (its own
 /// per-flight variation left out) at along-track distance `x_m` and altitude `h_m`:
 /// `[north m/s, east m/s, temperature deviation K]`, the wind the vector it blows towards.
+/// `started` is the truth read from the flight's start on
+/// ([`ModelParameters::start_at`]`(drift.start_s)`), as the flight flies it.
 pub fn true_atmosphere(
-    truth: &ModelParameters,
+    started: &ModelParameters,
     drift: &FlightDrift,
     x_m: f64,
     h_m: f64,
 ) -> [f64; 3] {
-    // A weather file's temperature and wind at the flight's own start, as it flies them.
-    let temperature = match &truth.temperature {
-        Some(field) => field.starting_at(drift.start_s).deviation(x_m, h_m) + truth.isa_dev_k,
-        None => truth.isa_dev_k,
-    };
+    let temperature = started.isa_dev_at(x_m, h_m);
     let query = WindQuery { alt_m: h_m, along_track_m: x_m, time_s: 0.0, course_rad: 0.0 };
-    let [north, east] = truth.wind.starting_at(drift.start_s).wind(&query).north_east(0.0);
+    let [north, east] = started.wind.wind(&query).north_east(0.0);
     let (north, east) = (north * drift.wind_scale, east * drift.wind_scale);
     // Veered by the drift's angle (clockwise).
     let (sin_a, cos_a) = drift.wind_direction_rad.sin_cos();
