@@ -345,8 +345,8 @@ fn solve_qp(
         }
         q.extend(std::iter::repeat_n(rho, slacks));
     }
-    let p = CscMatrix::new_from_triplets(n + slacks, n + slacks, pi, pj, pv);
-    let a = CscMatrix::new_from_triplets(m + slacks, n + slacks, ai, aj, av);
+    let p = compressed(n + slacks, n + slacks, &pi, &pj, &pv);
+    let a = compressed(m + slacks, n + slacks, &ai, &aj, &av);
     let cones =
         [SupportedConeT::ZeroConeT(n_eq), SupportedConeT::NonnegativeConeT(m - n_eq + slacks)];
     let settings = DefaultSettingsBuilder::default()
@@ -390,6 +390,55 @@ fn solve_qp(
         }
     }
     Ok(Ok(QpSolution { step, multipliers: out, infeasibility }))
+}
+
+/// The `m x n` compressed-column matrix of the triplets `(rows[k], cols[k], values[k])`,
+/// repeated entries summed in the triplets' order: `CscMatrix::new_from_triplets`'s matrix,
+/// bit for bit, by a counting sort on the columns and a stable sort of each column's rows
+/// instead of one comparison sort of every triplet. Most of `P`'s triplets are repeats (each
+/// element's Hessian and each augmented row add to the same band); sorting them took about a
+/// tenth of a plan's time.
+fn compressed(
+    m: usize,
+    n: usize,
+    rows: &[usize],
+    cols: &[usize],
+    values: &[f64],
+) -> CscMatrix<f64> {
+    // Each column's triplets, in their order (a counting sort: stable).
+    let mut start = vec![0; n + 1];
+    for &c in cols {
+        start[c + 1] += 1;
+    }
+    for c in 0..n {
+        start[c + 1] += start[c];
+    }
+    let mut next = start.clone();
+    let mut entries = vec![(0, 0.0); values.len()];
+    for ((&r, &c), &v) in rows.iter().zip(cols).zip(values) {
+        entries[next[c]] = (r, v);
+        next[c] += 1;
+    }
+    let mut colptr = Vec::with_capacity(n + 1);
+    let mut rowval: Vec<usize> = Vec::with_capacity(values.len());
+    let mut nzval: Vec<f64> = Vec::with_capacity(values.len());
+    colptr.push(0);
+    for c in 0..n {
+        let column = &mut entries[start[c]..start[c + 1]];
+        column.sort_by_key(|&(r, _)| r);
+        let first = rowval.len();
+        for &(r, v) in column.iter() {
+            match (rowval.last(), nzval.last_mut()) {
+                (Some(&last), Some(sum)) if rowval.len() > first && last == r => *sum += v,
+                _ => {
+                    rowval.push(r);
+                    nzval.push(v);
+                }
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(m, n, colptr, rowval, nzval)
 }
 
 /// Inequality rows whose current multiplier is at least this are held active in the exact
@@ -583,4 +632,32 @@ pub(crate) fn solve(
     }
     let message = format!("{} iterations without meeting the tolerance", settings.max_iterations);
     Ok(stop(z, multipliers, settings.max_iterations, residual, message))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The counting sort's matrix is clarabel's own assembly of the same triplets, bit
+        /// for bit: the same pattern, and repeats summed in the same order (values of mixed
+        /// magnitudes, so that another order would round differently).
+        #[test]
+        fn compressed_is_clarabels_assembly(
+            triplets in prop::collection::vec((0usize..7, 0usize..5, -1e6f64..1e6), 0..200)
+        ) {
+            let (m, n) = (7, 5);
+            let rows: Vec<usize> = triplets.iter().map(|t| t.0).collect();
+            let cols: Vec<usize> = triplets.iter().map(|t| t.1).collect();
+            let values: Vec<f64> =
+                triplets.iter().enumerate().map(|(k, t)| t.2 * 10f64.powi(k as i32 % 9 - 4)).collect();
+            let ours = compressed(m, n, &rows, &cols, &values);
+            let theirs = CscMatrix::new_from_triplets(m, n, rows, cols, values);
+            prop_assert_eq!(ours.colptr, theirs.colptr);
+            prop_assert_eq!(ours.rowval, theirs.rowval);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&ours.nzval), bits(&theirs.nzval));
+        }
+    }
 }
