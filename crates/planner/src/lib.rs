@@ -68,7 +68,7 @@ pub use config::{AircraftTable, PlanConfig};
 pub use error::PlannerError;
 pub use plan::{
     ActiveLimit, Costate, Plan, PlanPoint, PlanSettings, PlannedWaypoint, Reference,
-    ReferenceCheck, plan, plan_from,
+    ReferenceCheck, nearest_in_mass, plan, plan_from,
 };
 pub use problem::{ClimbProblem, InitialState, Waypoint};
 pub use schedule::schedule_reference;

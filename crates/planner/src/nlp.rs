@@ -208,6 +208,114 @@ impl<'a> Nlp<'a> {
         Self { problem, mesh, limits, boundary_limits, rates, elements, n_vars }
     }
 
+    /// Multipliers for this program, whose points are at `s` m along track, from those of
+    /// another mesh of the same problem's structure (`old`, in [`Nlp::new`]'s element order,
+    /// of a program whose points were at `old_s`): a warm start from a plan of another
+    /// take-off mass, whose schedule climb and so mesh split the route differently. Each
+    /// kind of row is carried as the continuous multiplier it discretises, interpolated in
+    /// along-track position between rows of its own kind:
+    /// - a defect's Simpson rows estimate the costate (`p = -lambda / scale`), whatever the
+    ///   interval: interpolated as they are;
+    /// - its interpolation rows, and a point's path limits, carry the interval's length as
+    ///   their quadrature weight: interpolated per metre and multiplied by the new length,
+    ///   nodes from nodes and midpoints from midpoints (Simpson weighs them 1 : 4);
+    /// - the input rates' are an integral of those along the path: interpolated as they
+    ///   are;
+    /// - the initial state, the final condition, the free segment's length and the
+    ///   waypoints are the same rows in both programs: copied.
+    ///
+    /// `None` where `old` does not have the element and row counts of that layout.
+    pub fn carried_multipliers(
+        &self,
+        s: &[f64],
+        old: &[Vec<f64>],
+        old_s: &[f64],
+    ) -> Option<Vec<Vec<f64>>> {
+        let (old_points, waypoints) = (old_s.len(), self.problem.waypoints.len());
+        let old_intervals = old_points.checked_sub(1)? / 2;
+        let rates = self.elements.iter().any(|e| matches!(e, Element::InputRate { .. }));
+        let count =
+            3 + old_intervals + old_points + waypoints + if rates { old_points - 1 } else { 0 };
+        if old.len() != count || old_points < 3 || old_points % 2 == 0 {
+            return None;
+        }
+        let (defects, rest) = old[3..].split_at(old_intervals);
+        let (path, rest) = rest.split_at(old_points);
+        let (waypoint_rows, rate_rows) = rest.split_at(waypoints);
+        // The quadrature weight of point p: its interval's length at a midpoint, half of
+        // each adjacent interval's at a node.
+        let weight = |s: &[f64], p: usize| {
+            if p % 2 == 1 {
+                s[p + 1] - s[p - 1]
+            } else {
+                (s[(p + 2).min(s.len() - 1)] - s[p.saturating_sub(2)]) / 2.0
+            }
+        };
+        // Interpolates rows at the sites `at` (increasing) to `x`, each row divided by its
+        // site's weight.
+        let between = |at: &[(f64, f64, &Vec<f64>)], x: f64| -> Vec<f64> {
+            let last = at.len() - 1;
+            let upper = at.partition_point(|&(site, ..)| site <= x).clamp(last.min(1), last);
+            let ((s0, w0, r0), (s1, w1, r1)) = (at[upper.saturating_sub(1)], at[upper]);
+            let f = if s1 > s0 { ((x - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 0.0 };
+            r0.iter().zip(r1).map(|(a, b)| (1.0 - f) * a / w0 + f * b / w1).collect()
+        };
+        let mut out = Vec::with_capacity(self.elements.len());
+        for element in &self.elements {
+            let rows = match *element {
+                Element::Initial => old[0].clone(),
+                Element::Final => old[1].clone(),
+                Element::FinalLength => old[2].clone(),
+                Element::Waypoint { index } => waypoint_rows[index].clone(),
+                Element::Defect { interval } => {
+                    let (p, h) = (2 * interval + 1, s[2 * interval + 2] - s[2 * interval]);
+                    let sites: Vec<_> = defects
+                        .iter()
+                        .enumerate()
+                        .map(|(k, rows)| (old_s[2 * k + 1], old_s[2 * k + 2] - old_s[2 * k], rows))
+                        .collect();
+                    let costates = between(
+                        &sites.iter().map(|&(x, _, r)| (x, 1.0, r)).collect::<Vec<_>>(),
+                        s[p],
+                    );
+                    let per_metre = between(&sites, s[p]);
+                    let mut rows = costates[..NS].to_vec();
+                    rows.extend(per_metre[NS..].iter().map(|v| v * h));
+                    rows
+                }
+                Element::Path { point } => {
+                    let last = s.len() - 1;
+                    let from = match point {
+                        0 => vec![(old_s[0], weight(old_s, 0), &path[0])],
+                        p if p == last => {
+                            let q = old_points - 1;
+                            vec![(old_s[q], weight(old_s, q), &path[q])]
+                        }
+                        p => (1..old_points - 1)
+                            .filter(|q| q % 2 == p % 2)
+                            .map(|q| (old_s[q], weight(old_s, q), &path[q]))
+                            .collect(),
+                    };
+                    let w = weight(s, point);
+                    between(&from, s[point]).iter().map(|v| v * w).collect()
+                }
+                Element::InputRate { point } => {
+                    let sites: Vec<_> = rate_rows
+                        .iter()
+                        .enumerate()
+                        .map(|(q, rows)| ((old_s[q] + old_s[q + 1]) / 2.0, 1.0, rows))
+                        .collect();
+                    between(&sites, (s[point] + s[point + 1]) / 2.0)
+                }
+            };
+            if rows.len() != self.rows(element) {
+                return None;
+            }
+            out.push(rows);
+        }
+        Some(out)
+    }
+
     /// The limits of the path element at `point`, one row each.
     pub fn path_limits(&self, point: usize) -> &[Limit] {
         if point == 0 {

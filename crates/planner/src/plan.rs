@@ -302,15 +302,18 @@ pub fn plan(problem: ClimbProblem, settings: &PlanSettings) -> Result<Plan, Plan
 /// departure stream (another take-off mass, gate speed or atmosphere on the same
 /// procedure): its first guess is `previous`'s climb moved to this problem's initial state
 /// and mass instead of the schedule climb, and `previous`'s multipliers weight its first
-/// Hessian where the two meshes have the same layout (so the programs the same rows). The
-/// mesh is the one [`plan`] takes (from the schedule climb's length), so the optimum is the
-/// same; the SQP needs fewer iterations the closer the two problems are (measured: 1 from
-/// the same problem's plan, 9 for 77 t from 235 kt after 65 t from 220 kt, against 10 from
-/// the schedule climb). Fewer iterations are not always less time: the 65 t plan ends at
-/// the climb thrust limit, and 12 t heavier its final segment is too short for the
-/// linearised defects to reach the cruise Mach, so the first iterates' QPs are elastic, with
-/// a slack per row, and cost more than the iterations saved (412 against 340 ms, `cargo
-/// bench -p ilc-planner`, one run).
+/// Hessian, as they are where the two meshes have the same layout (the same rows), else
+/// carried to this mesh's rows as the continuous multipliers they discretise
+/// (`Nlp::carried_multipliers`). The mesh is the one [`plan`] takes (from the schedule
+/// climb's length), so the optimum is the same; the SQP needs fewer iterations the closer
+/// the two problems are (measured: 1 from the same problem's plan; over the twenty aircraft
+/// of `stream.toml`, 55-77 t, each from the earlier plan nearest in mass, 4.0 on average
+/// against 7.6 from the schedule climb, and 4.4 with the multipliers carried only where the
+/// layouts match). Fewer iterations are not always less time: from the 65 t plan, 77 t from
+/// 235 kt takes 7 against 8, but the 65 t plan ends at the climb thrust limit, and 12 t
+/// heavier its final segment is too short for the linearised defects to reach the cruise
+/// Mach, so the first iterates' QPs are elastic, with a slack per row, and cost more than
+/// the iteration saved (233 against 220 ms, `cargo bench -p ilc-planner`, one run).
 pub fn plan_from(
     problem: ClimbProblem,
     settings: &PlanSettings,
@@ -318,9 +321,19 @@ pub fn plan_from(
 ) -> Result<Plan, PlannerError> {
     let (problem, behind_start) = problem.validated()?;
     let (mesh, z0) = guess_from(&problem, settings.intervals, previous)?;
-    let same_layout = previous.layout == (mesh.waypoint_points.clone(), mesh.free_intervals);
-    let multipliers = same_layout.then_some(previous.multipliers.as_slice());
-    solve(problem, behind_start, mesh, z0, multipliers, settings)
+    solve(problem, behind_start, mesh, z0, Some(previous), settings)
+}
+
+/// The plan of `plans` whose take-off mass is nearest `mass_kg` (the latest of equals), with
+/// its index: the warm start for [`plan_from`] in a stream of aircraft of different masses.
+/// The masses of consecutive departures are independent, so the previous aircraft's plan is
+/// on average a third of their range away, and from there a warm start takes about as many
+/// SQP iterations as the schedule climb (measured on `stream.toml`'s twenty aircraft, 55-77 t:
+/// 9.2 from the previous plan and 7.6 cold, against 4.0 from the nearest).
+pub fn nearest_in_mass(plans: &[Plan], mass_kg: f64) -> Option<(usize, &Plan)> {
+    let distance =
+        |p: &Plan| p.points.first().map_or(f64::INFINITY, |p| (p.mass_kg - mass_kg).abs());
+    plans.iter().enumerate().rev().min_by(|a, b| distance(a.1).total_cmp(&distance(b.1)))
 }
 
 /// The SQP from the first guess `z0` on `mesh`, and the plan's verification outputs.
@@ -329,12 +342,23 @@ fn solve(
     behind_start: Vec<Waypoint>,
     mesh: Mesh,
     z0: Vec<f64>,
-    multipliers0: Option<&[Vec<f64>]>,
+    previous: Option<&Plan>,
     settings: &PlanSettings,
 ) -> Result<Plan, PlannerError> {
     let layout = (mesh.waypoint_points.clone(), mesh.free_intervals);
     let nlp = Nlp::new(&problem, mesh);
-    let result = sqp::solve(&nlp, z0, multipliers0, &settings.sqp)?;
+    // A warm start's multipliers: as they are on the same layout (the same rows), else
+    // carried to this mesh's rows.
+    let multipliers0 = previous.and_then(|previous| {
+        if previous.layout == layout {
+            return Some(previous.multipliers.clone());
+        }
+        let length = z0[nlp.length_var()] * nlp::LENGTH_SCALE;
+        let s: Vec<f64> = (0..nlp.mesh.points()).map(|p| nlp.mesh.position(p, length)).collect();
+        let old_s: Vec<f64> = previous.points.iter().map(|p| p.along_track_m).collect();
+        nlp.carried_multipliers(&s, &previous.multipliers, &old_s)
+    });
+    let result = sqp::solve(&nlp, z0, multipliers0.as_deref(), &settings.sqp)?;
     let z = &result.z;
     let length = z[nlp.length_var()] * nlp::LENGTH_SCALE;
     let points: Vec<PlanPoint> = (0..nlp.mesh.points())
@@ -571,5 +595,81 @@ impl Plan {
             Reference { dt_s, states, inputs },
             ReferenceCheck { max_alt_gap_m, max_tas_gap_m_s, worst_limit },
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::procedure::Procedure;
+    use crate::{PlanConfig, PlanSettings};
+
+    fn problem_and_settings(intervals: usize) -> (ClimbProblem, PlanSettings) {
+        let config = PlanConfig::parse(
+            "a320-pinar1u.toml",
+            include_str!("../../../fixtures/plans/a320-pinar1u.toml"),
+        )
+        .expect("valid configuration");
+        let procedure = Procedure::parse(
+            "LEMD-PINAR1U.toml",
+            include_str!("../../../fixtures/procedures/LEMD-PINAR1U.toml"),
+        )
+        .expect("valid procedure");
+        let aircraft = ilc_bada::bundled::open_a320().expect("bundled data set");
+        (config.problem(aircraft, Some(&procedure)), PlanSettings { intervals, sqp: config.sqp })
+    }
+
+    #[test]
+    fn carried_multipliers_are_those_of_the_other_mesh() {
+        // One problem on two meshes of different layouts (60 and 45 intervals, a third
+        // longer): the multipliers of the 60-interval plan, carried to the 45-interval mesh,
+        // against that mesh's own converged ones. Rows carried without their quadrature
+        // weight would be a third off.
+        let (problem, fine) = problem_and_settings(60);
+        let (_, coarse) = problem_and_settings(45);
+        let a = plan(problem.clone(), &fine).expect("plans");
+        let b = plan(problem.clone(), &coarse).expect("plans");
+        assert!(a.converged && b.converged);
+        assert_ne!(a.layout, b.layout);
+        let (validated, _) = problem.validated().expect("valid");
+        let (mesh, ..) = schedule_mesh(&validated, coarse.intervals).expect("mesh");
+        let nlp = Nlp::new(&validated, mesh);
+        let s = |p: &Plan| p.points.iter().map(|p| p.along_track_m).collect::<Vec<_>>();
+        let carried =
+            nlp.carried_multipliers(&s(&b), &a.multipliers, &s(&a)).expect("the same structure");
+        // Per kind of row, summed over the mesh (per state component, per limit).
+        let sums = |of: &dyn Fn(&nlp::Element) -> bool, rows: std::ops::Range<usize>| {
+            let (mut ours, mut theirs, mut worst, mut largest) =
+                (vec![0.0; rows.len()], vec![0.0; rows.len()], 0.0_f64, 0.0_f64);
+            for (e, _) in nlp.elements.iter().enumerate().filter(|(_, e)| of(e)) {
+                for (k, r) in rows.clone().enumerate() {
+                    ours[k] += carried[e][r];
+                    theirs[k] += b.multipliers[e][r];
+                    worst = worst.max((carried[e][r] - b.multipliers[e][r]).abs());
+                    largest = largest.max(b.multipliers[e][r].abs());
+                }
+            }
+            (ours, theirs, worst / largest)
+        };
+        let defect = |e: &nlp::Element| matches!(e, nlp::Element::Defect { .. });
+        let last = nlp.mesh.points() - 1;
+        let interior = move |e: &nlp::Element| matches!(e, nlp::Element::Path { point } if *point > 0 && *point < last);
+        // The Simpson rows are the costates: measured 5e-4 of the largest apart at worst.
+        let (_, _, worst) = sums(&defect, 0..NS);
+        assert!(worst < 1e-3, "{worst}");
+        // The interpolation rows: measured within 1.8 % summed per state component.
+        let (ours, theirs, _) = sums(&defect, NS..2 * NS);
+        for (o, t) in ours.iter().zip(&theirs).filter(|(_, t)| t.abs() > 1e-6) {
+            assert!((o / t - 1.0).abs() < 0.03, "{ours:?} against {theirs:?}");
+        }
+        // The path limits: the climb thrust limit, active almost everywhere, within 0.1 %
+        // (measured); the others, active on short arcs whose ends fall between the points,
+        // within 9 %.
+        let (ours, theirs, _) = sums(&interior, 0..nlp.path_limits(1).len());
+        let total = |v: &[f64]| v.iter().sum::<f64>();
+        assert!((total(&ours) / total(&theirs) - 1.0).abs() < 0.01, "{ours:?} against {theirs:?}");
+        for (o, t) in ours.iter().zip(&theirs).filter(|(_, t)| **t > 1e-3) {
+            assert!((o / t - 1.0).abs() < 0.15, "{ours:?} against {theirs:?}");
+        }
     }
 }

@@ -5,7 +5,7 @@
 //! `min 1/2 d^T B d + grad J^T d` subject to `c + A_eq d = 0`, `g + A_in d <= 0`. Far from a
 //! solution `B` is the Hessian of the Lagrangian made convex element by element (each
 //! element's Hessian projected onto the positive semi-definite cone); once the KKT residual is
-//! below 1e-3, `B` is the exact Hessian plus `rho A^T A` over the equality rows and the
+//! below 1e-2, `B` is the exact Hessian plus `rho A^T A` over the equality rows and the
 //! inequality rows held active (those with a multiplier), a term that vanishes where the QP's
 //! solution meets those rows and so leaves its step and multipliers those of Newton's method,
 //! falling back to the projected form when that step is poor. A small proximal term keeps `B`
@@ -182,6 +182,16 @@ fn convexify(h: &[Vec<f64>]) -> Vec<Vec<f64>> {
     }
     out
 }
+
+/// The KKT residual below which the SQP tries the exact curvature ([`Curvature::Augmented`]),
+/// falling back to the projected one where its step is poor. The projected curvature
+/// converges only linearly (a factor of 2 to 10 an iteration on the PINAR1U plans), so every
+/// iteration it takes that Newton's would have is lost. Measured (`a320-pinar1u-margin.toml`,
+/// the twenty masses of `stream.toml`, planned from the schedule climb or warm from the
+/// nearest earlier plan): 1e-3 takes 9.5 and 5.3 iterations on average, 1e-2 7.6 and 4.0,
+/// 3e-2 7.0 and 3.6; 1e-2, the plans of every fixture converging with it, is the margin
+/// kept from there.
+const EXACT_BELOW: f64 = 1e-2;
 
 /// How many past iterates the non-monotone line search remembers.
 const MERIT_MEMORY: usize = 4;
@@ -593,12 +603,12 @@ pub(crate) fn solve(
             merit.history.remove(0);
         }
         // Far from a solution the projected curvature is the safe model; near one (KKT
-        // residual below 1e-3) the exact curvature gives Newton's fast
+        // residual below EXACT_BELOW) the exact curvature gives Newton's fast
         // local convergence. An exact step the line search cuts below a quarter is
         // discarded for a projected one, and the augmentation grows for the next try.
         let mut taken = None;
         let at = Iterate { z: &z, lin: &lin, multipliers: &multipliers };
-        if residual.max() < 1e-3 {
+        if residual.max() < EXACT_BELOW {
             let exact = Curvature::Augmented { rho: rho_exact };
             match attempt(nlp, &at, &grad, exact, settings, &mut merit)? {
                 Ok(step) if step.alpha >= 0.25 => taken = Some(step),

@@ -620,7 +620,7 @@ fn a_plan_warm_started_from_another_mass_is_the_cold_plan() {
             "{w:?} against {c:?}"
         );
     }
-    // Measured: 9 iterations, against 10.
+    // Measured: 7 iterations, against 8.
     assert!(warm.iterations < cold.iterations, "{} against {}", warm.iterations, cold.iterations);
 }
 

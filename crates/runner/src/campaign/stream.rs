@@ -116,8 +116,8 @@ pub struct PlannedAircraft {
 pub enum WarmStart {
     /// The first aircraft: from the schedule climb.
     First,
-    /// From the previous aircraft's plan.
-    Converged,
+    /// From the plan of the earlier aircraft `from` (its `j`), the nearest in mass.
+    Converged { from: usize },
     /// From the schedule climb after the warm start from the previous plan failed (why).
     Failed(String),
 }
@@ -127,15 +127,16 @@ impl WarmStart {
     fn describe(&self) -> String {
         match self {
             Self::First => "cold: the first aircraft".into(),
-            Self::Converged => "warm: from the previous aircraft's plan".into(),
+            Self::Converged { from } => format!("warm: from aircraft {from}'s plan"),
             Self::Failed(why) => format!("cold: the warm start {why}"),
         }
     }
 }
 
-/// Plans every aircraft of the stream in the learner's model, each from the previous
-/// aircraft's plan ([`ilc_planner::plan_from`]), the first from the schedule climb. A plan
-/// that fails or does not converge is an error naming the aircraft.
+/// Plans every aircraft of the stream in the learner's model, each warm-started
+/// ([`ilc_planner::plan_from`]) from the plan of the earlier aircraft nearest in mass
+/// ([`ilc_planner::nearest_in_mass`]), the first from the schedule climb. A plan that fails
+/// or does not converge is an error naming the aircraft.
 pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<PlannedAircraft>> {
     let ReferenceSource::Plan(path) = &config.reference else {
         bail!("a stream plans its aircraft: expected `reference.plan`");
@@ -143,7 +144,8 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
     let (plan_config, problem) = crate::plan::load_problem(path)?;
     let settings = PlanSettings { intervals: plan_config.intervals, sqp: plan_config.sqp.clone() };
     let file = path.display();
-    let mut previous: Option<Plan> = None;
+    // Every plan so far, and its aircraft's `j`.
+    let (mut earlier, mut earlier_j): (Vec<Plan>, Vec<usize>) = (Vec::new(), Vec::new());
     let mut planned = Vec::with_capacity(stream.len());
     for aircraft in stream {
         let j = aircraft.j;
@@ -165,14 +167,14 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
             i.tas_m_s = speed::cas_to_tas(slowest_m_s, i.alt_m, dev);
         }
         let start = Instant::now();
-        // Warm from the previous aircraft's plan; where that fails to converge, cold from
-        // the schedule climb, as the first aircraft.
-        let warm = previous
-            .as_ref()
-            .map(|previous| ilc_planner::plan_from(problem.clone(), &settings, previous));
+        // Warm from the nearest earlier plan in mass; where that fails to converge, cold
+        // from the schedule climb, as the first aircraft.
+        let warm = ilc_planner::nearest_in_mass(&earlier, aircraft.mass_kg).map(|(k, from)| {
+            (earlier_j[k], ilc_planner::plan_from(problem.clone(), &settings, from))
+        });
         let (plan, warm_start) = match warm {
-            Some(Ok(plan)) if plan.converged => (Ok(plan), WarmStart::Converged),
-            Some(failed) => {
+            Some((from, Ok(plan))) if plan.converged => (Ok(plan), WarmStart::Converged { from }),
+            Some((_, failed)) => {
                 let why = match failed {
                     Ok(plan) => format!(
                         "did not converge after {} SQP iterations ({})",
@@ -209,7 +211,8 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
             plan_ms,
             warm_start,
         });
-        previous = Some(plan);
+        earlier.push(plan);
+        earlier_j.push(j);
     }
     Ok(planned)
 }
@@ -743,11 +746,16 @@ mod tests {
         for (m, want) in masses.iter().zip([65000.0, 77000.0, 65000.0]) {
             assert!((m - want).abs() < 1e-6, "{m}");
         }
-        // The heavier climb is longer and burns more; the third, warm from the second, is
-        // the first's optimum again.
+        // The heavier climb is longer and burns more. The second starts from the first's
+        // plan, the only one; the third from the first's too, the nearest in mass (not the
+        // second's, the previous), and so is the first's optimum again at once.
         assert!(planned[1].reference.inputs.len() > planned[0].reference.inputs.len());
         assert!(planned[1].plan_fuel_kg > planned[0].plan_fuel_kg + 100.0);
-        assert_eq!(planned[2].warm_start, WarmStart::Converged);
+        let first = planned[0].aircraft.j;
+        assert_eq!(planned[0].warm_start, WarmStart::First);
+        assert_eq!(planned[1].warm_start, WarmStart::Converged { from: first });
+        assert_eq!(planned[2].warm_start, WarmStart::Converged { from: first });
+        assert!(planned[2].plan_iterations <= 2, "{}", planned[2].plan_iterations);
         let relative = (planned[2].plan_fuel_kg / planned[0].plan_fuel_kg - 1.0).abs();
         assert!(relative < 1e-6, "{relative}");
     }
