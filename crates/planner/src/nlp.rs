@@ -218,7 +218,8 @@ impl<'a> Nlp<'a> {
     ///   interval: interpolated as they are;
     /// - its interpolation rows, and a point's path limits, carry the interval's length as
     ///   their quadrature weight: interpolated per metre and multiplied by the new length,
-    ///   nodes from nodes and midpoints from midpoints (Simpson weighs them 1 : 4);
+    ///   nodes from nodes and midpoints from midpoints (Simpson weighs an interval's ends
+    ///   and midpoint 1 : 4 : 1);
     /// - the input rates' are an integral of those along the path: interpolated as they
     ///   are;
     /// - the initial state, the final condition, the free segment's length and the
@@ -233,9 +234,9 @@ impl<'a> Nlp<'a> {
     ) -> Option<Vec<Vec<f64>>> {
         let (old_points, waypoints) = (old_s.len(), self.problem.waypoints.len());
         let old_intervals = old_points.checked_sub(1)? / 2;
-        let rates = self.elements.iter().any(|e| matches!(e, Element::InputRate { .. }));
+        let has_rates = self.elements.iter().any(|e| matches!(e, Element::InputRate { .. }));
         let count =
-            3 + old_intervals + old_points + waypoints + if rates { old_points - 1 } else { 0 };
+            3 + old_intervals + old_points + waypoints + if has_rates { old_points - 1 } else { 0 };
         if old.len() != count || old_points < 3 || old_points % 2 == 0 {
             return None;
         }
@@ -260,6 +261,27 @@ impl<'a> Nlp<'a> {
             let f = if s1 > s0 { ((x - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 0.0 };
             r0.iter().zip(r1).map(|(a, b)| (1.0 - f) * a / w0 + f * b / w1).collect()
         };
+        // The old rows of each kind at their sites: (position, weight, rows).
+        let per_metre: Vec<_> = defects
+            .iter()
+            .enumerate()
+            .map(|(k, rows)| (old_s[2 * k + 1], old_s[2 * k + 2] - old_s[2 * k], rows))
+            .collect();
+        let costates: Vec<_> = per_metre.iter().map(|&(x, _, rows)| (x, 1.0, rows)).collect();
+        let interior = |parity: usize| -> Vec<_> {
+            (1..old_points - 1)
+                .filter(|q| q % 2 == parity)
+                .map(|q| (old_s[q], weight(old_s, q), &path[q]))
+                .collect()
+        };
+        let (nodes, midpoints) = (interior(0), interior(1));
+        let end = |q: usize| [(old_s[q], weight(old_s, q), &path[q])];
+        let (first, last) = (end(0), end(old_points - 1));
+        let rates: Vec<_> = rate_rows
+            .iter()
+            .enumerate()
+            .map(|(q, rows)| ((old_s[q] + old_s[q + 1]) / 2.0, 1.0, rows))
+            .collect();
         let mut out = Vec::with_capacity(self.elements.len());
         for element in &self.elements {
             let rows = match *element {
@@ -269,44 +291,21 @@ impl<'a> Nlp<'a> {
                 Element::Waypoint { index } => waypoint_rows[index].clone(),
                 Element::Defect { interval } => {
                     let (p, h) = (2 * interval + 1, s[2 * interval + 2] - s[2 * interval]);
-                    let sites: Vec<_> = defects
-                        .iter()
-                        .enumerate()
-                        .map(|(k, rows)| (old_s[2 * k + 1], old_s[2 * k + 2] - old_s[2 * k], rows))
-                        .collect();
-                    let costates = between(
-                        &sites.iter().map(|&(x, _, r)| (x, 1.0, r)).collect::<Vec<_>>(),
-                        s[p],
-                    );
-                    let per_metre = between(&sites, s[p]);
-                    let mut rows = costates[..NS].to_vec();
-                    rows.extend(per_metre[NS..].iter().map(|v| v * h));
+                    let mut rows = between(&costates, s[p])[..NS].to_vec();
+                    rows.extend(between(&per_metre, s[p])[NS..].iter().map(|v| v * h));
                     rows
                 }
                 Element::Path { point } => {
-                    let last = s.len() - 1;
-                    let from = match point {
-                        0 => vec![(old_s[0], weight(old_s, 0), &path[0])],
-                        p if p == last => {
-                            let q = old_points - 1;
-                            vec![(old_s[q], weight(old_s, q), &path[q])]
-                        }
-                        p => (1..old_points - 1)
-                            .filter(|q| q % 2 == p % 2)
-                            .map(|q| (old_s[q], weight(old_s, q), &path[q]))
-                            .collect(),
+                    let from: &[_] = match point {
+                        0 => &first,
+                        p if p + 1 == s.len() => &last,
+                        p if p % 2 == 0 => &nodes,
+                        _ => &midpoints,
                     };
                     let w = weight(s, point);
-                    between(&from, s[point]).iter().map(|v| v * w).collect()
+                    between(from, s[point]).iter().map(|v| v * w).collect()
                 }
-                Element::InputRate { point } => {
-                    let sites: Vec<_> = rate_rows
-                        .iter()
-                        .enumerate()
-                        .map(|(q, rows)| ((old_s[q] + old_s[q + 1]) / 2.0, 1.0, rows))
-                        .collect();
-                    between(&sites, (s[point] + s[point + 1]) / 2.0)
-                }
+                Element::InputRate { point } => between(&rates, (s[point] + s[point + 1]) / 2.0),
             };
             if rows.len() != self.rows(element) {
                 return None;
