@@ -137,16 +137,26 @@ pub fn stream(root: &Path) -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let config = root.join("fixtures/campaigns/stream.toml");
     let out = target_dir(root).join("bench-stream");
+    // Built before the clock starts: `total_s` is the run's, not cargo's.
+    let built = Command::new(&cargo)
+        .args(["build", "--release", "--quiet", "--bin", "ilc"])
+        .current_dir(root)
+        .status()
+        .with_context(|| format!("could not start {cargo}"))?;
+    if !built.success() {
+        bail!("cargo build --release --bin ilc failed");
+    }
+    let ilc = target_dir(root).join("release").join(format!("ilc{}", std::env::consts::EXE_SUFFIX));
     let started = std::time::Instant::now();
-    let status = Command::new(&cargo)
-        .args(["run", "--release", "--quiet", "--bin", "ilc", "--", "campaign"])
+    let status = Command::new(&ilc)
+        .arg("campaign")
         .arg(&config)
         .arg("--out")
         .arg(&out)
         .args(["--force", "--seeds", "8", "--quiet"])
         .current_dir(root)
         .status()
-        .with_context(|| format!("could not start {cargo}"))?;
+        .with_context(|| format!("could not start {}", ilc.display()))?;
     if !status.success() {
         bail!("ilc campaign {} failed", config.display());
     }
