@@ -121,7 +121,11 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("stream_cold_plan", |b| {
         b.iter_custom(|n| {
-            mean_over_stream(n, |_, mass_kg| plan(aircraft_at(mass_kg), &settings).expect("plans"))
+            mean_over_stream(n, |_, mass_kg| {
+                let plan = plan(aircraft_at(mass_kg), &settings).expect("plans");
+                assert!(plan.converged, "{mass_kg} kg: {}", plan.message);
+                plan
+            })
         })
     });
     group.finish();

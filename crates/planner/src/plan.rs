@@ -329,7 +329,7 @@ pub fn plan_from(
 /// The masses of consecutive departures are independent, so the previous aircraft's plan is
 /// on average a third of their range away, and from there a warm start takes about as many
 /// SQP iterations as the schedule climb (measured on `stream.toml`'s twenty aircraft, 55-77 t:
-/// 9.2 from the previous plan and 7.6 cold, against 4.0 from the nearest).
+/// 7.4 from the previous plan and 7.6 cold, against 4.0 from the nearest).
 pub fn nearest_in_mass(plans: &[Plan], mass_kg: f64) -> Option<(usize, &Plan)> {
     let distance =
         |p: &Plan| p.points.first().map_or(f64::INFINITY, |p| (p.mass_kg - mass_kg).abs());
@@ -653,7 +653,10 @@ mod tests {
         };
         let defect = |e: &nlp::Element| matches!(e, nlp::Element::Defect { .. });
         let last = nlp.mesh.points() - 1;
-        let interior = move |e: &nlp::Element| matches!(e, nlp::Element::Path { point } if *point > 0 && *point < last);
+        let interior = move |e: &nlp::Element| match e {
+            nlp::Element::Path { point } => *point > 0 && *point < last,
+            _ => false,
+        };
         // The Simpson rows are the costates: measured 5e-4 of the largest apart at worst.
         let (_, _, worst) = sums(&defect, 0..NS);
         assert!(worst < 1e-3, "{worst}");
