@@ -185,12 +185,14 @@ fn convexify(h: &[Vec<f64>]) -> Vec<Vec<f64>> {
 
 /// The KKT residual below which the SQP tries the exact curvature ([`Curvature::Augmented`]),
 /// falling back to the projected one where its step is poor. The projected curvature
-/// converges only linearly (a factor of 2 to 10 an iteration on the PINAR1U plans), so every
-/// iteration it takes that Newton's would have is lost. Measured (`a320-pinar1u-margin.toml`,
-/// the twenty masses of `stream.toml`, planned from the schedule climb or warm from the
-/// nearest earlier plan): 1e-3 takes 9.5 and 5.3 iterations on average, 1e-2 7.6 and 4.0,
-/// 3e-2 7.0 and 3.6; 1e-2, the plans of every fixture converging with it, is the margin
-/// kept from there.
+/// converges only linearly (by factors of 2.5 to 15 an iteration in a traced warm plan of the
+/// stream), so every iteration it takes that Newton's would have is lost. Measured
+/// (`a320-pinar1u-margin.toml`, the twenty masses of `stream.toml`, planned from the schedule
+/// climb or warm from the nearest earlier plan): 1e-3 takes 9.5 and 5.3 iterations on
+/// average, 1e-2 7.6 and 4.0, 3e-2 7.0 and 3.6. At 3e-2 the planner's tests pass but one:
+/// the 77 t plan warm from 65 t then needs as many iterations as from the schedule climb (7
+/// and 7, against 7 and 8 at 1e-2). 1e-2 keeps that margin, and every fixture's plan
+/// converges at it.
 const EXACT_BELOW: f64 = 1e-2;
 
 /// How many past iterates the non-monotone line search remembers.
