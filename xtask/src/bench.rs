@@ -134,18 +134,10 @@ pub fn update(root: &Path, criterion_args: &[String]) -> Result<()> {
 /// and the time without the floors on this machine's threads. A single run, as the issue's
 /// 60 s target is one: criterion's sampling of a minute-long run would take an hour.
 pub fn stream(root: &Path) -> Result<()> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let config = root.join("fixtures/campaigns/stream.toml");
     let out = target_dir(root).join("bench-stream");
     // Built before the clock starts: `total_s` is the run's, not cargo's.
-    let built = Command::new(&cargo)
-        .args(["build", "--release", "--quiet", "--bin", "ilc"])
-        .current_dir(root)
-        .status()
-        .with_context(|| format!("could not start {cargo}"))?;
-    if !built.success() {
-        bail!("cargo build --release --bin ilc failed");
-    }
+    crate::cargo(&["build", "--release", "--quiet", "--bin", "ilc"], &[])?;
     let ilc = target_dir(root).join("release").join(format!("ilc{}", std::env::consts::EXE_SUFFIX));
     let started = std::time::Instant::now();
     let status = Command::new(&ilc)

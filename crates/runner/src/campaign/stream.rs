@@ -144,9 +144,9 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
     let (plan_config, problem) = crate::plan::load_problem(path)?;
     let settings = PlanSettings { intervals: plan_config.intervals, sqp: plan_config.sqp.clone() };
     let file = path.display();
-    // Every plan so far, and its aircraft's `j`.
-    let (mut earlier, mut earlier_j): (Vec<Plan>, Vec<usize>) = (Vec::new(), Vec::new());
-    let mut planned = Vec::with_capacity(stream.len());
+    // Every plan so far, in the order of `planned`.
+    let mut earlier: Vec<Plan> = Vec::with_capacity(stream.len());
+    let mut planned: Vec<PlannedAircraft> = Vec::with_capacity(stream.len());
     for aircraft in stream {
         let j = aircraft.j;
         let mut problem = problem.clone();
@@ -170,7 +170,7 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
         // Warm from the nearest earlier plan in mass; where that fails to converge, cold
         // from the schedule climb, as the first aircraft.
         let warm = ilc_planner::nearest_in_mass(&earlier, aircraft.mass_kg).map(|(k, from)| {
-            (earlier_j[k], ilc_planner::plan_from(problem.clone(), &settings, from))
+            (planned[k].aircraft.j, ilc_planner::plan_from(problem.clone(), &settings, from))
         });
         let (plan, warm_start) = match warm {
             Some((from, Ok(plan))) if plan.converged => (Ok(plan), WarmStart::Converged { from }),
@@ -212,7 +212,6 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
             warm_start,
         });
         earlier.push(plan);
-        earlier_j.push(j);
     }
     Ok(planned)
 }
