@@ -30,6 +30,13 @@ impl Aircraft {
         let globals = GlobalParameters::from_gpf(gpf, opf.engine_type)?;
         Ok(Self { opf, apf, globals, synonym: None })
     }
+
+    /// Whether `other` is the same performance model (its OPF, APF and global parameters),
+    /// whichever code resolved it: `A320` through a SYNONYM.NEW entry and the model file code
+    /// `J2M___` are one model.
+    pub fn same_model(&self, other: &Self) -> bool {
+        self.opf == other.opf && self.apf == other.apf && self.globals == other.globals
+    }
 }
 
 /// A BADA 3 model directory: `BADA.GPF`, optionally `SYNONYM.NEW`, and `*.OPF`/`*.APF` pairs.

@@ -130,7 +130,16 @@ fn bada_dir_resolves_a320_to_j2m_through_synonym_new() {
     // The file code works as well, and a type whose model file is not in the directory names
     // the SYNONYM.NEW line that points to it.
     let dir = BadaDir::open(DIR).expect("opens");
-    assert_eq!(dir.aircraft("J2M___").expect("by file code").opf, aircraft.opf);
+    let direct = dir.aircraft("J2M").expect("by file code, padded");
+    assert_eq!(direct.opf, aircraft.opf);
+    // One model, resolved two ways: the same model, not the same resolution.
+    assert!(direct.same_model(&aircraft) && aircraft.same_model(&direct));
+    assert_ne!(direct, aircraft);
+    let bundled = ilc_bada::bundled::open_a320().expect("the bundled A320");
+    assert!(!bundled.same_model(&aircraft));
+    let mut heavier = direct.clone();
+    heavier.opf.mass.m_max += 1.0;
+    assert!(!heavier.same_model(&direct));
     let err = dir.aircraft("A306").expect_err("J2H___ is not vendored");
     let message = err.to_string();
     assert!(message.contains("SYNONYM.NEW:18: A306 maps to model file J2H___"), "{message}");
