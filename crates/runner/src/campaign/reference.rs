@@ -16,6 +16,8 @@ pub fn of(config: &CampaignConfig) -> Result<Reference> {
         ReferenceSource::Plan(path) | ReferenceSource::Schedule(path) => path,
     };
     let (plan_config, mut problem) = crate::plan::load_problem(path)?;
+    let model = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
+    plans_for(path, &problem.model.aircraft, &model, "the campaign's aircraft.code")?;
     problem.model.params = config.learner_model.clone();
     if let (Some(_), Some(route)) = (&config.forecast, &config.route) {
         same_fixes(path, &problem, route)?;
@@ -26,6 +28,26 @@ pub fn of(config: &CampaignConfig) -> Result<Reference> {
         return Ok(reference);
     }
     Ok(crate::plan::solve(path, plan_config, problem)?.reference)
+}
+
+/// Checks that the planner configuration `path`, whose `[aircraft]` is `planned`, plans for
+/// `model`, the data set of `whose` (the learner's): the same performance model, whichever
+/// code resolved it.
+pub fn plans_for(
+    path: &Path,
+    planned: &ilc_bada::Aircraft,
+    model: &ilc_bada::Aircraft,
+    whose: &str,
+) -> Result<()> {
+    if planned.same_model(model) {
+        return Ok(());
+    }
+    bail!(
+        "{}: plans for {} (its [aircraft]), but {whose} is {}: expected a plan of that data set",
+        path.display(),
+        planned.opf.code,
+        model.opf.code
+    )
 }
 
 /// Checks that the waypoints of the planner configuration `path` lie where the campaign's
@@ -108,6 +130,39 @@ mod tests {
         check(&dir, &SMALL.replace(", [129.0, 0.06, 5757.0, 1015.0, 64998.0]", ""), "N + 1 states");
         check(&dir, &SMALL.replace('{', "["), "not a reference JSON");
         check(&dir, &SMALL.replace("2.0,", "1e999,"), "not a reference JSON");
+    }
+
+    #[test]
+    fn a_plan_of_another_data_set_than_the_campaigns_aircraft_is_an_error() {
+        let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+        let text = std::fs::read_to_string(fixtures.join("campaigns/default.toml"))
+            .expect("the default campaign")
+            .replace("\"../", &format!("\"{}/", fixtures.display()));
+        let reference = "file = \"".to_owned()
+            + &fixtures.display().to_string()
+            + "/references/a320-pinar1u-margin.json\"";
+        assert!(text.contains(&reference));
+        let dir = scratch("reference-aircraft");
+        let path = dir.join("campaign.toml");
+        let plan = |name: &str| {
+            let plan = fixtures.join("plans").join(name);
+            std::fs::write(
+                &path,
+                text.replace(&reference, &format!("plan = {:?}", plan.display().to_string())),
+            )
+            .expect("write");
+            of(&CampaignConfig::load(&path).expect("the campaign loads"))
+        };
+        // The A320's plan for the A320 plans; the DUMMY J2M's for the A320 is refused.
+        assert!(plan("a320-pinar1u.toml").is_ok());
+        let message = format!("{:#}", plan("j2m-pinar1u-margin.toml").expect_err("the J2M's"));
+        assert!(
+            message.contains(
+                "j2m-pinar1u-margin.toml: plans for J2M___ (its [aircraft]), but \
+                              the campaign's aircraft.code is A320__"
+            ),
+            "{message}"
+        );
     }
 
     proptest! {
