@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 24] = [
+pub const SCENARIOS: [&str; 25] = [
     "default",
     "l1",
     "linf",
@@ -39,6 +39,7 @@ pub const SCENARIOS: [&str; 24] = [
     "cold-heavy-reference",
     "stream",
     "stream-spread",
+    "stream-mixed",
 ];
 
 /// The band of every value: relative 1e-6 of its magnitude (at least 1). The campaigns are

@@ -310,6 +310,7 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "atmosphere_variance": bits(&t.atmosphere_variance.concat()),
             "factors": bits(&t.factors),
             "factors_covariance": bits(&t.factors_covariance),
+            "type_flights": t.type_flights,
         })),
     });
     output::write_new_file(&state_path(out, i), sealed(body)?.as_bytes(), true)
@@ -379,8 +380,17 @@ impl Reader<'_> {
             factors: self.floats(&v["factors"], "transfer.factors")?,
             factors_covariance: self
                 .floats(&v["factors_covariance"], "transfer.factors_covariance")?,
+            type_flights: v["type_flights"]
+                .as_array()
+                .ok_or_else(|| self.bad("transfer.type_flights"))?
+                .iter()
+                .map(|n| {
+                    usize::try_from(self.u64(n, "transfer.type_flights")?)
+                        .map_err(|_| self.bad("transfer.type_flights"))
+                })
+                .collect::<Result<Vec<usize>>>()?,
         };
-        if !state.fits() {
+        if !state.fits(state.type_flights.len()) {
             return Err(self.bad("transfer"));
         }
         Ok(state)
@@ -656,10 +666,11 @@ mod tests {
                 [-0.0, 1e-310, 2.0, 3.0, 4.0],
             ]),
             transfer: Some({
-                let mut t = TransferState::new(&Default::default());
-                t.flights = 2;
+                let mut t = TransferState::new(&Default::default(), 2);
+                t.flights = 3;
                 t.atmosphere[3] = [-12.5, 1.0 / 3.0, -8.25];
                 t.atmosphere_variance[3] = [9.0, 1e-300, 0.25];
+                t.type_flights = vec![2, 1];
                 t.factors[1] = -0.02;
                 t.factors_covariance[9] = 1.0 / 7.0;
                 t
@@ -701,7 +712,7 @@ mod tests {
                     t.factors.clone(),
                     t.factors_covariance.clone(),
                 ];
-                (t.flights, all.map(|v| bits(&v)))
+                (t.flights, t.type_flights.clone(), all.map(|v| bits(&v)))
             })
         };
         assert!(saved.transfer.as_ref().is_some_and(|t| t.atmosphere[0][0].is_nan()));

@@ -1,5 +1,6 @@
 //! A departure stream (`[stream]` in the campaign file): each flight is a new aircraft, with
-//! its own take-off mass, its own fuel-optimal plan for that mass and its own truth around the
+//! its own take-off mass, its own type (`stream.codes`: its data set, of `[aircraft]` or of a
+//! `[[stream.types]]`), its own fuel-optimal plan for that mass and its own truth around the
 //! fleet's, and the learners of `stream.learners` fly the same aircraft side by side on the
 //! same per-flight noise (common random numbers):
 //!
@@ -12,7 +13,7 @@
 //! noise and drift, and the per-aircraft means and bands compare like with like. Each
 //! aircraft is judged against its own achievable floor ([`Learner::flight_floor`]).
 
-use super::config::{CampaignConfig, ReferenceSource, StreamLearner, StreamMasses};
+use super::config::{CampaignConfig, ReferenceSource, StreamLearner, StreamMasses, StreamType};
 use super::run::transfer::{self, TransferState};
 use super::run::{AchievableFloor, FlightRecord, FlightSummary, Learner, Trajectory};
 use super::stats::{Band, MonteCarlo, Run};
@@ -46,6 +47,10 @@ const AIRCRAFT_SEED_SALT: u64 = 0x7374_7265_616d_6163;
 pub struct StreamAircraft {
     /// Its place in the stream, from 1 (its flight `j`).
     pub j: usize,
+    /// Its type, an index into `stream.types` (0: the campaign's `[aircraft]`).
+    pub aircraft_type: usize,
+    /// Its type's BADA code.
+    pub code: String,
     /// The load sheet's take-off mass, kg: the learner plans for it.
     pub mass_kg: f64,
     /// The true take-off mass, kg: the load sheet's plus the fleet's `truth.mass_offset_kg`
@@ -71,14 +76,21 @@ pub fn aircraft(config: &CampaignConfig) -> Option<Vec<StreamAircraft>> {
                 // Always the four draws, in this order, whichever are used.
                 let uniform: f64 = StandardUniform.sample(&mut rng);
                 let w: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+                let aircraft_type = stream.type_of[j - 1];
+                let own = &stream.types[aircraft_type];
                 let mass_kg = match &stream.masses {
+                    StreamMasses::Listed(masses) => masses[j - 1],
+                    // In the aircraft's type's range (loading gives each type one where the
+                    // masses are drawn; the campaign's type's is `stream.mass_kg`).
                     StreamMasses::Uniform { min_kg, max_kg } => {
+                        let [min_kg, max_kg] = own.mass_kg.unwrap_or([*min_kg, *max_kg]);
                         min_kg + uniform * (max_kg - min_kg)
                     }
-                    StreamMasses::Listed(masses) => masses[j - 1],
                 };
                 StreamAircraft {
                     j,
+                    aircraft_type,
+                    code: own.code.clone(),
                     mass_kg,
                     true_mass_kg: mass_kg
                         + truth.mass_offset_kg
@@ -133,24 +145,46 @@ impl WarmStart {
     }
 }
 
-/// Plans every aircraft of the stream in the learner's model, each warm-started
-/// ([`ilc_planner::plan_from`]) from the plan of the earlier aircraft nearest in mass
-/// ([`ilc_planner::nearest_in_mass`]), the first from the schedule climb. A plan that fails
-/// or does not converge is an error naming the aircraft.
-pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<PlannedAircraft>> {
+/// Plans every aircraft of the stream in the learner's model, its type's data set
+/// (`models`, per type of `stream.types`), each warm-started ([`ilc_planner::plan_from`])
+/// from the plan of the earlier aircraft of its type nearest in mass
+/// ([`ilc_planner::nearest_in_mass`]), the first of a type from the schedule climb. A plan
+/// that fails or does not converge is an error naming the aircraft, and so is a type's own
+/// planner configuration whose `[aircraft]` is another data set.
+pub fn plan(
+    config: &CampaignConfig,
+    stream: &[StreamAircraft],
+    models: &[ilc_bada::Aircraft],
+) -> Result<Vec<PlannedAircraft>> {
     let ReferenceSource::Plan(path) = &config.reference else {
         bail!("a stream plans its aircraft: expected `reference.plan`");
     };
-    let (plan_config, problem) = crate::plan::load_problem(path)?;
-    let settings = PlanSettings { intervals: plan_config.intervals, sqp: plan_config.sqp.clone() };
-    let file = path.display();
-    // Every plan so far, in the order of `planned`.
-    let mut earlier: Vec<Plan> = Vec::with_capacity(stream.len());
+    let types = config.stream.as_ref().map_or(&[][..], |s| &s.types[..]);
+    // Per type: its planner configuration's file, settings, step and problem, flown by the
+    // type's data set.
+    let mut problems = Vec::with_capacity(types.len());
+    for (t, (kind, model)) in types.iter().zip(models).enumerate() {
+        let own = if t == 0 { Some(path) } else { kind.plan.as_ref() };
+        let file = own.unwrap_or(path);
+        let (plan_config, mut problem) = crate::plan::load_problem(file)?;
+        if own.is_some() {
+            let whose = format!("the stream's type {:?}", kind.code);
+            super::reference::plans_for(file, &problem.model.aircraft, model, &whose)?;
+        }
+        problem.model.aircraft = model.clone();
+        problem.model.params = config.learner_model.clone();
+        let settings =
+            PlanSettings { intervals: plan_config.intervals, sqp: plan_config.sqp.clone() };
+        problems.push((file.display().to_string(), settings, plan_config.dt_s, problem));
+    }
+    // Every plan so far, per type, in the order of `planned`.
+    let mut earlier: Vec<Vec<Plan>> = vec![Vec::new(); types.len()];
     let mut planned: Vec<PlannedAircraft> = Vec::with_capacity(stream.len());
     for aircraft in stream {
         let j = aircraft.j;
+        let t = aircraft.aircraft_type;
+        let (file, settings, dt_s, problem) = &problems[t];
         let mut problem = problem.clone();
-        problem.model.params = config.learner_model.clone();
         let i = &mut problem.initial;
         i.mass_kg = aircraft.mass_kg;
         let dev = problem.model.params.isa_dev_at(i.along_track_m, i.alt_m);
@@ -169,9 +203,19 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
         let start = Instant::now();
         // Warm from the nearest earlier plan in mass; where that fails to converge, cold
         // from the schedule climb, as the first aircraft.
-        let warm = ilc_planner::nearest_in_mass(&earlier, aircraft.mass_kg).map(|(k, from)| {
-            (planned[k].aircraft.j, ilc_planner::plan_from(problem.clone(), &settings, from))
-        });
+        let warm = match ilc_planner::nearest_in_mass(&earlier[t], aircraft.mass_kg) {
+            Some((k, from)) => {
+                // The k-th plan of this type is its k-th aircraft's.
+                let from_j = planned
+                    .iter()
+                    .filter(|p| p.aircraft.aircraft_type == t)
+                    .nth(k)
+                    .map(|p| p.aircraft.j)
+                    .context("the warm start's aircraft")?;
+                Some((from_j, ilc_planner::plan_from(problem.clone(), settings, from)))
+            }
+            None => None,
+        };
         let (plan, warm_start) = match warm {
             Some((from, Ok(plan))) if plan.converged => (Ok(plan), WarmStart::Converged { from }),
             Some((_, failed)) => {
@@ -182,9 +226,9 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
                     ),
                     Err(e) => format!("{e:#}"),
                 };
-                (ilc_planner::plan(problem, &settings), WarmStart::Failed(why))
+                (ilc_planner::plan(problem, settings), WarmStart::Failed(why))
             }
-            None => (ilc_planner::plan(problem, &settings), WarmStart::First),
+            None => (ilc_planner::plan(problem, settings), WarmStart::First),
         };
         let plan = plan.with_context(|| {
             format!("{file}: the plan of aircraft {j} ({:.0} kg)", aircraft.mass_kg)
@@ -200,7 +244,7 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
             );
         }
         let (reference, _) = plan
-            .reference(plan_config.dt_s)
+            .reference(*dt_s)
             .with_context(|| format!("{file}: the reference of aircraft {j}"))?;
         planned.push(PlannedAircraft {
             aircraft: aircraft.clone(),
@@ -211,7 +255,7 @@ pub fn plan(config: &CampaignConfig, stream: &[StreamAircraft]) -> Result<Vec<Pl
             plan_ms,
             warm_start,
         });
-        earlier.push(plan);
+        earlier[t].push(plan);
     }
     Ok(planned)
 }
@@ -223,6 +267,34 @@ fn aircraft_config(config: &CampaignConfig, a: &StreamAircraft) -> CampaignConfi
     own.truth.drag_factor = a.drag_factor;
     own.truth.mass_offset_kg = a.true_mass_kg - a.mass_kg;
     own
+}
+
+/// Per type of the stream of `config` (the file `config_path`), the learner's data set and
+/// the truth's: the type's own, or for the campaign's type `[truth.aircraft]` where the file
+/// gives one (loading refuses it in a mixed stream).
+pub fn type_models(
+    config: &CampaignConfig,
+    config_path: &Path,
+) -> Result<(Vec<ilc_bada::Aircraft>, Vec<ilc_bada::Aircraft>)> {
+    let file = config_path.display();
+    let types = config.stream.as_ref().map_or(&[][..], |s| &s.types[..]);
+    let mut models = Vec::with_capacity(types.len());
+    let mut truths = Vec::with_capacity(types.len());
+    for (t, kind) in types.iter().enumerate() {
+        let key = if t == 0 { "aircraft".to_owned() } else { format!("stream.types[{}]", t - 1) };
+        let model = crate::perf::load_aircraft(kind.bada_dir.as_deref(), &kind.code)
+            .with_context(|| format!("{file}: {key}.code = {:?}", kind.code))?;
+        let truth = match (&config.truth_aircraft, t) {
+            (Some(choice), 0) => {
+                crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
+                    .with_context(|| format!("{file}: truth.aircraft.code = {:?}", choice.code))?
+            }
+            _ => model.clone(),
+        };
+        models.push(model);
+        truths.push(truth);
+    }
+    Ok((models, truths))
 }
 
 /// One campaign of the stream: every learner's flights, and each aircraft's achievable floor.
@@ -242,31 +314,26 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
     let out =
         options.out.clone().unwrap_or_else(|| PathBuf::from("target/campaigns").join(&config.name));
     let drawn = aircraft(&config).context("the stream's aircraft")?;
-    let model = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
-        .with_context(|| format!("{file}: aircraft.code = {:?}", config.aircraft_code))?;
-    let truth_aircraft = match &config.truth_aircraft {
-        Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
-            .with_context(|| format!("{file}: truth.aircraft.code = {:?}", choice.code))?,
-        None => model.clone(),
-    };
+    let (models, truths) = type_models(&config, config_path)?;
     // Every aircraft's masses within the limits before any is planned.
     for a in &drawn {
+        let truth_aircraft = &truths[a.aircraft_type];
         let (m_min, m_max) = (truth_aircraft.minimum_mass_kg(), truth_aircraft.maximum_mass_kg());
         let (planned, true_mass) = (a.mass_kg, a.true_mass_kg);
         if !(m_min..=m_max).contains(&true_mass) || !(m_min..=m_max).contains(&planned) {
             return Err(config.stream_mass_error(
                 a.j,
                 format!(
-                    "load sheet {planned:.1} kg, true {true_mass:.1} kg (truth.mass_offset_kg and \
-                     the load sheet's error): expected both within the mass limits [{m_min}, \
-                     {m_max}] kg of {}",
-                    truth_aircraft.opf.code
+                    "{}: load sheet {planned:.1} kg, true {true_mass:.1} kg \
+                     (truth.mass_offset_kg and the load sheet's error): expected both within \
+                     the mass limits [{m_min}, {m_max}] kg of {}",
+                    a.code, truth_aircraft.opf.code
                 ),
             ));
         }
     }
     let started = Instant::now();
-    let planned = plan(&config, &drawn)?;
+    let planned = plan(&config, &drawn, &models)?;
     let planning_s = started.elapsed().as_secs_f64();
     let waypoints: Vec<(String, f64)> = match &config.route {
         Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
@@ -281,7 +348,8 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         .map(|(p, own)| {
             let j = p.aircraft.j;
             own.validate_weather(&p.reference)?;
-            Learner::new(own, waypoints.clone(), &model, &truth_aircraft, p.reference.clone())
+            let t = p.aircraft.aircraft_type;
+            Learner::new(own, waypoints.clone(), &models[t], &truths[t], p.reference.clone())
                 .with_context(|| format!("the learner of aircraft {j}"))
         })
         .collect::<Result<Vec<Learner<'_>>>>()?;
@@ -295,8 +363,8 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         "{:?}{:?}{:?}{:?}{:?}",
         waypoints,
         config.truth.course,
-        model,
-        truth_aircraft,
+        models,
+        truths,
         planned
             .iter()
             .map(|p| (&p.aircraft, &p.reference.states, &p.reference.inputs))
@@ -348,7 +416,12 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                 for (learner, p) in learners.iter().zip(&planned).skip(records.len()) {
                     let j = p.aircraft.j;
                     let (trajectory, mut after) = match (kind, state) {
-                        (StreamLearner::Transfer, state) => learner.transfer_flight(seed, j, state),
+                        (StreamLearner::Transfer, state) => learner.transfer_flight(
+                            seed,
+                            j,
+                            state,
+                            (p.aircraft.aircraft_type, stream.types.len()),
+                        ),
                         (StreamLearner::None, _) | (_, None) => {
                             learner.stream_flight(seed, j, None)
                         }
@@ -415,7 +488,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
     let mut learners_json = serde_json::Map::new();
     let mut table = format!(
         "stream {}: {flights} aircraft, {seeds} campaign{}; e_w / achievable floor per \
-         aircraft (mean over campaigns)\n   j  mass t  floor    ",
+         aircraft (mean over campaigns)\n   j  type    mass t  floor    ",
         config.name,
         if seeds == 1 { "" } else { "s" }
     );
@@ -469,6 +542,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
             .map(|((record, p), ratio)| {
                 let mut value =
                     output::flight_json(&record.summary, f64::NAN, &first.floor, timings);
+                value["code"] = json!(p.aircraft.code);
                 value["mass_kg"] = json!(p.aircraft.mass_kg);
                 value["true_mass_kg"] = json!(p.aircraft.true_mass_kg);
                 value["e_w_over_achievable_floor_monte_carlo"] = json!(ratio);
@@ -496,8 +570,9 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
     for (k, p) in planned.iter().enumerate() {
         let _ = write!(
             table,
-            " {:>3}  {:>6.2}  {:>7.3}  ",
+            " {:>3}  {:<6}  {:>6.2}  {:>7.3}  ",
             p.aircraft.j,
+            p.aircraft.code,
             p.aircraft.mass_kg / 1e3,
             floors[k].mean
         );
@@ -512,6 +587,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
             let a = &p.aircraft;
             json!({
                 "j": a.j,
+                "code": a.code,
                 "mass_kg": a.mass_kg,
                 "true_mass_kg": a.true_mass_kg,
                 "thrust_factor": a.thrust_factor,
@@ -564,7 +640,8 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
         let last = planned.last().context("a stream has an aircraft")?;
         let drift = config.drift_of(campaign_seed(config.seed, 0), last.aircraft.j);
         let profiles = transfer_profiles(estimate, &config, &drift, &last.reference);
-        summary["learners"]["transfer"]["estimate"] = profiles_json(estimate, &profiles);
+        summary["learners"]["transfer"]["estimate"] =
+            profiles_json(estimate, &profiles, &stream.types);
         write(plots::TRANSFER_FIGURE, &plots::transferred_atmosphere(&profiles, last.aircraft.j)?)?;
     }
     write("summary.json", &serde_json::to_string_pretty(&summary)?)?;
@@ -621,7 +698,11 @@ fn transfer_profiles(
 }
 
 /// `summary.json`'s `learners.transfer.estimate`.
-fn profiles_json(estimate: &TransferState, profiles: &Profiles) -> serde_json::Value {
+fn profiles_json(
+    estimate: &TransferState,
+    profiles: &Profiles,
+    types: &[StreamType],
+) -> serde_json::Value {
     let column = |c: usize, truth: bool| -> Vec<f64> {
         profiles.iter().map(|(_, e, t)| if truth { t[c] } else { e[c] }).collect()
     };
@@ -635,9 +716,21 @@ fn profiles_json(estimate: &TransferState, profiles: &Profiles) -> serde_json::V
         "true_wind_east_m_s": column(1, true),
         "true_isa_dev_k": column(2, true),
         "mach_nodes": transfer::MACH_NODES,
-        "thrust_error": estimate.factors[..nodes],
-        "drag_error": estimate.factors[nodes..],
         "aircraft_learned_from": estimate.flights,
+        "fleets": types
+            .iter()
+            .zip(&estimate.type_flights)
+            .enumerate()
+            .map(|(t, (kind, flights))| {
+                let factors = estimate.factors_of(t);
+                json!({
+                    "code": kind.code,
+                    "thrust_error": factors[..nodes],
+                    "drag_error": factors[nodes..],
+                    "aircraft_learned_from": flights,
+                })
+            })
+            .collect::<Vec<_>>(),
     })
 }
 
@@ -731,7 +824,8 @@ mod tests {
     fn each_aircraft_plans_its_own_climb_from_a_gate_above_its_minimum_speed() {
         let dir = scratch("stream-plans");
         let config = config_of(&dir, &stream_text(3, "masses_kg = [65000.0, 77000.0, 65000.0]"));
-        let planned = plan(&config, &aircraft(&config).expect("a stream")).expect("plans");
+        let (models, _) = type_models(&config, &dir.join("stream.toml")).expect("the A320");
+        let planned = plan(&config, &aircraft(&config).expect("a stream"), &models).expect("plans");
         let aircraft = crate::perf::load_aircraft(None, "A320").expect("the bundled A320");
         // The planner file's 220 kt, above 1.3 V_stall at 65 t; at 77 t the minimum speed
         // (about 226 kt) plus the margin.
@@ -759,6 +853,92 @@ mod tests {
         assert!(relative < 1e-6, "{relative}");
     }
 
+    /// The stream fixture's `[stream]` masses as `masses`, with the DUMMY J2M as a second
+    /// type and `codes`; `plan` the J2M's `plan` key, if any.
+    fn mixed_text(masses: &str, codes: &str, plan: Option<&str>) -> String {
+        let flights = codes.matches(',').count() + 1;
+        let plan = plan.map_or(String::new(), |p| format!("plan = \"../plans/{p}\"\n"));
+        let keys = format!(
+            "masses_kg = {masses}\ncodes = {codes}\n\n[[stream.types]]\ncode = \"J2M\"\n\
+             bada_dir = \"../bada3/dummy\"\n{plan}"
+        );
+        let text = std::fs::read_to_string(fixtures().join("campaigns/stream.toml"))
+            .expect("the stream fixture")
+            .replacen("flights = 20", &format!("flights = {flights}"), 1)
+            .replacen("mass_kg = [55000.0, 77000.0]", &keys, 1);
+        text.replace("\"../", &format!("\"{}/", fixtures().display()))
+    }
+
+    #[test]
+    fn each_type_plans_with_its_own_data_set_and_warm_starts_from_its_own_plans() {
+        let dir = scratch("stream-types");
+        let text = mixed_text(
+            "[65000.0, 60000.0, 62000.0, 66000.0]",
+            "[\"A320\", \"J2M\", \"A320\", \"J2M\"]",
+            Some("j2m-pinar1u-margin.toml"),
+        );
+        let config = config_of(&dir, &text);
+        let drawn = aircraft(&config).expect("a stream");
+        let codes: Vec<&str> = drawn.iter().map(|a| a.code.as_str()).collect();
+        assert_eq!(codes, ["A320", "J2M", "A320", "J2M"]);
+        let (models, truths) = type_models(&config, &dir.join("stream.toml")).expect("loads");
+        assert_eq!(
+            (models[0].opf.code.as_str(), models[1].opf.code.as_str()),
+            ("A320__", "J2M___")
+        );
+        assert!(truths[1].same_model(&models[1]));
+        let planned = plan(&config, &drawn, &models).expect("plans");
+        // Each type's first plans from its schedule climb; the second A320 warm from the
+        // first A320 (not from the J2M between them, nearer in mass), the second J2M from
+        // the first J2M.
+        let starts: Vec<&WarmStart> = planned.iter().map(|p| &p.warm_start).collect();
+        assert_eq!(
+            starts,
+            [
+                &WarmStart::First,
+                &WarmStart::First,
+                &WarmStart::Converged { from: 1 },
+                &WarmStart::Converged { from: 2 }
+            ]
+        );
+        // The J2M's own plan (Mach 0.74 cruise) against the A320's alone on the stream's plan
+        // at 60 t: another climb.
+        let alone = mixed_text("[60000.0]", "[\"A320\"]", None);
+        let alone = config_of(&dir, &alone);
+        let a320 = plan(&alone, &aircraft(&alone).expect("a stream"), &models[..1]).expect("plans");
+        let (j2m, a320) = (&planned[1].reference, &a320[0].reference);
+        assert!((j2m.states[0][ilc_dynamics::vertical::M] - 60000.0).abs() < 1e-6);
+        assert_ne!(j2m.inputs.len(), a320.inputs.len());
+        let fuel = |r: &Reference| {
+            r.states[0][ilc_dynamics::vertical::M]
+                - r.states.last().expect("a state")[ilc_dynamics::vertical::M]
+        };
+        assert!((fuel(j2m) / fuel(a320) - 1.0).abs() > 0.02, "{} {}", fuel(j2m), fuel(a320));
+        // Without its own plan, the J2M flies the stream's plan file on its own data set.
+        let text = mixed_text("[65000.0, 60000.0]", "[\"A320\", \"J2M\"]", None);
+        let config = config_of(&dir, &text);
+        let on_stream_plan =
+            plan(&config, &aircraft(&config).expect("a stream"), &models).expect("plans");
+        assert_ne!(on_stream_plan[1].reference.inputs, planned[1].reference.inputs);
+        // A type's own plan of another data set is an error naming both.
+        let text = mixed_text(
+            "[65000.0, 60000.0]",
+            "[\"A320\", \"J2M\"]",
+            Some("a320-pinar1u-margin.toml"),
+        );
+        let config = config_of(&dir, &text);
+        let error = plan(&config, &aircraft(&config).expect("a stream"), &models)
+            .expect_err("the A320's plan for the J2M");
+        let message = format!("{error:#}");
+        assert!(
+            message.contains(
+                "a320-pinar1u-margin.toml: plans for A320__ (its [aircraft]), but the stream's \
+                 type \"J2M\" is J2M___: expected a plan of that data set"
+            ),
+            "{message}"
+        );
+    }
+
     #[test]
     fn a_mass_outside_the_aircrafts_limits_is_an_error_at_the_streams_masses() {
         let dir = scratch("stream-mass");
@@ -775,8 +955,10 @@ mod tests {
         };
         let error = format!("{:#}", super::super::campaign(&path, &options).expect_err("90 t"));
         let line = crate::testing::line_starting(&text, "masses_kg");
-        let head =
-            format!("{}:{line}: stream.mass_kg: aircraft 2: load sheet 90000.0 kg", path.display());
+        let head = format!(
+            "{}:{line}: stream.masses_kg: aircraft 2: A320: load sheet 90000.0 kg",
+            path.display()
+        );
         assert!(error.starts_with(&head), "{error}");
         assert!(error.contains("expected both within the mass limits"), "{error}");
         assert!(!dir.join("out").exists(), "nothing is written");
@@ -874,11 +1056,13 @@ mod tests {
         // push on the path alike, and only the masses' different drags tell them apart, so
         // each is known to about a third of the error (the flights' predictions below are
         // what the pair is for).
-        for thrust in transfer["estimate"]["thrust_error"].as_array().expect("thrust") {
+        let fleet = &estimate["fleets"][0];
+        assert_eq!((&fleet["code"], &fleet["aircraft_learned_from"]), (&json!("A320"), &json!(4)));
+        for thrust in fleet["thrust_error"].as_array().expect("thrust") {
             let thrust = thrust.as_f64().expect("a number");
             assert!((thrust + 0.03).abs() < 0.01, "{thrust}");
         }
-        let drag = estimate["drag_error"][0].as_f64().expect("drag");
+        let drag = fleet["drag_error"][0].as_f64().expect("drag");
         assert!(drag.abs() < 0.01, "{drag}");
         // The last aircraft, learned from three others, flies close to its own floor.
         let ratio = transfer["flights"][3]["e_w_over_achievable_floor"].as_f64().expect("ratio");

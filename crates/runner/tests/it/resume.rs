@@ -132,10 +132,34 @@ fn killed_and_resumed(name: &str, learning: &str) {
 #[test]
 fn a_killed_stream_resumes_to_the_outputs_of_an_uninterrupted_one() {
     // Each learner of each campaign checkpoints as a campaign; the plans (each warm from the
-    // one before) are planned again, to the same references.
+    // one of its type before it nearest in mass) are planned again, to the same references.
+    // Two types: the transfer learner's estimate holds a force error per type.
     let dir = scratch("resume-kill-stream");
-    let masses = [62000.0, 70000.0, 66000.0, 74000.0, 60000.0, 68000.0];
-    killed_and_resumed_file(&dir, &stream_file(&dir, &masses));
+    let masses = [62000.0, 60000.0, 66000.0, 74000.0, 56000.0, 68000.0];
+    let path = stream_file(&dir, &masses);
+    let dummy = crate::common::fixtures().join("bada3/dummy");
+    let plan = crate::common::fixtures().join("plans/j2m-pinar1u-margin.toml");
+    let types = format!(
+        "codes = [\"A320\", \"J2M\", \"A320\", \"A320\", \"J2M\", \"A320\"]\n\n\
+         [[stream.types]]\ncode = \"J2M\"\nbada_dir = {:?}\nplan = {:?}\n\n[stream.transfer]",
+        dummy.display().to_string(),
+        plan.display().to_string()
+    );
+    let text = std::fs::read_to_string(&path).expect("the stream").replacen(
+        "[stream.transfer]",
+        &types,
+        1,
+    );
+    std::fs::write(&path, text).expect("write the mixed stream");
+    killed_and_resumed_file(&dir, &path);
+    let summary = std::fs::read_to_string(dir.join("whole/summary.json")).expect("the summary");
+    let summary: serde_json::Value = serde_json::from_str(&summary).expect("JSON");
+    assert_eq!(summary["stream"]["aircraft"][4]["code"], "J2M");
+    let fleets = &summary["learners"]["transfer"]["estimate"]["fleets"];
+    assert_eq!(
+        (&fleets[1]["code"], &fleets[1]["aircraft_learned_from"]),
+        (&"J2M".into(), &2.into())
+    );
 }
 
 /// `fixtures/campaigns/stream.toml` with the aircraft of `masses` and two noise-floor flights.

@@ -5,7 +5,7 @@ use super::schema::*;
 use super::{
     AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
     FailurePolicy, FlightMode, InitialDeviation, Learning, Linearization, MeasuredInput,
-    ReferenceSource, StreamLearner, StreamMasses, StreamSettings, ThrustEffectiveness,
+    ReferenceSource, StreamLearner, StreamMasses, StreamSettings, StreamType, ThrustEffectiveness,
     TransferSettings, Truth, WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
@@ -1081,10 +1081,12 @@ impl Checker<'_> {
 
     /// `[stream]`, if the file has one: the masses (exactly one of `mass_kg = [min, max]`
     /// and `masses_kg`, one per flight), the spreads of the truth around the fleet's, the
-    /// load sheet's error and the learners. A stream plans each aircraft's reference, so
-    /// `[reference]` must be a `plan`; the learning options that keep state along one
-    /// aircraft's reference are not carried from one aircraft to the next yet, and are
-    /// refused with the key to change.
+    /// load sheet's error, the learners, and the types (`codes` and `[[stream.types]]`;
+    /// `aircraft` is the campaign's `(bada_dir, code)`, the first type). A stream plans each
+    /// aircraft's reference, so `[reference]` must be a `plan`; the learning options that
+    /// keep state along one aircraft's reference are not carried from one aircraft to the
+    /// next yet, and are refused with the key to change.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn stream(
         &self,
         raw: Field<RawStream>,
@@ -1093,34 +1095,15 @@ impl Checker<'_> {
         reference: &ReferenceSource,
         learning: &Learning,
         mode: &FlightMode,
+        aircraft: (&Option<PathBuf>, &str),
+        truth_aircraft: Option<&AircraftChoice>,
     ) -> Result<Option<StreamSettings>> {
         let Some(raw) = raw else { return Ok(None) };
         let span = raw.span();
-        let s = raw.into_inner();
-        let mass = |value: &Spanned<f64>, key: &str| -> Result<f64> {
-            let v = *value.get_ref();
-            if positive(v) {
-                Ok(v)
-            } else {
-                Err(self.fail(
-                    Some(value.span()),
-                    key,
-                    format!("{v}: expected a take-off mass in kg above 0"),
-                ))
-            }
-        };
+        let mut s = raw.into_inner();
         let (masses, masses_span) = match (&s.mass_kg, &s.masses_kg) {
             (Some(range), None) => {
-                let [min, max] = range.get_ref();
-                let (min_kg, max_kg) =
-                    (mass(min, "stream.mass_kg[0]")?, mass(max, "stream.mass_kg[1]")?);
-                if max_kg < min_kg {
-                    return Err(self.fail(
-                        Some(range.span()),
-                        "stream.mass_kg",
-                        format!("[{min_kg}, {max_kg}]: expected [min, max] with min <= max"),
-                    ));
-                }
+                let [min_kg, max_kg] = self.mass_range(range, "stream.mass_kg")?;
                 (StreamMasses::Uniform { min_kg, max_kg }, range.span())
             }
             (None, Some(listed)) => {
@@ -1138,7 +1121,7 @@ impl Checker<'_> {
                 let masses = values
                     .iter()
                     .enumerate()
-                    .map(|(i, v)| mass(v, &format!("stream.masses_kg[{i}]")))
+                    .map(|(i, v)| self.take_off_mass(v, &format!("stream.masses_kg[{i}]")))
                     .collect::<Result<Vec<f64>>>()?;
                 (StreamMasses::Listed(masses), listed.span())
             }
@@ -1257,7 +1240,16 @@ impl Checker<'_> {
                     .to_owned(),
             ));
         }
-        let transfer = self.transfer(s.transfer)?;
+        let transfer = self.transfer(s.transfer.take())?;
+        let masses_line = self.line(Some(masses_span));
+        let (types, type_of) = self.stream_types(
+            &mut s,
+            span,
+            flights,
+            (&masses, masses_line),
+            aircraft,
+            truth_aircraft,
+        )?;
         Ok(Some(StreamSettings {
             masses,
             thrust_factor_std,
@@ -1265,8 +1257,181 @@ impl Checker<'_> {
             load_sheet_error_kg,
             learners,
             transfer,
-            masses_line: self.line(Some(masses_span)),
+            types,
+            type_of,
+            masses_line,
         }))
+    }
+
+    /// A take-off mass, kg, above 0.
+    fn take_off_mass(&self, value: &Spanned<f64>, key: &str) -> Result<f64> {
+        let v = *value.get_ref();
+        if positive(v) {
+            return Ok(v);
+        }
+        Err(self.fail(
+            Some(value.span()),
+            key,
+            format!("{v}: expected a take-off mass in kg above 0"),
+        ))
+    }
+
+    /// A range of take-off masses `[min, max]`, kg, with `min <= max`, at `key`.
+    fn mass_range(&self, range: &Spanned<[Spanned<f64>; 2]>, key: &str) -> Result<[f64; 2]> {
+        let [min, max] = range.get_ref();
+        let min_kg = self.take_off_mass(min, &format!("{key}[0]"))?;
+        let max_kg = self.take_off_mass(max, &format!("{key}[1]"))?;
+        if max_kg < min_kg {
+            return Err(self.fail(
+                Some(range.span()),
+                key,
+                format!("[{min_kg}, {max_kg}]: expected [min, max] with min <= max"),
+            ));
+        }
+        Ok([min_kg, max_kg])
+    }
+
+    /// A stream's types and each flight's: the campaign's `aircraft` first, then every
+    /// `[[stream.types]]` (a code of its own, not the campaign's, each once; its BADA
+    /// directory, by default the campaign's; its own plan, if any; its mass range exactly
+    /// where the masses are drawn), and `codes`, one per flight, each a type's code. A mixed
+    /// stream's truth is each type's own data set, so `[truth.aircraft]` is refused.
+    fn stream_types(
+        &self,
+        s: &mut RawStream,
+        span: Range<usize>,
+        flights: usize,
+        (masses, masses_line): (&StreamMasses, usize),
+        (bada_dir, code): (&Option<PathBuf>, &str),
+        truth_aircraft: Option<&AircraftChoice>,
+    ) -> Result<(Vec<StreamType>, Vec<usize>)> {
+        let range = match masses {
+            StreamMasses::Uniform { min_kg, max_kg } => Some([*min_kg, *max_kg]),
+            StreamMasses::Listed(_) => None,
+        };
+        let own = StreamType {
+            code: code.to_owned(),
+            bada_dir: bada_dir.clone(),
+            plan: None,
+            mass_kg: range,
+            line: masses_line,
+        };
+        let mut types = vec![own];
+        let listed = s.types.take().map(Spanned::into_inner).unwrap_or_default();
+        for (i, raw) in listed.into_iter().enumerate() {
+            let table_span = raw.span();
+            let raw = raw.into_inner();
+            let key = |k: &str| format!("stream.types[{i}].{k}");
+            let (dir, name) = match (&raw.bada_dir, bada_dir) {
+                // The campaign's directory.
+                (None, Some(dir)) => (
+                    Some(dir.clone()),
+                    self.name(&raw.code, &key("code"), "an ICAO or file code, like \"J2M\"")?,
+                ),
+                _ => {
+                    let table = AircraftTable {
+                        bada_dir: raw.bada_dir.clone(),
+                        code: Some(raw.code.clone()),
+                    };
+                    let table = Some(Spanned::new(table_span.clone(), table));
+                    self.aircraft(table, &format!("stream.types[{i}]"))?
+                }
+            };
+            if types.iter().any(|t| t.code.eq_ignore_ascii_case(&name)) {
+                let first = if name.eq_ignore_ascii_case(code) {
+                    "the campaign's `aircraft.code`".to_owned()
+                } else {
+                    "an earlier type".to_owned()
+                };
+                return Err(self.fail(
+                    Some(raw.code.span()),
+                    &key("code"),
+                    format!("{name:?} is {first}: expected each type once"),
+                ));
+            }
+            let plan = match &raw.plan {
+                Some(p) => Some(self.path(p, &key("plan"), PathKind::File)?),
+                None => None,
+            };
+            let mass_kg = match (&raw.mass_kg, range) {
+                (Some(value), Some(_)) => Some(self.mass_range(value, &key("mass_kg"))?),
+                (None, Some(_)) => {
+                    return Err(self.fail(
+                        Some(table_span),
+                        &key("mass_kg"),
+                        format!(
+                            "missing: the stream draws each aircraft's mass in its type's range \
+                             (`stream.mass_kg` is {code}'s); expected `mass_kg = [min, max]` \
+                             for {name}"
+                        ),
+                    ));
+                }
+                (Some(value), None) => {
+                    return Err(self.fail(
+                        Some(value.span()),
+                        &key("mass_kg"),
+                        "`stream.masses_kg` lists every aircraft's mass: expected no type's \
+                         `mass_kg`"
+                            .to_owned(),
+                    ));
+                }
+                (None, None) => None,
+            };
+            let line = self.line(Some(raw.mass_kg.as_ref().map_or(table_span, |m| m.span())));
+            types.push(StreamType { code: name, bada_dir: dir, plan, mass_kg, line });
+        }
+        let Some(codes) = s.codes.take() else {
+            if types.len() > 1 {
+                return Err(self.fail(
+                    Some(span),
+                    "stream.codes",
+                    "missing: `[[stream.types]]` are flown where `stream.codes` names them, \
+                     one code per flight"
+                        .to_owned(),
+                ));
+            }
+            return Ok((types, vec![0; flights]));
+        };
+        let codes_span = codes.span();
+        let codes = codes.into_inner();
+        if codes.len() != flights {
+            return Err(self.fail(
+                Some(codes_span),
+                "stream.codes",
+                format!("{} codes: expected one per flight ({flights}, `flights`)", codes.len()),
+            ));
+        }
+        let known: Vec<&str> = types.iter().map(|t| t.code.as_str()).collect();
+        let type_of = codes
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let name = c.get_ref().trim();
+                types.iter().position(|t| t.code.eq_ignore_ascii_case(name)).ok_or_else(|| {
+                    self.fail(
+                        Some(c.span()),
+                        &format!("stream.codes[{i}]"),
+                        format!(
+                            "{name:?}: expected {} (`aircraft.code`, or a `[[stream.types]]`'s \
+                             code)",
+                            one_of(&known)
+                        ),
+                    )
+                })
+            })
+            .collect::<Result<Vec<usize>>>()?;
+        if let Some(truth) = truth_aircraft.filter(|_| type_of.iter().any(|&t| t != 0)) {
+            return Err(self.fail(
+                Some(codes_span),
+                "stream.codes",
+                format!(
+                    "a mixed stream's truth is each type's own data set: expected no \
+                     `[truth.aircraft]` ({:?}) with more than one type",
+                    truth.code
+                ),
+            ));
+        }
+        Ok((types, type_of))
     }
 
     /// `[stream.transfer]`: every std finite and positive, the drifts at least 0.
@@ -1310,6 +1475,13 @@ impl Checker<'_> {
                 "stream.transfer.aircraft_factor_std",
                 d.aircraft_factor_std,
                 "relative",
+            )?,
+            type_correlation: self.number(
+                &t.type_correlation,
+                "stream.transfer.type_correlation",
+                d.type_correlation,
+                |v| (0.0..=1.0).contains(&v),
+                "a correlation in [0, 1]",
             )?,
         })
     }

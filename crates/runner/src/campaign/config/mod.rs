@@ -303,9 +303,34 @@ pub struct StreamSettings {
     pub learners: Vec<StreamLearner>,
     /// The transfer learner's filters.
     pub transfer: TransferSettings,
+    /// The stream's aircraft types: the campaign's `[aircraft]` first, then the
+    /// `[[stream.types]]` in the file's order.
+    pub types: Vec<StreamType>,
+    /// Each flight's type, an index into `types` (`stream.codes`; without it, every flight
+    /// the campaign's `[aircraft]`).
+    pub type_of: Vec<usize>,
     /// The line of `stream.mass_kg` or `stream.masses_kg`, for the mass errors found after
     /// loading.
     pub(crate) masses_line: usize,
+}
+
+/// An aircraft type of a stream: its BADA data set, its plan and its masses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamType {
+    /// Its BADA code, as `stream.codes` names it.
+    pub code: String,
+    /// Its BADA 3 directory, or `None` for the bundled open A320.
+    pub bada_dir: Option<PathBuf>,
+    /// Its own planner configuration, whose `[aircraft]` must be this type's data set:
+    /// `reference.plan` for the campaign's type; `None`, the stream's `reference.plan` flown
+    /// by this type's data set (its `[aircraft]` replaced).
+    pub plan: Option<PathBuf>,
+    /// The range its load-sheet masses are drawn from, `[min, max]` kg (`stream.mass_kg`, or
+    /// the type's `mass_kg`); `None` where `stream.masses_kg` lists them.
+    pub mass_kg: Option<[f64; 2]>,
+    /// The line of its masses (its table's, the campaign's type's `stream.mass_kg`), for the
+    /// mass errors found after loading.
+    pub(crate) line: usize,
 }
 
 /// The filters of the transfer learner (`[stream.transfer]`): what it assumes of the
@@ -328,6 +353,11 @@ pub struct TransferSettings {
     /// aircraft's own error, and what its flight's noise leaves in its fit, out of the
     /// fleet's estimate.
     pub aircraft_factor_std: f64,
+    /// The prior correlation of two types' force errors, factor by factor, in a mixed stream:
+    /// the share of a type's error that the fleet's types have in common (its deterioration
+    /// in service, the effects every BADA model lacks), the rest its data set's own. 0: the
+    /// types learn their errors apart; a stream of one type does not depend on it.
+    pub type_correlation: f64,
 }
 
 impl Default for TransferSettings {
@@ -339,6 +369,7 @@ impl Default for TransferSettings {
             temperature_drift_k: 0.2,
             factor_std: 0.05,
             aircraft_factor_std: 0.003,
+            type_correlation: 0.5,
         }
     }
 }
@@ -528,8 +559,16 @@ impl CampaignConfig {
         };
         let hard_limits = checker.hard_limits(raw.hard_limits)?;
         let drift = checker.drift(raw.drift)?;
-        let stream =
-            checker.stream(raw.stream, flights, &raw.reference, &reference, &learning, &mode)?;
+        let stream = checker.stream(
+            raw.stream,
+            flights,
+            &raw.reference,
+            &reference,
+            &learning,
+            &mode,
+            (&bada_dir, &aircraft_code),
+            truth_aircraft.as_ref(),
+        )?;
         Ok(Self {
             name,
             seed: raw.seed,
@@ -662,9 +701,17 @@ impl CampaignConfig {
     /// The file's error for aircraft `j` of the stream, whose load-sheet mass `mass_kg` (or
     /// its true mass) is not one `aircraft` can be: at the line of the stream's masses.
     pub fn stream_mass_error(&self, j: usize, message: String) -> anyhow::Error {
-        let line = self.stream.as_ref().map_or(1, |s| s.masses_line);
-        FileError::new(&self.file, Some(line), "stream.mass_kg", format!("aircraft {j}: {message}"))
-            .into()
+        let (line, key) = match &self.stream {
+            Some(s) => match (&s.masses, s.type_of.get(j.wrapping_sub(1))) {
+                (StreamMasses::Uniform { .. }, Some(&t)) if t > 0 => {
+                    (s.types[t].line, format!("stream.types[{}].mass_kg", t - 1))
+                }
+                (StreamMasses::Uniform { .. }, _) => (s.masses_line, "stream.mass_kg".into()),
+                (StreamMasses::Listed(_), _) => (s.masses_line, "stream.masses_kg".into()),
+            },
+            None => (1, "stream".into()),
+        };
+        FileError::new(&self.file, Some(line), &key, format!("aircraft {j}: {message}")).into()
     }
 
     /// Checks that the true aircraft's initial mass, the planned initial mass

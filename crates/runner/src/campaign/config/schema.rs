@@ -41,6 +41,19 @@ pub(super) struct RawStream {
     pub(super) load_sheet_error_kg: Field<f64>,
     pub(super) learners: Field<Vec<Spanned<String>>>,
     pub(super) transfer: Field<RawTransfer>,
+    /// The BADA code of each flight's aircraft: `aircraft.code` or a `[[stream.types]]`'s.
+    pub(super) codes: Field<Vec<Spanned<String>>>,
+    pub(super) types: Field<Vec<Spanned<RawStreamType>>>,
+}
+
+/// `[[stream.types]]`: a type of a mixed stream other than the campaign's `[aircraft]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawStreamType {
+    pub(super) code: Spanned<String>,
+    pub(super) bada_dir: Field<String>,
+    pub(super) plan: Field<String>,
+    pub(super) mass_kg: Field<[Spanned<f64>; 2]>,
 }
 
 /// `[stream.transfer]`: the transfer learner's filters (standard deviations, SI but the
@@ -54,6 +67,7 @@ pub(super) struct RawTransfer {
     pub(super) temperature_drift_k: Field<f64>,
     pub(super) factor_std: Field<f64>,
     pub(super) aircraft_factor_std: Field<f64>,
+    pub(super) type_correlation: Field<f64>,
 }
 
 /// `[drift]`: the random walk of the repetitive truth over flights (ilc-sim's

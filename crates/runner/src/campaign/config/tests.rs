@@ -777,6 +777,154 @@ fn a_stream_loads_its_masses_spreads_and_learners() {
     assert_eq!(result.expect("the default campaign").stream, None);
 }
 
+/// A `[[stream.types]]` table of the DUMMY J2M with `keys`.
+fn j2m_type(keys: &str) -> String {
+    let dir = fixtures().join("bada3/dummy");
+    format!(
+        "\n[[stream.types]]\ncode = \"J2M\"\nbada_dir = {:?}\n{keys}",
+        dir.display().to_string()
+    )
+}
+
+#[test]
+fn a_mixed_stream_loads_its_types_and_each_flights() {
+    let dir = scratch("config-stream-types");
+    let plan = fixtures().join("plans/j2m-pinar1u-margin.toml");
+    let keys = format!("plan = {:?}\nmass_kg = [50000.0, 66000.0]", plan.display().to_string());
+    let text = stream_text(
+        3,
+        &format!(
+            "mass_kg = [55000.0, 77000.0]\ncodes = [\"A320\", \"j2m\", \"A320\"]\n{}",
+            j2m_type(&keys)
+        ),
+    );
+    let stream = load_bytes(&dir, text.as_bytes()).1.expect("loads").stream.expect("a stream");
+    assert_eq!(stream.type_of, [0, 1, 0]);
+    let codes: Vec<&str> = stream.types.iter().map(|t| t.code.as_str()).collect();
+    assert_eq!(codes, ["A320", "J2M"]);
+    let (own, j2m) = (&stream.types[0], &stream.types[1]);
+    assert_eq!((own.bada_dir.as_ref(), own.plan.as_ref()), (None, None));
+    assert_eq!(own.mass_kg, Some([55000.0, 77000.0]));
+    assert_eq!(j2m.bada_dir, Some(fixtures().join("bada3/dummy")));
+    assert_eq!((j2m.plan.as_ref(), j2m.mass_kg), (Some(&plan), Some([50000.0, 66000.0])));
+    // Listed masses are every aircraft's, whatever its type; a type's plan is optional.
+    let text = stream_text(
+        2,
+        &format!("masses_kg = [60000.0, 61000.0]\ncodes = [\"J2M\", \"A320\"]\n{}", j2m_type("")),
+    );
+    let stream = load_bytes(&dir, text.as_bytes()).1.expect("loads").stream.expect("a stream");
+    assert_eq!(stream.type_of, [1, 0]);
+    assert_eq!((stream.types[1].plan.as_ref(), stream.types[1].mass_kg), (None, None));
+    // Without codes, one type: the campaign's.
+    let text = stream_text(2, "mass_kg = [55000.0, 77000.0]");
+    let stream = load_bytes(&dir, text.as_bytes()).1.expect("loads").stream.expect("a stream");
+    assert_eq!((stream.types.len(), stream.type_of), (1, vec![0, 0]));
+}
+
+#[test]
+fn a_bad_mixed_stream_is_reported_at_its_key() {
+    let dir = scratch("config-stream-type-errors");
+    let range = "mass_kg = [55000.0, 77000.0]\n";
+    let cases = [
+        (
+            stream_text(2, &format!("{range}codes = [\"A320\"]")),
+            "codes => stream.codes: 1 codes: expected one per flight (2, `flights`)",
+        ),
+        (
+            stream_text(2, &format!("{range}codes = [\"A320\", \"B738\"]")),
+            "codes => stream.codes[1]: \"B738\": expected \"A320\" (`aircraft.code`, or a",
+        ),
+        (
+            stream_text(2, &format!("{range}{}", j2m_type("mass_kg = [50000.0, 66000.0]"))),
+            "[stream] => stream.codes: missing: `[[stream.types]]` are flown where",
+        ),
+        (
+            stream_text(2, &format!("{range}codes = [\"A320\", \"J2M\"]{}", j2m_type(""))),
+            "[[stream.types]] => stream.types[0].mass_kg: missing: the stream draws each \
+             aircraft's mass in its type's range ... for J2M",
+        ),
+        (
+            stream_text(
+                2,
+                &format!(
+                    "masses_kg = [60000.0, 61000.0]\ncodes = [\"A320\", \"J2M\"]{}",
+                    j2m_type("mass_kg = [50000.0, 66000.0]")
+                ),
+            ),
+            "mass_kg = [50000.0, 66000.0] => stream.types[0].mass_kg: `stream.masses_kg` lists \
+             every aircraft's mass",
+        ),
+        (
+            stream_text(
+                2,
+                &format!(
+                    "{range}codes = [\"A320\", \"J2M\"]{}",
+                    j2m_type("mass_kg = [66000.0, 50000.0]")
+                ),
+            ),
+            "mass_kg = [66000.0, 50000.0] => stream.types[0].mass_kg: [66000, 50000]: expected \
+             [min, max] with min <= max",
+        ),
+        (
+            stream_text(
+                2,
+                &format!(
+                    "{range}codes = [\"A320\", \"A320\"]\n\n[[stream.types]]\ncode = \"a320\"\n\
+                     mass_kg = [1.0, 2.0]"
+                ),
+            ),
+            "code = \"a320\" => stream.types[0].code: \"a320\" is the campaign's `aircraft.code`",
+        ),
+        (
+            stream_text(
+                2,
+                &format!(
+                    "{range}codes = [\"A320\", \"J2M\"]{}{}",
+                    j2m_type("mass_kg = [50000.0, 66000.0]"),
+                    j2m_type("mass_kg = [50000.0, 66000.0]").replace("\"J2M\"", "\"j2m\"")
+                ),
+            ),
+            "code = \"j2m\" => stream.types[1].code: \"j2m\" is an earlier type",
+        ),
+        (
+            stream_text(
+                2,
+                &format!("{range}codes = [\"A320\", \"J2M\"]\n\n[[stream.types]]\ncode = \"J2M\""),
+            ),
+            "code = \"J2M\" => stream.types[0].code: \"J2M\": the bundled open-a320 data set holds \
+             only the A320",
+        ),
+        (
+            stream_text(
+                2,
+                &format!(
+                    "{range}codes = [\"A320\", \"J2M\"]{}",
+                    j2m_type("plan = \"nowhere.toml\"")
+                ),
+            ),
+            "plan = \"nowhere.toml\" => stream.types[0].plan: nowhere.toml does not exist",
+        ),
+        (
+            stream_text(2, &format!("{range}codes = [\"A320\", \"J2M\"]{}", j2m_type("gate = 1"))),
+            "gate = 1 => stream.types[0].gate: unknown field `gate`, expected one of `code`",
+        ),
+        (
+            stream_text(
+                2,
+                &format!(
+                    "{range}codes = [\"A320\", \"J2M\"]{}",
+                    j2m_type("mass_kg = [50000.0, 66000.0]")
+                ),
+            )
+            .replacen("[noise]", "[truth.aircraft]\ncode = \"A320\"\n\n[noise]", 1),
+            "codes => stream.codes: a mixed stream's truth is each type's own data set",
+        ),
+    ];
+    for (text, expected) in cases {
+        check(&dir, &text, expected);
+    }
+}
+
 #[test]
 fn a_stream_without_learners_flies_every_learner_its_mode_allows() {
     let dir = scratch("config-stream-learners");

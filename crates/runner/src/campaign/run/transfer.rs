@@ -82,6 +82,13 @@ pub const MAX_ITERATIONS: usize = 10;
 /// which the update at a gate has converged: the model is not known to better than this.
 pub const TOLERANCE: f64 = 1e-3;
 
+/// The inverse of the symmetric positive definite `m`, `None` where its Cholesky
+/// factorisation fails.
+fn inverse(m: &Mat<f64>) -> Option<Mat<f64>> {
+    let llt = m.llt(Side::Lower).ok()?;
+    Some(llt.solve(Mat::<f64>::identity(m.nrows(), m.nrows())))
+}
+
 /// The number of altitude nodes.
 fn altitude_nodes() -> usize {
     (ALTITUDE_TOP_M / ALTITUDE_STEP_M).round() as usize + 1
@@ -102,7 +109,10 @@ fn hat(nodes: &[f64], value: f64) -> [(usize, f64); 2] {
     [(i, w), (i + 1, 1.0 - w)]
 }
 
-/// What the transfer learner has learned from the stream so far.
+/// What the transfer learner has learned from the stream so far: the atmosphere, which every
+/// aircraft shares, and each type's fleet force error, one joint estimate over the types of
+/// `stream.types` whose prior correlates the types' errors by
+/// `stream.transfer.type_correlation` (a type learns from the others' flights through it).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TransferState {
     /// The aircraft learned from.
@@ -112,37 +122,92 @@ pub struct TransferState {
     pub atmosphere: Vec<[f64; 3]>,
     /// Their variances.
     pub atmosphere_variance: Vec<[f64; 3]>,
-    /// The fleet's relative thrust errors per Mach node, then its drag errors.
+    /// Per type, its fleet's relative thrust errors per Mach node, then its drag errors
+    /// ([`FACTORS`] per type, the types in `stream.types`' order).
     pub factors: Vec<f64>,
-    /// Their covariance, row-major.
+    /// Their joint covariance, row-major.
     pub factors_covariance: Vec<f64>,
+    /// Per type, the aircraft of the type learned from.
+    pub type_flights: Vec<usize>,
 }
 
 impl TransferState {
-    /// Before the first flight: nothing of the atmosphere, the factors at the model's with
-    /// the prior's covariance.
-    pub fn new(settings: &TransferSettings) -> Self {
+    /// Before the first flight of a stream of `types` types: nothing of the atmosphere, every
+    /// type's factors at the model's, each with the prior's variance `factor_std^2` and
+    /// those of two types correlated by `type_correlation` (factor by factor).
+    pub fn new(settings: &TransferSettings, types: usize) -> Self {
         let nodes = altitude_nodes();
-        let mut covariance = vec![0.0; FACTORS * FACTORS];
-        for i in 0..FACTORS {
-            covariance[i * FACTORS + i] = settings.factor_std.powi(2);
-        }
+        let n = FACTORS * types;
+        let variance = settings.factor_std.powi(2);
+        let covariance = (0..n * n)
+            .map(|i| {
+                let (r, c) = (i / n, i % n);
+                match (r % FACTORS == c % FACTORS, r / FACTORS == c / FACTORS) {
+                    (false, _) => 0.0,
+                    (true, true) => variance,
+                    (true, false) => settings.type_correlation * variance,
+                }
+            })
+            .collect();
         Self {
             flights: 0,
             atmosphere: vec![[f64::NAN; 3]; nodes],
             atmosphere_variance: vec![[f64::NAN; 3]; nodes],
-            factors: vec![0.0; FACTORS],
+            factors: vec![0.0; n],
             factors_covariance: covariance,
+            type_flights: vec![0; types],
         }
     }
 
-    /// Whether the state has the shape this build's learner keeps.
-    pub fn fits(&self) -> bool {
-        let nodes = altitude_nodes();
+    /// Whether the state has the shape this build's learner keeps for `types` types.
+    pub fn fits(&self, types: usize) -> bool {
+        let (nodes, n) = (altitude_nodes(), FACTORS * types);
         self.atmosphere.len() == nodes
             && self.atmosphere_variance.len() == nodes
-            && self.factors.len() == FACTORS
-            && self.factors_covariance.len() == FACTORS * FACTORS
+            && self.type_flights.len() == types
+            && self.factors.len() == n
+            && self.factors_covariance.len() == n * n
+    }
+
+    /// The factors of type `t`.
+    pub fn factors_of(&self, t: usize) -> &[f64] {
+        &self.factors[t * FACTORS..(t + 1) * FACTORS]
+    }
+
+    /// One flight of type `t` into the joint estimate: its own fit `fitted` of its type's
+    /// factors about their estimate (`theta~ - theta^_t`, a column of [`FACTORS`]) and that
+    /// fit's covariance `own`. The flight measures its type's block (`H = [0 .. I .. 0]`):
+    /// `C = P_tt + own + sigma_a^2 I`, `K = P_:t C^-1`, every type's factors stepped by
+    /// `K fitted` through the prior's correlation, `P <- P - K P_t:`. Returns `false`, and
+    /// leaves the state, where `C` is not positive definite.
+    pub fn measure_type(
+        &mut self,
+        t: usize,
+        fitted: &Mat<f64>,
+        own: &Mat<f64>,
+        settings: &TransferSettings,
+    ) -> bool {
+        let n = self.factors.len();
+        let prior = Mat::from_fn(n, n, |r, c| self.factors_covariance[r * n + c]);
+        let block = t * FACTORS;
+        let spread = settings.aircraft_factor_std.powi(2);
+        let total = Mat::from_fn(FACTORS, FACTORS, |r, c| {
+            prior[(block + r, block + c)] + own[(r, c)] + if r == c { spread } else { 0.0 }
+        });
+        let Some(total_inverse) = inverse(&total) else { return false };
+        let cross = Mat::from_fn(n, FACTORS, |r, c| prior[(r, block + c)]);
+        let gain = &cross * total_inverse;
+        let step = &gain * fitted;
+        let posterior = &prior - &gain * cross.transpose();
+        for p in 0..n {
+            self.factors[p] += step[(p, 0)];
+            for q in 0..n {
+                // Symmetric, as the covariance is.
+                self.factors_covariance[p * n + q] = 0.5 * (posterior[(p, q)] + posterior[(q, p)]);
+            }
+        }
+        self.type_flights[t] += 1;
+        true
     }
 
     /// One departure's fitted atmosphere `fit` into the estimate: each node's time update
@@ -348,13 +413,13 @@ impl Learner<'_> {
         &self,
         flight: &Flight,
         own: (WindModel, AlongTrackTemperature),
-        state: &mut TransferState,
+        (state, t): (&mut TransferState, usize),
         settings: &TransferSettings,
     ) -> Result<bool> {
         let n = self.n;
         let sim = self.transferred(own.0, own.1)?;
         let basis = self.force_basis(&flight.measured[..n], &flight.applied_inputs);
-        let inputs = Self::with_force(&flight.applied_inputs, &basis, &state.factors);
+        let inputs = Self::with_force(&flight.applied_inputs, &basis, state.factors_of(t));
         let predicted = sim.fly(&flight.measured[0], &inputs, 0);
         if !is_complete(&predicted, n) {
             return Ok(false);
@@ -399,42 +464,22 @@ impl Learner<'_> {
         }
         // A flight whose fit the factorisation refuses (not positive definite in rounding)
         // teaches nothing; the stream goes on.
-        let inverse = |m: &Mat<f64>| -> Option<Mat<f64>> {
-            let llt = m.llt(Side::Lower).ok()?;
-            Some(llt.solve(Mat::<f64>::identity(m.nrows(), m.nrows())))
-        };
         let Some(joint) = inverse(&information) else { return Ok(false) };
         let fitted = &joint * &gradient;
         let own_covariance = Mat::from_fn(FACTORS, FACTORS, |r, c| joint[(r, c)]);
         let innovation = Mat::from_fn(FACTORS, 1, |r, _| fitted[(r, 0)]);
-        let prior =
-            Mat::from_fn(FACTORS, FACTORS, |r, c| state.factors_covariance[r * FACTORS + c]);
-        let spread = settings.aircraft_factor_std.powi(2);
-        let total = Mat::from_fn(FACTORS, FACTORS, |r, c| {
-            prior[(r, c)] + own_covariance[(r, c)] + if r == c { spread } else { 0.0 }
-        });
-        let Some(total_inverse) = inverse(&total) else { return Ok(false) };
-        let gain = &prior * total_inverse;
-        let step = &gain * &innovation;
-        let posterior = &prior - &gain * &prior;
-        for p in 0..FACTORS {
-            state.factors[p] += step[(p, 0)];
-            for q in 0..FACTORS {
-                // Symmetric, as the covariance is.
-                state.factors_covariance[p * FACTORS + q] =
-                    0.5 * (posterior[(p, q)] + posterior[(q, p)]);
-            }
-        }
-        Ok(true)
+        Ok(state.measure_type(t, &innovation, &own_covariance, settings))
     }
 
-    /// The update at the gate of this aircraft from the stream's `transfer` estimate, with
-    /// its initial deviation `x0` (see the module's documentation); the first aircraft flies
-    /// its plan.
+    /// The update at the gate of this aircraft, of type `t`, from the stream's `transfer`
+    /// estimate (the atmosphere, and its type's force error), with its initial deviation `x0`
+    /// (see the module's documentation); the first aircraft flies its plan. The first
+    /// aircraft of a type learns from the atmosphere the others reported, and from their
+    /// force errors as far as the prior correlates the types'.
     fn transfer_at_gate(
         &self,
         x0: &Col<f64>,
-        transfer: &TransferState,
+        (transfer, t): (&TransferState, usize),
         campaign: &mut Campaign,
     ) -> Result<AtGate> {
         let start = Instant::now();
@@ -458,7 +503,7 @@ impl Learner<'_> {
         let basis = self.force_basis(&reference.states[..n], &reference.inputs);
         let force = Col::<f64>::from_fn(n * NU, |r| {
             if r % NU == THRUST {
-                basis[r / NU].iter().zip(&transfer.factors).map(|(b, t)| b * t).sum()
+                basis[r / NU].iter().zip(transfer.factors_of(t)).map(|(b, f)| b * f).sum()
             } else {
                 0.0
             }
@@ -522,26 +567,31 @@ impl Learner<'_> {
     /// One flight `j` of a stream with the transfer learner, on the noise of the campaign seed
     /// `seed`: from `state`, the state after the stream's previous aircraft (its records,
     /// the transfer's estimate and the flights' prediction errors of the speeds, carried by
-    /// time sample), or from nothing. Returns the flight's trajectory and the state after it.
+    /// time sample), or from nothing. The aircraft is of type `fleet` of the stream's `types`.
+    /// Returns the flight's trajectory and the state after it.
     pub(in crate::campaign) fn transfer_flight(
         &self,
         seed: u64,
         j: usize,
         state: Option<CampaignState>,
+        (fleet, types): (usize, usize),
     ) -> Result<(Trajectory, CampaignState)> {
         let settings = self.transfer_settings();
         let n = self.n;
         let mut campaign = self.start(None)?;
         let mut transfer = match state {
-            None => TransferState::new(&settings),
+            None => TransferState::new(&settings, types),
             Some(state) => {
                 let Some(transfer) = state.transfer else {
                     bail!(
                         "the state before aircraft {j} has no transfer estimate (a damaged checkpoint?)"
                     )
                 };
-                if !transfer.fits() {
-                    bail!("the transfer estimate before aircraft {j} is not this learner's shape");
+                if !transfer.fits(types) {
+                    bail!(
+                        "the transfer estimate before aircraft {j} is not this learner's shape \
+                         for the stream's {types} types"
+                    );
                 }
                 campaign.records = state.records;
                 let mut sums = state.speed_errors.sums;
@@ -553,13 +603,16 @@ impl Learner<'_> {
         };
         let drift = self.config.drift_of(seed, j);
         let x0 = self.initial_deviation(flight_seed(seed, j));
-        let at_gate = self.transfer_at_gate(&x0, &transfer, &mut campaign)?;
+        if fleet >= types {
+            bail!("aircraft {j} is of type {fleet} of a stream of {types} types");
+        }
+        let at_gate = self.transfer_at_gate(&x0, (&transfer, fleet), &mut campaign)?;
         let flight = self.fly(&self.truth, &campaign.decision, flight_seed(seed, j), &drift);
         if is_complete(&flight, n) {
             let fit =
                 flight_atmosphere(&flight).with_context(|| format!("aircraft {j}'s atmosphere"))?;
             if let Some(own) = fields_of(&fit)? {
-                self.learn_factors(&flight, own, &mut transfer, &settings)
+                self.learn_factors(&flight, own, (&mut transfer, fleet), &settings)
                     .with_context(|| format!("the fleet's factors after aircraft {j}"))?;
             }
             transfer.learn_atmosphere(&fit, &settings);
@@ -570,5 +623,86 @@ impl Learner<'_> {
         let mut after = Self::state_of(&mut campaign);
         after.transfer = Some(transfer);
         Ok((trajectory, after))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric positive definite `FACTORS` square of magnitude `scale`, from `seed`.
+    fn spd(seed: f64, scale: f64) -> Mat<f64> {
+        let a = Mat::from_fn(FACTORS, FACTORS, |r, c| ((r * 7 + c * 3) as f64 + seed).sin());
+        let mut m = &a * a.transpose();
+        for i in 0..FACTORS {
+            m[(i, i)] += 0.5;
+        }
+        Mat::from_fn(FACTORS, FACTORS, |r, c| scale * m[(r, c)])
+    }
+
+    #[test]
+    fn the_types_joint_filter_is_the_batch_least_squares_of_its_measurements() {
+        let settings = TransferSettings::default();
+        let types = 2;
+        let n = FACTORS * types;
+        let mut state = TransferState::new(&settings, types);
+        // Two flights, of type 0 then type 1: their fits (absolute) and covariances.
+        let z = [
+            Mat::from_fn(FACTORS, 1, |r, _| -0.02 + 0.003 * r as f64),
+            Mat::from_fn(FACTORS, 1, |r, _| 0.01 - 0.004 * r as f64),
+        ];
+        let own = [spd(0.3, 1e-5), spd(1.7, 4e-5)];
+        let prior = Mat::from_fn(n, n, |r, c| state.factors_covariance[r * n + c]);
+        // The first flight's step of the other type is the correlation's share of its own.
+        let fitted = z[0].clone();
+        assert!(state.measure_type(0, &fitted, &own[0], &settings));
+        for p in 0..FACTORS {
+            let (own_step, other) = (state.factors[p], state.factors[FACTORS + p]);
+            assert!((other - settings.type_correlation * own_step).abs() < 1e-15, "{p}");
+        }
+        let fitted = Mat::from_fn(FACTORS, 1, |r, _| z[1][(r, 0)] - state.factors_of(1)[r]);
+        assert!(state.measure_type(1, &fitted, &own[1], &settings));
+        assert_eq!(state.type_flights, [1, 1]);
+        // The batch solution: `(P0^-1 + sum H^T R^-1 H)^-1 sum H^T R^-1 z`, `R` a fit's
+        // covariance plus the aircraft's own spread.
+        let spread = settings.aircraft_factor_std.powi(2);
+        let mut information = inverse(&prior).expect("the prior");
+        let mut rhs = Mat::<f64>::zeros(n, 1);
+        for (t, (z, own)) in z.iter().zip(&own).enumerate() {
+            let r = Mat::from_fn(FACTORS, FACTORS, |a, b| {
+                own[(a, b)] + if a == b { spread } else { 0.0 }
+            });
+            let r_inverse = inverse(&r).expect("R");
+            let weighted = &r_inverse * z;
+            for a in 0..FACTORS {
+                rhs[(t * FACTORS + a, 0)] += weighted[(a, 0)];
+                for b in 0..FACTORS {
+                    information[(t * FACTORS + a, t * FACTORS + b)] += r_inverse[(a, b)];
+                }
+            }
+        }
+        let covariance = inverse(&information).expect("the posterior");
+        let mean = &covariance * &rhs;
+        for p in 0..n {
+            let want = mean[(p, 0)];
+            assert!((state.factors[p] - want).abs() < 1e-9 * want.abs().max(1e-3), "{p}");
+            for q in 0..n {
+                let (got, want) = (state.factors_covariance[p * n + q], covariance[(p, q)]);
+                assert!((got - want).abs() < 1e-9 * covariance[(p, p)], "{p} {q}: {got} {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn one_type_does_not_depend_on_the_types_correlation() {
+        let fitted = Mat::from_fn(FACTORS, 1, |r, _| 0.01 * (r as f64 - 1.5));
+        let own = spd(0.9, 2e-5);
+        let after = |rho: f64| {
+            let settings = TransferSettings { type_correlation: rho, ..Default::default() };
+            let mut state = TransferState::new(&settings, 1);
+            assert!(state.measure_type(0, &fitted, &own, &settings));
+            (state.factors, state.factors_covariance)
+        };
+        assert_eq!(after(0.0), after(0.9));
     }
 }
