@@ -14,7 +14,6 @@
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use ilc_atmosphere::speed;
 use ilc_atmosphere::units::KT_M_S;
-use ilc_bada::Configuration;
 use ilc_planner::procedure::Procedure;
 use ilc_planner::{ClimbProblem, Plan, PlanConfig, PlanSettings, nearest_in_mass, plan, plan_from};
 use std::hint::black_box;
@@ -94,13 +93,8 @@ fn bench(c: &mut Criterion) {
         include_str!("../../../fixtures/plans/a320-pinar1u-margin.toml"),
     );
     let aircraft_at = |mass_kg: f64| -> ClimbProblem {
-        let mut problem = config.problem(aircraft.clone(), Some(&procedure));
-        let i = &mut problem.initial;
-        i.mass_kg = mass_kg;
-        let v_min = aircraft.minimum_speed_cas(Configuration::Cruise, mass_kg, i.alt_m, 0.0);
-        let gate = speed::tas_to_cas(i.tas_m_s, i.alt_m, 0.0).max(v_min + GATE_MARGIN_KT * KT_M_S);
-        i.tas_m_s = speed::cas_to_tas(gate, i.alt_m, 0.0);
-        problem
+        let problem = config.problem(aircraft.clone(), Some(&procedure));
+        problem.at_mass(mass_kg, GATE_MARGIN_KT * KT_M_S).0
     };
     let warm = |earlier: &[Plan], mass_kg: f64| {
         let (_, from) = nearest_in_mass(earlier, mass_kg).expect("an earlier plan");

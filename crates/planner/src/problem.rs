@@ -58,6 +58,24 @@ pub struct ClimbProblem {
 }
 
 impl ClimbProblem {
+    /// The problem for take-off mass `mass_kg`, its gate raised to `margin_m_s` above the
+    /// aircraft's minimum clean speed `C_v_min V_stall` at that mass (in the model's air at
+    /// the gate) where the gate's calibrated airspeed is slower: the problem of one aircraft
+    /// of a departure stream. Returns it with the gate's CAS, m/s.
+    pub fn at_mass(mut self, mass_kg: f64, margin_m_s: f64) -> (Self, f64) {
+        let i = &mut self.initial;
+        i.mass_kg = mass_kg;
+        let dev = self.model.params.isa_dev_at(i.along_track_m, i.alt_m);
+        let v_min =
+            self.model.aircraft.minimum_speed_cas(Configuration::Cruise, mass_kg, i.alt_m, dev);
+        let planned_cas_m_s = speed::tas_to_cas(i.tas_m_s, i.alt_m, dev);
+        let slowest_m_s = v_min + margin_m_s;
+        if planned_cas_m_s < slowest_m_s {
+            i.tas_m_s = speed::cas_to_tas(slowest_m_s, i.alt_m, dev);
+        }
+        (self, planned_cas_m_s.max(slowest_m_s))
+    }
+
     /// Checks the problem's numbers and orders the waypoints; waypoints at or before the
     /// start are dropped (the climb begins past them) and returned.
     pub fn validated(mut self) -> Result<(Self, Vec<Waypoint>), PlannerError> {

@@ -19,9 +19,7 @@ use super::run::{AchievableFloor, FlightRecord, FlightSummary, Learner, Trajecto
 use super::stats::{Band, MonteCarlo, Run};
 use super::{Options, campaign_seed, checkpoint, outdir, output, plots, progress_bar};
 use anyhow::{Context, Result, bail};
-use ilc_atmosphere::speed;
 use ilc_atmosphere::units::KT_M_S;
-use ilc_bada::Configuration;
 use ilc_planner::{Plan, PlanSettings, Reference};
 use ilc_sim::splitmix64;
 use rand_distr::{Distribution, StandardNormal, StandardUniform};
@@ -184,22 +182,8 @@ pub fn plan(
         let j = aircraft.j;
         let t = aircraft.aircraft_type;
         let (file, settings, dt_s, problem) = &problems[t];
-        let mut problem = problem.clone();
-        let i = &mut problem.initial;
-        i.mass_kg = aircraft.mass_kg;
-        let dev = problem.model.params.isa_dev_at(i.along_track_m, i.alt_m);
-        let v_min = problem.model.aircraft.minimum_speed_cas(
-            Configuration::Cruise,
-            i.mass_kg,
-            i.alt_m,
-            dev,
-        );
-        let planned_cas_m_s = speed::tas_to_cas(i.tas_m_s, i.alt_m, dev);
-        let slowest_m_s = v_min + GATE_SPEED_MARGIN_KT * KT_M_S;
-        let gate_cas_m_s = planned_cas_m_s.max(slowest_m_s);
-        if planned_cas_m_s < slowest_m_s {
-            i.tas_m_s = speed::cas_to_tas(slowest_m_s, i.alt_m, dev);
-        }
+        let (problem, gate_cas_m_s) =
+            problem.clone().at_mass(aircraft.mass_kg, GATE_SPEED_MARGIN_KT * KT_M_S);
         let start = Instant::now();
         // Warm from the nearest earlier plan in mass; where that fails to converge, cold
         // from the schedule climb, as the first aircraft.
@@ -760,6 +744,7 @@ fn write_trajectory(
 mod tests {
     use super::*;
     use crate::testing::scratch;
+    use ilc_bada::Configuration;
 
     fn fixtures() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
