@@ -69,6 +69,7 @@ impl Setup {
                 })?,
             None => aircraft.clone(),
         };
+        reference::check_aircraft(&config, &aircraft)?;
         config.validate_mass(&truth_aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
         config.validate_weather(&reference)?;
         Ok(Self { config, aircraft, truth_aircraft, reference, waypoints })

@@ -16,8 +16,6 @@ pub fn of(config: &CampaignConfig) -> Result<Reference> {
         ReferenceSource::Plan(path) | ReferenceSource::Schedule(path) => path,
     };
     let (plan_config, mut problem) = crate::plan::load_problem(path)?;
-    let model = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)?;
-    plans_for(path, &problem.model.aircraft, &model, "the campaign's aircraft.code")?;
     problem.model.params = config.learner_model.clone();
     if let (Some(_), Some(route)) = (&config.forecast, &config.route) {
         same_fixes(path, &problem, route)?;
@@ -42,12 +40,34 @@ pub fn plans_for(
     if planned.same_model(model) {
         return Ok(());
     }
+    let differ: Vec<&str> = [
+        (planned.opf != model.opf, "OPF"),
+        (planned.apf != model.apf, "APF"),
+        (planned.globals != model.globals, "global parameters"),
+    ]
+    .into_iter()
+    .filter_map(|(differs, what)| differs.then_some(what))
+    .collect();
     bail!(
-        "{}: plans for {} (its [aircraft]), but {whose} is {}: expected a plan of that data set",
+        "{}: plans for {} (its [aircraft]), but {whose} is {} (their {} differ): expected a plan \
+         of that data set (the same [aircraft] code and bada_dir)",
         path.display(),
         planned.opf.code,
-        model.opf.code
+        model.opf.code,
+        differ.join(", ")
     )
+}
+
+/// Checks that the campaign `config`'s `reference.plan` or `reference.schedule` plans for
+/// `model`, its `aircraft.code`'s data set (a reference file carries no aircraft).
+pub fn check_aircraft(config: &CampaignConfig, model: &ilc_bada::Aircraft) -> Result<()> {
+    match &config.reference {
+        ReferenceSource::File(_) => Ok(()),
+        ReferenceSource::Plan(path) | ReferenceSource::Schedule(path) => {
+            let (_, problem) = crate::plan::load_problem(path)?;
+            plans_for(path, &problem.model.aircraft, model, "the campaign's aircraft.code")
+        }
+    }
 }
 
 /// Checks that the waypoints of the planner configuration `path` lie where the campaign's
@@ -144,22 +164,20 @@ mod tests {
         assert!(text.contains(&reference));
         let dir = scratch("reference-aircraft");
         let path = dir.join("campaign.toml");
+        let a320 = crate::perf::load_aircraft(None, "A320").expect("the bundled A320");
         let plan = |name: &str| {
-            let plan = fixtures.join("plans").join(name);
-            std::fs::write(
-                &path,
-                text.replace(&reference, &format!("plan = {:?}", plan.display().to_string())),
-            )
-            .expect("write");
-            of(&CampaignConfig::load(&path).expect("the campaign loads"))
+            let plan =
+                format!("plan = {:?}", fixtures.join("plans").join(name).display().to_string());
+            std::fs::write(&path, text.replace(&reference, &plan)).expect("write");
+            check_aircraft(&CampaignConfig::load(&path).expect("the campaign loads"), &a320)
         };
-        // The A320's plan for the A320 plans; the DUMMY J2M's for the A320 is refused.
+        // The A320's plan for the A320 is accepted; the DUMMY J2M's for the A320 is refused.
         assert!(plan("a320-pinar1u.toml").is_ok());
         let message = format!("{:#}", plan("j2m-pinar1u-margin.toml").expect_err("the J2M's"));
         assert!(
             message.contains(
-                "j2m-pinar1u-margin.toml: plans for J2M___ (its [aircraft]), but \
-                              the campaign's aircraft.code is A320__"
+                "j2m-pinar1u-margin.toml: plans for J2M___ (its [aircraft]), but the campaign's \
+                 aircraft.code is A320__ (their OPF, APF differ)"
             ),
             "{message}"
         );

@@ -158,16 +158,33 @@ pub fn plan(
         bail!("a stream plans its aircraft: expected `reference.plan`");
     };
     let types = config.stream.as_ref().map_or(&[][..], |s| &s.types[..]);
+    if models.len() != types.len() {
+        bail!("{} data sets for the stream's {} types", models.len(), types.len());
+    }
     // Per type: its planner configuration's file, settings, step and problem, flown by the
     // type's data set.
     let mut problems = Vec::with_capacity(types.len());
+    let mut stream_dt_s = None;
     for (t, (kind, model)) in types.iter().zip(models).enumerate() {
         let own = if t == 0 { Some(path) } else { kind.plan.as_ref() };
         let file = own.unwrap_or(path);
         let (plan_config, mut problem) = crate::plan::load_problem(file)?;
         if own.is_some() {
-            let whose = format!("the stream's type {:?}", kind.code);
+            let whose = match t {
+                0 => "the campaign's aircraft.code".to_owned(),
+                t => format!("stream.types[{}]'s code {:?}", t - 1, kind.code),
+            };
             super::reference::plans_for(file, &problem.model.aircraft, model, &whose)?;
+        }
+        // The learners carry their state by time sample from one aircraft to the next.
+        let dt_s = *stream_dt_s.get_or_insert(plan_config.dt_s);
+        if plan_config.dt_s != dt_s {
+            bail!(
+                "{}: reference.dt_s = {} s, the reference plan's {dt_s} s: expected every type's \
+                 plan on the stream's step (the learners carry their state by time sample)",
+                file.display(),
+                plan_config.dt_s
+            );
         }
         problem.model.aircraft = model.clone();
         problem.model.params = config.learner_model.clone();
@@ -215,13 +232,17 @@ pub fn plan(
             None => (ilc_planner::plan(problem, settings), WarmStart::First),
         };
         let plan = plan.with_context(|| {
-            format!("{file}: the plan of aircraft {j} ({:.0} kg)", aircraft.mass_kg)
+            format!(
+                "{file}: the plan of aircraft {j} ({}, {:.0} kg)",
+                aircraft.code, aircraft.mass_kg
+            )
         })?;
         let plan_ms = start.elapsed().as_secs_f64() * 1e3;
         if !plan.converged {
             bail!(
-                "{file}: the plan of aircraft {j} ({:.0} kg) did not converge after {} SQP \
+                "{file}: the plan of aircraft {j} ({}, {:.0} kg) did not converge after {} SQP \
                  iterations ({}); the stream does not start",
+                aircraft.code,
                 aircraft.mass_kg,
                 plan.iterations,
                 plan.message
@@ -871,7 +892,7 @@ mod tests {
             (models[0].opf.code.as_str(), models[1].opf.code.as_str()),
             ("A320__", "J2M___")
         );
-        assert!(truths[1].same_model(&models[1]));
+        assert!(truths[1].same_model(&models[1]) && !truths[1].same_model(&models[0]));
         let planned = plan(&config, &drawn, &models).expect("plans");
         // Each type's first plans from its schedule climb; the second A320 warm from the
         // first A320 (not from the J2M between them, nearer in mass), the second J2M from
@@ -890,7 +911,7 @@ mod tests {
         // at 60 t: another climb.
         let alone = mixed_text("[60000.0]", "[\"A320\"]", None);
         let alone = config_of(&dir, &alone);
-        let a320 = plan(&alone, &aircraft(&alone).expect("a stream"), &models[..1]).expect("plans");
+        let a320 = plan(&alone, &aircraft(&alone).expect("a stream"), &models).expect("plans");
         let (j2m, a320) = (&planned[1].reference, &a320[0].reference);
         assert!((j2m.states[0][ilc_dynamics::vertical::M] - 60000.0).abs() < 1e-6);
         assert_ne!(j2m.inputs.len(), a320.inputs.len());
@@ -905,6 +926,28 @@ mod tests {
         let on_stream_plan =
             plan(&config, &aircraft(&config).expect("a stream"), &models).expect("plans");
         assert_ne!(on_stream_plan[1].reference.inputs, planned[1].reference.inputs);
+        // A type's plan on another step than the stream's is an error: the learners carry
+        // their state by time sample.
+        let fixture_plan = fixtures().join("plans/j2m-pinar1u-margin.toml");
+        let plan_text = std::fs::read_to_string(&fixture_plan).expect("the J2M's plan");
+        let plan_text = plan_text.replace("\"../", &format!("\"{}/", fixtures().display()));
+        assert!(plan_text.contains("dt_s = 2.0"));
+        let fine = dir.join("j2m-1s.toml");
+        std::fs::write(&fine, plan_text.replace("dt_s = 2.0", "dt_s = 1.0")).expect("write");
+        let text = mixed_text(
+            "[65000.0, 60000.0]",
+            "[\"A320\", \"J2M\"]",
+            Some("j2m-pinar1u-margin.toml"),
+        )
+        .replace(&fixture_plan.display().to_string(), &fine.display().to_string());
+        let config = config_of(&dir, &text);
+        let error =
+            plan(&config, &aircraft(&config).expect("a stream"), &models).expect_err("a 1 s step");
+        let message = format!("{error:#}");
+        assert!(
+            message.contains("j2m-1s.toml: reference.dt_s = 1 s, the reference plan's 2 s"),
+            "{message}"
+        );
         // A type's own plan of another data set is an error naming both.
         let text = mixed_text(
             "[65000.0, 60000.0]",
@@ -917,8 +960,9 @@ mod tests {
         let message = format!("{error:#}");
         assert!(
             message.contains(
-                "a320-pinar1u-margin.toml: plans for A320__ (its [aircraft]), but the stream's \
-                 type \"J2M\" is J2M___: expected a plan of that data set"
+                "a320-pinar1u-margin.toml: plans for A320__ (its [aircraft]), but \
+                 stream.types[0]'s code \"J2M\" is J2M___ (their OPF, APF differ): expected a \
+                 plan of that data set"
             ),
             "{message}"
         );
@@ -946,6 +990,25 @@ mod tests {
         );
         assert!(error.starts_with(&head), "{error}");
         assert!(error.contains("expected both within the mass limits"), "{error}");
+        assert!(!dir.join("out").exists(), "nothing is written");
+        // A drawn mass of another type, at its type's `mass_kg`.
+        let text = stream_text(
+            2,
+            &format!(
+                "mass_kg = [55000.0, 77000.0]\ncodes = [\"A320\", \"J2M\"]\n\n\
+                 [[stream.types]]\ncode = \"J2M\"\nbada_dir = {:?}\nmass_kg = [70000.0, 80000.0]",
+                fixtures().join("bada3/dummy").display().to_string()
+            ),
+        );
+        std::fs::write(&path, &text).expect("write");
+        let error = format!("{:#}", super::super::campaign(&path, &options).expect_err("heavy"));
+        let line = crate::testing::line_starting(&text, "mass_kg = [70000.0");
+        let head = format!(
+            "{}:{line}: stream.types[0].mass_kg: aircraft 2: J2M: load sheet",
+            path.display()
+        );
+        assert!(error.starts_with(&head), "{error}");
+        assert!(error.contains("mass limits [34820, 68000] kg of J2M___"), "{error}");
         assert!(!dir.join("out").exists(), "nothing is written");
     }
 

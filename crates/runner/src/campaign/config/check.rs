@@ -1398,7 +1398,10 @@ impl Checker<'_> {
             return Err(self.fail(
                 Some(codes_span),
                 "stream.codes",
-                format!("{} codes: expected one per flight ({flights}, `flights`)", codes.len()),
+                format!(
+                    "{} codes for {flights} flights: expected one per flight (`flights`)",
+                    codes.len()
+                ),
             ));
         }
         let known: Vec<&str> = types.iter().map(|t| t.code.as_str()).collect();

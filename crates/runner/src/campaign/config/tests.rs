@@ -828,7 +828,7 @@ fn a_bad_mixed_stream_is_reported_at_its_key() {
     let cases = [
         (
             stream_text(2, &format!("{range}codes = [\"A320\"]")),
-            "codes => stream.codes: 1 codes: expected one per flight (2, `flights`)",
+            "codes => stream.codes: 1 codes for 2 flights: expected one per flight (`flights`)",
         ),
         (
             stream_text(2, &format!("{range}codes = [\"A320\", \"B738\"]")),

@@ -179,7 +179,7 @@ impl TransferState {
     /// fit's covariance `own`. The flight measures its type's block (`H = [0 .. I .. 0]`):
     /// `C = P_tt + own + sigma_a^2 I`, `K = P_:t C^-1`, every type's factors stepped by
     /// `K fitted` through the prior's correlation, `P <- P - K P_t:`. Returns `false`, and
-    /// leaves the state, where `C` is not positive definite.
+    /// leaves the state, where `C` is not positive definite or there is no type `t`.
     pub fn measure_type(
         &mut self,
         t: usize,
@@ -188,6 +188,9 @@ impl TransferState {
         settings: &TransferSettings,
     ) -> bool {
         let n = self.factors.len();
+        if (t + 1) * FACTORS > n {
+            return false;
+        }
         let prior = Mat::from_fn(n, n, |r, c| self.factors_covariance[r * n + c]);
         let block = t * FACTORS;
         let spread = settings.aircraft_factor_std.powi(2);
@@ -694,15 +697,33 @@ mod tests {
     }
 
     #[test]
-    fn one_type_does_not_depend_on_the_types_correlation() {
+    fn one_type_is_the_single_filter_bit_for_bit_whatever_the_types_correlation() {
+        // The one-type filter as it was before the types: `K = P C^-1`, `P - K P`.
         let fitted = Mat::from_fn(FACTORS, 1, |r, _| 0.01 * (r as f64 - 1.5));
         let own = spd(0.9, 2e-5);
-        let after = |rho: f64| {
+        for rho in [0.0, 0.9] {
             let settings = TransferSettings { type_correlation: rho, ..Default::default() };
             let mut state = TransferState::new(&settings, 1);
+            let prior =
+                Mat::from_fn(FACTORS, FACTORS, |r, c| state.factors_covariance[r * FACTORS + c]);
+            let spread = settings.aircraft_factor_std.powi(2);
+            let total = Mat::from_fn(FACTORS, FACTORS, |r, c| {
+                prior[(r, c)] + own[(r, c)] + if r == c { spread } else { 0.0 }
+            });
+            let gain = &prior * inverse(&total).expect("C");
+            let step = &gain * &fitted;
+            let posterior = &prior - &gain * &prior;
             assert!(state.measure_type(0, &fitted, &own, &settings));
-            (state.factors, state.factors_covariance)
-        };
-        assert_eq!(after(0.0), after(0.9));
+            for p in 0..FACTORS {
+                assert_eq!(state.factors[p].to_bits(), step[(p, 0)].to_bits(), "{rho} {p}");
+                for q in 0..FACTORS {
+                    let want = 0.5 * (posterior[(p, q)] + posterior[(q, p)]);
+                    let got = state.factors_covariance[p * FACTORS + q];
+                    assert_eq!(got.to_bits(), want.to_bits(), "{rho} {p} {q}");
+                }
+            }
+            // No type 1 in a stream of one.
+            assert!(!state.measure_type(1, &fitted, &own, &settings));
+        }
     }
 }
