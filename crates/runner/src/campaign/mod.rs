@@ -45,6 +45,26 @@ pub struct Setup {
     pub waypoints: Vec<(String, f64)>,
 }
 
+/// The campaign `config`'s (the file `file`'s) learner aircraft (`aircraft.code`) and true
+/// aircraft (`[truth.aircraft]`'s, else the learner's); the errors name the key.
+pub(crate) fn aircraft_of(
+    config: &CampaignConfig,
+    file: &Path,
+) -> Result<(ilc_bada::Aircraft, ilc_bada::Aircraft)> {
+    let aircraft = crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
+        .with_context(|| {
+            format!("{}: aircraft.code = {:?}", file.display(), config.aircraft_code)
+        })?;
+    let truth_aircraft = match &config.truth_aircraft {
+        Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
+            .with_context(|| {
+                format!("{}: truth.aircraft.code = {:?}", file.display(), choice.code)
+            })?,
+        None => aircraft.clone(),
+    };
+    Ok((aircraft, truth_aircraft))
+}
+
 impl Setup {
     /// Loads the aircraft of `config` (the file `file`, for errors) and checks the true
     /// aircraft's mass on `reference`.
@@ -57,18 +77,7 @@ impl Setup {
             Some(route) => route.fixes.iter().map(|f| (f.name.clone(), f.along_track_m)).collect(),
             None => Vec::new(),
         };
-        let aircraft =
-            crate::perf::load_aircraft(config.bada_dir.as_deref(), &config.aircraft_code)
-                .with_context(|| {
-                    format!("{}: aircraft.code = {:?}", file.display(), config.aircraft_code)
-                })?;
-        let truth_aircraft = match &config.truth_aircraft {
-            Some(choice) => crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
-                .with_context(|| {
-                    format!("{}: truth.aircraft.code = {:?}", file.display(), choice.code)
-                })?,
-            None => aircraft.clone(),
-        };
+        let (aircraft, truth_aircraft) = aircraft_of(&config, file)?;
         reference::check_aircraft(&config, &aircraft)?;
         config.validate_mass(&truth_aircraft, reference.states[0][ilc_dynamics::vertical::M])?;
         config.validate_weather(&reference)?;

@@ -190,15 +190,16 @@ pub fn plan(
         problem.model.params = config.learner_model.clone();
         let settings =
             PlanSettings { intervals: plan_config.intervals, sqp: plan_config.sqp.clone() };
-        problems.push((file.display().to_string(), settings, plan_config.dt_s, problem));
+        problems.push((file.display().to_string(), settings, problem));
     }
+    let dt_s = stream_dt_s.context("a stream has a type")?;
     // Every plan so far, per type, in the order of `planned`.
     let mut earlier: Vec<Vec<Plan>> = vec![Vec::new(); types.len()];
     let mut planned: Vec<PlannedAircraft> = Vec::with_capacity(stream.len());
     for aircraft in stream {
         let j = aircraft.j;
         let t = aircraft.aircraft_type;
-        let (file, settings, dt_s, problem) = &problems[t];
+        let (file, settings, problem) = &problems[t];
         let (problem, gate_cas_m_s) =
             problem.clone().at_mass(aircraft.mass_kg, GATE_SPEED_MARGIN_KT * KT_M_S);
         let start = Instant::now();
@@ -249,7 +250,7 @@ pub fn plan(
             );
         }
         let (reference, _) = plan
-            .reference(*dt_s)
+            .reference(dt_s)
             .with_context(|| format!("{file}: the reference of aircraft {j}"))?;
         planned.push(PlannedAircraft {
             aircraft: aircraft.clone(),
@@ -282,22 +283,15 @@ pub fn type_models(
     config_path: &Path,
 ) -> Result<(Vec<ilc_bada::Aircraft>, Vec<ilc_bada::Aircraft>)> {
     let file = config_path.display();
+    // The campaign's type is its `[aircraft]` (and `[truth.aircraft]`), as a campaign's.
+    let (model, truth) = super::aircraft_of(config, config_path)?;
+    let (mut models, mut truths) = (vec![model], vec![truth]);
     let types = config.stream.as_ref().map_or(&[][..], |s| &s.types[..]);
-    let mut models = Vec::with_capacity(types.len());
-    let mut truths = Vec::with_capacity(types.len());
-    for (t, kind) in types.iter().enumerate() {
-        let key = if t == 0 { "aircraft".to_owned() } else { format!("stream.types[{}]", t - 1) };
+    for (i, kind) in types.iter().enumerate().skip(1) {
         let model = crate::perf::load_aircraft(kind.bada_dir.as_deref(), &kind.code)
-            .with_context(|| format!("{file}: {key}.code = {:?}", kind.code))?;
-        let truth = match (&config.truth_aircraft, t) {
-            (Some(choice), 0) => {
-                crate::perf::load_aircraft(choice.bada_dir.as_deref(), &choice.code)
-                    .with_context(|| format!("{file}: truth.aircraft.code = {:?}", choice.code))?
-            }
-            _ => model.clone(),
-        };
+            .with_context(|| format!("{file}: stream.types[{}].code = {:?}", i - 1, kind.code))?;
+        truths.push(model.clone());
         models.push(model);
-        truths.push(truth);
     }
     Ok((models, truths))
 }
@@ -973,7 +967,6 @@ mod tests {
         let dir = scratch("stream-mass");
         let text = stream_text(2, "masses_kg = [60000.0, 90000.0]");
         let path = dir.join("stream.toml");
-        std::fs::write(&path, &text).expect("write");
         let options = Options {
             out: Some(dir.join("out")),
             force: false,
@@ -982,7 +975,14 @@ mod tests {
             quiet: true,
             timings: false,
         };
-        let error = format!("{:#}", super::super::campaign(&path, &options).expect_err("90 t"));
+        // The error of the stream `text`, which writes nothing.
+        let error_of = |text: &str| {
+            std::fs::write(&path, text).expect("write");
+            let error = super::super::campaign(&path, &options).expect_err("out of its limits");
+            assert!(!dir.join("out").exists(), "nothing is written");
+            format!("{error:#}")
+        };
+        let error = error_of(&text);
         let line = crate::testing::line_starting(&text, "masses_kg");
         let head = format!(
             "{}:{line}: stream.masses_kg: aircraft 2: A320: load sheet 90000.0 kg",
@@ -990,7 +990,6 @@ mod tests {
         );
         assert!(error.starts_with(&head), "{error}");
         assert!(error.contains("expected both within the mass limits"), "{error}");
-        assert!(!dir.join("out").exists(), "nothing is written");
         // A drawn mass of another type, at its type's `mass_kg`.
         let text = stream_text(
             2,
@@ -1000,8 +999,7 @@ mod tests {
                 fixtures().join("bada3/dummy").display().to_string()
             ),
         );
-        std::fs::write(&path, &text).expect("write");
-        let error = format!("{:#}", super::super::campaign(&path, &options).expect_err("heavy"));
+        let error = error_of(&text);
         let line = crate::testing::line_starting(&text, "mass_kg = [70000.0");
         let head = format!(
             "{}:{line}: stream.types[0].mass_kg: aircraft 2: J2M: load sheet",
@@ -1009,7 +1007,6 @@ mod tests {
         );
         assert!(error.starts_with(&head), "{error}");
         assert!(error.contains("mass limits [34820, 68000] kg of J2M___"), "{error}");
-        assert!(!dir.join("out").exists(), "nothing is written");
     }
 
     /// Runs the stream file `text` in `dir` over `seeds` campaigns (no timings, quiet) into

@@ -1259,7 +1259,6 @@ impl Checker<'_> {
             transfer,
             types,
             type_of,
-            masses_line,
         }))
     }
 

@@ -309,9 +309,6 @@ pub struct StreamSettings {
     /// Each flight's type, an index into `types` (`stream.codes`; without it, every flight
     /// the campaign's `[aircraft]`).
     pub type_of: Vec<usize>,
-    /// The line of `stream.mass_kg` or `stream.masses_kg`, for the mass errors found after
-    /// loading.
-    pub(crate) masses_line: usize,
 }
 
 /// An aircraft type of a stream: its BADA data set, its plan and its masses.
@@ -328,8 +325,8 @@ pub struct StreamType {
     /// The range its load-sheet masses are drawn from, `[min, max]` kg (`stream.mass_kg`, or
     /// the type's `mass_kg`); `None` where `stream.masses_kg` lists them.
     pub mass_kg: Option<[f64; 2]>,
-    /// The line of its masses (its table's, the campaign's type's `stream.mass_kg`), for the
-    /// mass errors found after loading.
+    /// The line of its masses (its `mass_kg`, else its table's; the campaign's type's
+    /// `stream.mass_kg` or `stream.masses_kg`), for the mass errors found after loading.
     pub(crate) line: usize,
 }
 
@@ -702,13 +699,21 @@ impl CampaignConfig {
     /// its true mass) is not one `aircraft` can be: at the line of the stream's masses.
     pub fn stream_mass_error(&self, j: usize, message: String) -> anyhow::Error {
         let (line, key) = match &self.stream {
-            Some(s) => match (&s.masses, s.type_of.get(j.wrapping_sub(1))) {
-                (StreamMasses::Uniform { .. }, Some(&t)) if t > 0 => {
-                    (s.types[t].line, format!("stream.types[{}].mass_kg", t - 1))
-                }
-                (StreamMasses::Uniform { .. }, _) => (s.masses_line, "stream.mass_kg".into()),
-                (StreamMasses::Listed(_), _) => (s.masses_line, "stream.masses_kg".into()),
-            },
+            Some(s) => {
+                // Listed masses are all at `stream.masses_kg`, the campaign's type's line.
+                let t = match s.masses {
+                    StreamMasses::Listed(_) => 0,
+                    StreamMasses::Uniform { .. } => {
+                        s.type_of.get(j.wrapping_sub(1)).copied().unwrap_or(0)
+                    }
+                };
+                let key = match (&s.masses, t) {
+                    (StreamMasses::Listed(_), _) => "stream.masses_kg".to_owned(),
+                    (_, 0) => "stream.mass_kg".to_owned(),
+                    (_, t) => format!("stream.types[{}].mass_kg", t - 1),
+                };
+                (s.types.get(t).map_or(1, |kind| kind.line), key)
+            }
             None => (1, "stream".into()),
         };
         FileError::new(&self.file, Some(line), &key, format!("aircraft {j}: {message}")).into()
