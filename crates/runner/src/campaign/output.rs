@@ -316,7 +316,7 @@ pub fn summary_json(
         "noise_floor_flights": result.noise_floor_flights,
         "achievable_floor": floor.mean,
         "achievable_floor_converged": floor.converged(),
-        "achievable_floor_solves": floor.solves.iter().zip(&floor.flights).enumerate().map(|(s, (solve, flights))| json!({
+        "achievable_floor_solves": floor.solves.iter().zip(&floor.flights).zip(&floor.without_margin).enumerate().map(|(s, ((solve, flights), without_margin))| json!({
             // Without drift one solve serves every flight; with drift solve s is flight s + 1's.
             "flights": if floor.solves.len() == 1 { json!("all") } else { json!(s + 1) },
             "iterations": solve.iterations,
@@ -326,6 +326,17 @@ pub fn summary_json(
             "noise_free_weighted_error": solve.noise_free_weighted_error,
             "floor": super::run::mean_of(flights),
             "floor_flights": flights,
+            "speed_margin": solve.margin.as_ref().map(|m| json!({
+                "binding": m.binding,
+                "largest_cas_m_s": m.largest[0],
+                "largest_mach": m.largest[1],
+                "fuel_kg": m.fuel_kg[0],
+                "without": {
+                    "noise_free_weighted_error": m.unmargined_weighted_error,
+                    "fuel_kg": m.fuel_kg[1],
+                    "floor": without_margin,
+                },
+            })),
         })).collect::<Vec<_>>(),
         "reference": {
             "source": config.reference.to_string(),

@@ -31,7 +31,7 @@ mod achievable;
 mod margin;
 mod temperature;
 pub(crate) mod transfer;
-pub use achievable::{AchievableFloor, FloorSolve};
+pub use achievable::{AchievableFloor, FloorMargin, FloorSolve};
 pub use margin::SpeedErrors;
 pub use transfer::TransferState;
 

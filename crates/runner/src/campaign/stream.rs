@@ -456,13 +456,15 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
             let mut per_flight = Vec::with_capacity(flights);
             let mut solves = Vec::with_capacity(flights);
             let mut noisy = Vec::with_capacity(flights);
+            let mut without_margin = Vec::with_capacity(flights);
             for (learner, p) in learners.iter().zip(&planned) {
-                let (solve, e_w) = learner
+                let (solve, e_w, without) = learner
                     .flight_floor(seed, p.aircraft.j, &progress)
                     .with_context(|| format!("campaign {i} (seed {seed})"))?;
                 per_flight.push(super::run::mean_of(&e_w));
                 solves.push(solve);
                 noisy.push(e_w);
+                without_margin.push(without);
             }
             if let Ok(mut s) = floor_s.lock() {
                 *s += started.elapsed().as_secs_f64();
@@ -472,6 +474,7 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                 per_flight,
                 solves,
                 flights: noisy,
+                without_margin,
             };
             Ok(StreamCampaign { learners: runs, floor, transfer })
         })
@@ -606,6 +609,11 @@ pub fn run(config: CampaignConfig, config_path: &Path, options: &Options) -> Res
                 "j": k + 1,
                 "achievable_floor": floors[k],
                 "converged": campaigns.iter().all(|c| c.floor.solves[k].converged),
+                // The campaigns in which the floor's speed margin bound (`FloorMargin`).
+                "speed_margin_bound": campaigns
+                    .iter()
+                    .filter(|c| c.floor.solves[k].margin.as_ref().is_some_and(|m| m.binding))
+                    .count(),
             })
         })
         .collect();

@@ -3,7 +3,9 @@
 //! shards belong to the same sweep (`shard.json`, read by `ilc merge`).
 
 use crate::campaign::checkpoint::{self, Reader, bits, record_json};
-use crate::campaign::run::{AchievableFloor, CampaignResult, FlightRecord, FloorSolve};
+use crate::campaign::run::{
+    AchievableFloor, CampaignResult, FlightRecord, FloorMargin, FloorSolve,
+};
 use anyhow::{Context, Result, bail};
 use faer::Col;
 use serde_json::{Value, json};
@@ -202,7 +204,18 @@ impl PairResult {
             .solves
             .iter()
             .map(|s| {
-                Arc::new(FloorSolve { decision: Col::zeros(0), status: s.status.clone(), ..**s })
+                // The decisions are kept as fingerprints (`decisions`), and the one without
+                // the margin not at all.
+                let margin = s
+                    .margin
+                    .as_ref()
+                    .map(|m| FloorMargin { unmargined_decision: Col::zeros(0), ..m.clone() });
+                Arc::new(FloorSolve {
+                    decision: Col::zeros(0),
+                    status: s.status.clone(),
+                    margin,
+                    ..**s
+                })
             })
             .collect();
         Self {
@@ -234,6 +247,12 @@ impl PairResult {
                         "status": s.status,
                         "noise_free_weighted_error": s.noise_free_weighted_error.to_bits(),
                         "decision": decision,
+                        "margin": s.margin.as_ref().map(|m| json!({
+                            "binding": m.binding,
+                            "largest": bits(&m.largest),
+                            "unmargined_weighted_error": m.unmargined_weighted_error.to_bits(),
+                            "fuel_kg": bits(&m.fuel_kg),
+                        })),
                     })
                 })
                 .collect(),
@@ -255,6 +274,7 @@ impl PairResult {
                 "mean": floor.mean.to_bits(),
                 "per_flight": bits(&floor.per_flight),
                 "flights": floor.flights.iter().map(|f| bits(f)).collect::<Vec<_>>(),
+                "without_margin": floor.without_margin.iter().map(|w| w.map(f64::to_bits)).collect::<Vec<_>>(),
                 "solves": self.floor_solves(),
             },
         })
@@ -281,6 +301,22 @@ impl PairResult {
                 status: r.string(&s["status"], key)?,
                 noise_free_weighted_error: r.f64(&s["noise_free_weighted_error"], key)?,
                 decision: Col::zeros(0),
+                margin: match &s["margin"] {
+                    Value::Null => None,
+                    m => {
+                        let pair = |v: &Value| -> Result<[f64; 2]> {
+                            r.floats(v, key)?.try_into().map_err(|_| r.bad(key))
+                        };
+                        Some(FloorMargin {
+                            binding: m["binding"].as_bool().ok_or_else(|| r.bad(key))?,
+                            largest: pair(&m["largest"])?,
+                            unmargined_weighted_error: r
+                                .f64(&m["unmargined_weighted_error"], key)?,
+                            fuel_kg: pair(&m["fuel_kg"])?,
+                            unmargined_decision: Col::zeros(0),
+                        })
+                    }
+                },
             }));
             decisions.push(r.string(&s["decision"], key)?);
         }
@@ -303,6 +339,15 @@ impl PairResult {
                 per_flight: r.floats(&a["per_flight"], "achievable_floor.per_flight")?,
                 solves,
                 flights,
+                without_margin: a["without_margin"]
+                    .as_array()
+                    .ok_or_else(|| r.bad("achievable_floor.without_margin"))?
+                    .iter()
+                    .map(|w| match w {
+                        Value::Null => Ok(None),
+                        w => r.f64(w, "achievable_floor.without_margin").map(Some),
+                    })
+                    .collect::<Result<_>>()?,
             },
             decisions,
         })
@@ -643,10 +688,27 @@ mod tests {
         let mut original = pair(3, 2, 61.25);
         original.flights[0].summary.weighted_error = f64::NAN;
         original.noise_floor_flights = vec![0.1, 1.0 / 3.0];
+        // A floor whose margin bound, and one without.
+        let solve = FloorSolve {
+            margin: Some(FloorMargin {
+                binding: true,
+                largest: [2.19, 0.1 / 3.0],
+                unmargined_weighted_error: 62.19,
+                fuel_kg: [1193.8, 1196.5],
+                unmargined_decision: Col::zeros(0),
+            }),
+            ..(*original.achievable_floor.solves[0]).clone()
+        };
+        original.achievable_floor.solves.push(Arc::new(solve));
+        original.achievable_floor.flights.push(vec![146.4]);
+        original.achievable_floor.without_margin.push(Some(133.4));
+        original.decisions.push("1".into());
         let json = original.to_json();
         let back = PairResult::from_json(&Reader { file: "f" }, &json).expect("readable");
         assert_eq!(back.to_json(), json);
         assert!(back.flights[0].summary.weighted_error.is_nan());
         assert_eq!(back.floor_solves(), original.floor_solves());
+        assert_eq!(back.achievable_floor.without_margin, vec![None, Some(133.4)]);
+        assert!(back.achievable_floor.solves[1].margin.as_ref().is_some_and(|m| m.binding));
     }
 }

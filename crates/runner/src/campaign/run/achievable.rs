@@ -36,17 +36,25 @@
 //! mean acceleration over each sample of the predicted trajectory (here the true aircraft's
 //! own, linearised about its flight), so the thrust lapse with Mach and the drag rise of
 //! `[truth]`, which are in its dynamics, are in those limits too.
+//!
+//! **The speed margin.** The learner backs `V_MO` and `M_MO` off by `z` standard deviations
+//! of what it cannot predict (`learning.speed_margin_sigma`); the floor keeps the same chance
+//! constraint on the spread that the non-repetitive noise gives the true aircraft's speeds,
+//! which it measures by flying its decision under that noise ([`FloorMargin`]), so that it
+//! judges the learner against what is achievable within the same envelope.
 
+use super::margin::{self, SpeedErrors};
 use super::{Learner, is_complete, lifted_deviation};
 use anyhow::{Context, Result};
 use faer::Col;
 use ilc_dynamics::VerticalModel;
 use ilc_dynamics::linearize::{Linearization, Matrix, discrete_jacobians};
-use ilc_dynamics::vertical::{NU, NX, THRUST};
+use ilc_dynamics::vertical::{M, NU, NX, THRUST};
 use ilc_envelope::EnvelopeSettings;
 use ilc_lifted::{LiftedSystem, Scaling};
 use ilc_sim::{
-    Flight, FlightDrift, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB, splitmix64,
+    Flight, FlightDrift, Simulator, SpoolLag, THRUST_IDLE, THRUST_MAX_CLIMB, flight_seed,
+    splitmix64,
 };
 use ilc_update::envelope::envelope_constraints;
 use ilc_update::{ConstraintSet, InputUpdate, LinearConstraint, Var};
@@ -68,6 +76,10 @@ const OBJECTIVE_SLACK: f64 = 1e-6;
 /// Mixed into the campaign seed for the seeds of the achievable floor's noisy flights, so
 /// that they are neither the learner's nor the noise floor's.
 const FLOOR_SEED_SALT: u64 = 0x6163_6869_6576_6162;
+/// The seeds of the flights that measure the spread of the floor's speeds
+/// ([`FloorMargin`]): the same in every campaign, so that a floor without drift is solved
+/// once.
+const MARGIN_SEED_SALT: u64 = 0x6d61_7267_696e_666c;
 
 /// A Gauss-Newton solve of the update's program ([`Learner::program_solve`]): the gate state
 /// the aircraft flies from; when it stops (after `max_iterations`, or when e_w changes by
@@ -80,6 +92,9 @@ pub(super) struct ProgramSolve {
     pub(super) max_iterations: usize,
     pub(super) tolerance: f64,
     pub(super) command_below_n: Option<Vec<f64>>,
+    /// Per sample `k = 1..=N`, how far below `V_MO` (m/s) and `M_MO` the speed rows hold the
+    /// aircraft (none: at the limits): the floor's chance margin ([`FloorMargin`]).
+    pub(super) speed_margin: Option<Vec<[f64; 2]>>,
 }
 
 /// How the program's engine rows read the input: with a spool lag (`lagged`, `mu` of
@@ -108,6 +123,38 @@ pub struct FloorSolve {
     pub noise_free_weighted_error: f64,
     /// The decision deviation (`u~` or `r~`, the learner's layout).
     pub decision: Col<f64>,
+    /// The speed limits' margin for the non-repetitive noise (none with
+    /// `learning.speed_margin_sigma = 0`, or when the solve without it failed).
+    pub margin: Option<FloorMargin>,
+}
+
+/// The achievable floor's margin below `V_MO` and `M_MO`: the chance constraint the learner
+/// keeps (`learning.speed_margin_sigma = z`, [`super::margin`]), with the spread that the
+/// floor, knowing the truth, measures. The floor's decision is first solved at the true
+/// limits; that decision is flown `noise_floor.flights` times under the campaign's noise
+/// (on seeds of their own, the same in every campaign), and
+/// the upper semi-deviation `s(k)` of each flight's true CAS and Mach number about the
+/// noise-free flight's ([`super::margin::SpeedErrors`], pooled over the same window as the
+/// learner's) backs the limits off by `z s(k)`. Where the noise-free flight of that decision
+/// keeps within the backed-off limits the margin does not bind and the decision stands;
+/// else the program is solved again with the rows tightened, from that decision. So the
+/// floor is what the true aircraft can do while it keeps to the envelope as the learner
+/// must: without the margin the floor's own flights overspeed where the learner's may not
+/// (in `cold-heavy.toml`, 45 of its 160 flights over 8 seeds reach the overspeed warning).
+#[derive(Clone, Debug)]
+pub struct FloorMargin {
+    /// Whether the margin bound, and the floor's decision is the one solved with it.
+    pub binding: bool,
+    /// The largest back-off over the samples: CAS (m/s) and Mach number.
+    pub largest: [f64; 2],
+    /// e_w of the decision solved at the true limits, on the noise-free true aircraft.
+    pub unmargined_weighted_error: f64,
+    /// The fuel (kg) of the noise-free true aircraft flying the floor's decision and the
+    /// decision solved at the true limits.
+    pub fuel_kg: [f64; 2],
+    /// The decision solved at the true limits (the floor's own when the margin does not
+    /// bind).
+    pub unmargined_decision: Col<f64>,
 }
 
 /// The achievable floor of one campaign.
@@ -124,6 +171,9 @@ pub struct AchievableFloor {
     pub solves: Vec<Arc<FloorSolve>>,
     /// e_w of each noisy flight of each solve's decision, in the order of `solves`.
     pub flights: Vec<Vec<f64>>,
+    /// Per solve, where its margin bound, the mean e_w of the decision solved at the true
+    /// limits flown on the same noise: what the floor would be without the margin.
+    pub without_margin: Vec<Option<f64>>,
 }
 
 impl AchievableFloor {
@@ -138,12 +188,14 @@ impl AchievableFloor {
             status: "converged".into(),
             noise_free_weighted_error: value / 2.0,
             decision: Col::zeros(0),
+            margin: None,
         };
         Self {
             mean: value,
             per_flight: vec![value; flights],
             solves: vec![Arc::new(solve)],
             flights: vec![vec![value]],
+            without_margin: vec![None],
         }
     }
 
@@ -230,6 +282,18 @@ fn truth_lifted<const NZ: usize>(
     super::lifted_of(&lin, gains)
 }
 
+/// The true calibrated airspeed (m/s) and Mach number of a complete flight at samples
+/// `k = 1..=N`, in the air it flew through.
+fn true_speeds(flight: &Flight) -> Vec<[f64; 2]> {
+    flight
+        .states
+        .iter()
+        .zip(&flight.isa_dev_k)
+        .skip(1)
+        .map(|(x, &t)| margin::speeds(x, t))
+        .collect()
+}
+
 /// `values` with `extra` appended, as long as the augmented state `NZ`.
 fn augmented<const NZ: usize>(values: &[f64; NX], extra: f64) -> [f64; NZ] {
     std::array::from_fn(|i| if i < NX { values[i] } else { extra })
@@ -270,11 +334,13 @@ impl Learner<'_> {
             };
         let mut floors = Vec::with_capacity(solves.len());
         let mut noisy = Vec::with_capacity(solves.len());
+        let mut without_margin = Vec::with_capacity(solves.len());
         for (s, (solve, drift)) in solves.iter().zip(&drifts).enumerate() {
             let salt = splitmix64(seed ^ FLOOR_SEED_SALT ^ s as u64);
             let e_w = self.floor_flights(&self.truth, &solve.decision, salt, drift, progress);
             floors.push(super::mean_of(&e_w));
             noisy.push(e_w);
+            without_margin.push(self.without_margin(solve, salt, drift, progress));
         }
         let per_flight = if floors.len() == 1 { vec![floors[0]; flights] } else { floors.clone() };
         Ok(AchievableFloor {
@@ -282,7 +348,23 @@ impl Learner<'_> {
             per_flight,
             solves,
             flights: noisy,
+            without_margin,
         })
+    }
+
+    /// Where `solve`'s margin bound, the mean e_w of its decision solved at the true limits
+    /// flown on the floor's noise (`salt`, `drift`): the floor without the margin.
+    fn without_margin(
+        &self,
+        solve: &FloorSolve,
+        salt: u64,
+        drift: &FlightDrift,
+        progress: &indicatif::ProgressBar,
+    ) -> Option<f64> {
+        let margin = solve.margin.as_ref().filter(|m| m.binding)?;
+        let e_w =
+            self.floor_flights(&self.truth, &margin.unmargined_decision, salt, drift, progress);
+        Some(super::mean_of(&e_w))
     }
 
     /// The floor's decision when the truth does not drift, solved once for every campaign
@@ -305,13 +387,14 @@ impl Learner<'_> {
     /// truth (drifted, in the weather of its gate time; solved once for every seed when the
     /// truth does not vary), flown `noise_floor.flights` times under the campaign's noise on
     /// the seeds the campaign's floor gives flight `j` when its truth drifts. Returns the
-    /// solve and the e_w of each flight.
+    /// solve, the e_w of each flight, and the floor without its margin where it bound
+    /// ([`Learner::without_margin`]).
     pub(in crate::campaign) fn flight_floor(
         &self,
         seed: u64,
         j: usize,
         progress: &indicatif::ProgressBar,
-    ) -> Result<(Arc<FloorSolve>, Vec<f64>)> {
+    ) -> Result<(Arc<FloorSolve>, Vec<f64>, Option<f64>)> {
         let (solve, drift) = if self.config.truth_varies() {
             let drift = self.config.drift_of(seed, j);
             let quiet = self.truth.without_noise();
@@ -324,7 +407,8 @@ impl Learner<'_> {
         };
         let salt = splitmix64(seed ^ FLOOR_SEED_SALT ^ (j - 1) as u64);
         let e_w = self.floor_flights(&self.truth, &solve.decision, salt, &drift, progress);
-        Ok((solve, e_w))
+        let without_margin = self.without_margin(&solve, salt, &drift, progress);
+        Ok((solve, e_w, without_margin))
     }
 
     /// Reference mode's feedback gains on the state `z`: on the aircraft's states, none on
@@ -354,8 +438,65 @@ impl Learner<'_> {
             max_iterations: MAX_ITERATIONS,
             tolerance: TOLERANCE,
             command_below_n: None,
+            speed_margin: None,
         };
-        self.program_solve(quiet, drift, start, &options)
+        let free = self.program_solve(quiet, drift, start, &options)?;
+        let z = self.config.learning.speed_margin_sigma;
+        if z <= 0.0 || !free.noise_free_weighted_error.is_finite() {
+            return Ok(free);
+        }
+        let gate = &self.reference.states[0];
+        let flight = self.fly_from(quiet, gate, &free.decision, 0, drift);
+        let quiet_speeds = true_speeds(&flight);
+        // The spread of the true speeds about the noise-free flight's, over flights of the
+        // same decision under the campaign's noise (its drift included).
+        let mut errors = SpeedErrors::new(self.n);
+        for i in 0..self.config.noise_floor_flights {
+            let noisy =
+                self.fly(&self.truth, &free.decision, flight_seed(MARGIN_SEED_SALT, i + 1), drift);
+            if is_complete(&noisy, self.n) {
+                errors.add_speeds(&quiet_speeds, &true_speeds(&noisy));
+            }
+        }
+        let by: Vec<[f64; 2]> = errors
+            .spreads(margin::window_samples(self.reference.dt_s))
+            .iter()
+            .map(|s| s.map(|s| z * s))
+            .collect();
+        let largest = std::array::from_fn(|i| by.iter().map(|b| b[i]).fold(0.0, f64::max));
+        // The rows of V_MO and M_MO at the noise-free flight: `-g`, its slack to each limit.
+        let model = quiet.repetitive_model(drift);
+        let rows = envelope_constraints(
+            model.truth(),
+            self.reference.dt_s,
+            &flight.states,
+            &flight.applied_inputs,
+            &EnvelopeSettings::default(),
+        )?;
+        let names = margin::limit_names();
+        let binding = rows.rows().iter().any(|row| {
+            names
+                .iter()
+                .position(|name| *name == row.name)
+                .is_some_and(|i| row.rhs < by[row.k - 1][i])
+        });
+        let fuel = |flight: &Flight| flight.states[0][M] - flight.states[self.n][M];
+        let unmargined_fuel = fuel(&flight);
+        let margin = |binding: bool, fuel_kg: f64| FloorMargin {
+            binding,
+            largest,
+            unmargined_weighted_error: free.noise_free_weighted_error,
+            fuel_kg: [fuel_kg, unmargined_fuel],
+            unmargined_decision: free.decision.clone(),
+        };
+        if !binding {
+            return Ok(FloorSolve { margin: Some(margin(false, unmargined_fuel)), ..free });
+        }
+        let options = ProgramSolve { speed_margin: Some(by), ..options };
+        let solve = self.program_solve(quiet, drift, free.decision.clone(), &options)?;
+        let flown = self.fly_from(quiet, gate, &solve.decision, 0, drift);
+        let fuel_kg = if is_complete(&flown, self.n) { fuel(&flown) } else { f64::NAN };
+        Ok(FloorSolve { margin: Some(margin(true, fuel_kg)), ..solve })
     }
 
     /// The update's program solved by Gauss-Newton on the noise-free aircraft `quiet` (its
@@ -438,6 +579,7 @@ impl Learner<'_> {
                 status: format!("the first decision fails on the noise-free true aircraft: {why}"),
                 noise_free_weighted_error: f64::NAN,
                 decision,
+                margin: None,
             });
         }
         let mut e_w = weighted_error(&flight);
@@ -480,8 +622,13 @@ impl Learner<'_> {
                     lagged: lag.is_some(),
                     command_below_n: options.command_below_n.as_deref(),
                 },
+                options.speed_margin.as_deref(),
             )?;
             let current = to_program(&decision);
+            // A margin's solve starts from the decision solved without it, which its
+            // tightened rows do not admit (it bound): the first step restores them, whatever
+            // it costs the objective, and Gauss-Newton goes on from there.
+            let restoring = options.speed_margin.is_some() && iterations == 1;
             let mut attempts = 0usize;
             let step = loop {
                 attempts += 1;
@@ -523,7 +670,7 @@ impl Learner<'_> {
                 // The model of the truth about this flight sees nothing left to gain: a
                 // stationary point of the program (for l1 and l-inf, whose objective has
                 // kinks there, no step may lower it by rounding's worth).
-                if !limited && before - predicted <= tolerance * before {
+                if !restoring && !limited && before - predicted <= tolerance * before {
                     break Err(STATIONARY.to_string());
                 }
                 let trial_decision = from_program(&solution.input);
@@ -533,6 +680,9 @@ impl Learner<'_> {
                 } else {
                     f64::INFINITY
                 };
+                if restoring && after.is_finite() {
+                    break Ok((trial_decision, trial_flight));
+                }
                 if after <= before * (1.0 + OBJECTIVE_SLACK) {
                     // How well the model predicted the decrease sets the next radius.
                     let ratio = (before - after) / (before - predicted);
@@ -569,6 +719,7 @@ impl Learner<'_> {
             status,
             noise_free_weighted_error: e_w,
             decision,
+            margin: None,
         })
     }
 
@@ -577,7 +728,10 @@ impl Learner<'_> {
     /// program's constraints. With a lag (`lag = (mu, true)`) the thrust limits bound the
     /// command and the other limits the delivered thrust `mu T_e + (1 - mu) T_c`; in
     /// reference mode they pass through the feedback `gains`. `at_point` is the decision at
-    /// the point (the program's layout); the last how the engine's rows read the input.
+    /// the point (the program's layout); `EngineRows` how the engine's rows read the input;
+    /// `speed_margin` how far below `V_MO` and `M_MO` the speed rows hold the aircraft
+    /// ([`ProgramSolve::speed_margin`]).
+    #[allow(clippy::too_many_arguments)]
     fn floor_constraints<const NZ: usize>(
         &self,
         truth: &VerticalModel,
@@ -586,6 +740,7 @@ impl Learner<'_> {
         at_point: &Col<f64>,
         planned: &[[f64; NZ]],
         EngineRows { mu, lagged, command_below_n }: EngineRows<'_>,
+        speed_margin: Option<&[[f64; 2]]>,
     ) -> Result<ConstraintSet> {
         let (n, dt) = (self.n, self.reference.dt_s);
         let settings = EnvelopeSettings::default();
@@ -619,6 +774,7 @@ impl Learner<'_> {
         // Deviations from the point -> deviations from the plan. The initial state is the
         // point's (the flight's gate state): its terms vanish.
         let nd = about_point.nu();
+        let speed_limits = margin::limit_names();
         let mut set = ConstraintSet::new(n, NZ, nd);
         for row in about_point.rows() {
             let mut rhs = row.rhs;
@@ -643,6 +799,12 @@ impl Learner<'_> {
                         terms.push((var, c));
                     }
                 }
+            }
+            // The speed rows are on the states k = 1..=N.
+            if let Some(by) = speed_margin
+                && let Some(i) = speed_limits.iter().position(|name| *name == row.name)
+            {
+                rhs -= by[row.k - 1][i];
             }
             set.push(LinearConstraint { name: row.name, k: row.k, terms, rhs })?;
         }
@@ -687,8 +849,19 @@ mod tests {
 
     /// Runs `test` on the learner of the campaign `file` of `fixtures/campaigns`.
     fn with_learner(file: &str, test: impl FnOnce(&Learner<'_>)) {
+        with_edited_learner(file, |_| {}, test);
+    }
+
+    /// Runs `test` on the learner of the campaign `file` of `fixtures/campaigns`, its
+    /// configuration changed by `edit`.
+    fn with_edited_learner(
+        file: &str,
+        edit: impl FnOnce(&mut CampaignConfig),
+        test: impl FnOnce(&Learner<'_>),
+    ) {
         let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
-        let config = CampaignConfig::load(&campaigns.join(file)).expect("loads");
+        let mut config = CampaignConfig::load(&campaigns.join(file)).expect("loads");
+        edit(&mut config);
         let reference = crate::campaign::reference::of(&config).expect("reference");
         let aircraft = crate::perf::load_aircraft(None, "A320").expect("bundled aircraft");
         let learner =
@@ -773,6 +946,151 @@ mod tests {
             assert!(learner.gains.is_some(), "reference mode");
             check_second_order::<NX>(learner);
         });
+    }
+
+    /// How far the noise-free `flight` comes above `V_MO - by[k][0]` and `M_MO - by[k][1]`
+    /// at its worst sample (m/s and Mach; negative: below everywhere), the limits of `truth`.
+    fn excess_over(flight: &Flight, by: &[[f64; 2]], truth: &VerticalModel) -> [f64; 2] {
+        let envelope = &truth.aircraft.opf.envelope;
+        let limits = [envelope.v_mo * ilc_atmosphere::units::KT_M_S, envelope.m_mo];
+        let mut worst = [f64::NEG_INFINITY; 2];
+        for k in 1..flight.states.len() {
+            let (x, t) = (&flight.states[k], flight.isa_dev_k[k]);
+            let speeds = [
+                ilc_atmosphere::speed::tas_to_cas(
+                    x[ilc_dynamics::vertical::V],
+                    x[ilc_dynamics::vertical::H],
+                    t,
+                ),
+                ilc_atmosphere::speed::tas_to_mach(
+                    x[ilc_dynamics::vertical::V],
+                    x[ilc_dynamics::vertical::H],
+                    t,
+                ),
+            ];
+            for i in 0..2 {
+                worst[i] = worst[i].max(speeds[i] - (limits[i] - by[k - 1][i]));
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_floor_keeps_the_learners_chance_margin_on_the_spread_its_own_flights_show() {
+        // cold-heavy.toml: at ISA-15 the floor's decision at the true limits flies at M_MO,
+        // and its flights under the noise overspeed (45 of 160 reach the warning over 8
+        // campaigns). The margin is z times the upper semi-deviation of the true speeds of
+        // `noise_floor.flights` noisy flights about the noise-free one, pooled over +-30 s,
+        // recomputed here from the flights.
+        with_learner("cold-heavy.toml", |learner| {
+            let quiet = learner.truth.without_noise();
+            let calm = FlightDrift::NONE;
+            let solve = learner
+                .floor_solve(&quiet, &calm, Col::zeros(learner.n * learner.nd))
+                .expect("solves");
+            assert!(solve.converged, "{}", solve.status);
+            let margin = solve.margin.as_ref().expect("a margin");
+            assert!(margin.binding, "the margin binds on cold-heavy");
+            let n = learner.n;
+            let gate = &learner.reference.states[0];
+            let unmargined = learner.fly_from(&quiet, gate, &margin.unmargined_decision, 0, &calm);
+            let speeds = |f: &Flight| -> Vec<[f64; 2]> {
+                (1..=n)
+                    .map(|k| {
+                        let (x, t) = (&f.states[k], f.isa_dev_k[k]);
+                        let (v, h) = (x[ilc_dynamics::vertical::V], x[ilc_dynamics::vertical::H]);
+                        [
+                            ilc_atmosphere::speed::tas_to_cas(v, h, t),
+                            ilc_atmosphere::speed::tas_to_mach(v, h, t),
+                        ]
+                    })
+                    .collect()
+            };
+            let base = speeds(&unmargined);
+            let noisy: Vec<Vec<[f64; 2]>> = (0..learner.config.noise_floor_flights)
+                .map(|i| {
+                    learner.fly(
+                        &learner.truth,
+                        &margin.unmargined_decision,
+                        flight_seed(MARGIN_SEED_SALT, i + 1),
+                        &calm,
+                    )
+                })
+                .filter(|f| is_complete(f, n))
+                .map(|f| speeds(&f))
+                .collect();
+            let window = (30.0 / learner.reference.dt_s).round() as usize;
+            let z = learner.config.learning.speed_margin_sigma;
+            let by: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let (lo, hi) = (k.saturating_sub(window), (k + window).min(n - 1));
+                    std::array::from_fn(|i| {
+                        let base = &base;
+                        let squares: Vec<f64> = noisy
+                            .iter()
+                            .flat_map(|f| {
+                                (lo..=hi).map(move |m| (f[m][i] - base[m][i]).max(0.0).powi(2))
+                            })
+                            .collect();
+                        z * (2.0 * squares.iter().sum::<f64>() / squares.len() as f64).sqrt()
+                    })
+                })
+                .collect();
+            for i in 0..2 {
+                let largest = by.iter().map(|b| b[i]).fold(0.0, f64::max);
+                assert!(
+                    (margin.largest[i] / largest - 1.0).abs() < 1e-9,
+                    "{i}: {:?} against {largest}",
+                    margin.largest
+                );
+            }
+            let truth = quiet.repetitive_model(&calm);
+            let margined = learner.fly_from(&quiet, gate, &solve.decision, 0, &calm);
+            let over_margined = excess_over(&margined, &by, truth.truth());
+            let over_unmargined = excess_over(&unmargined, &by, truth.truth());
+            // Measured: the decision solved with the margin keeps within 1.8 % of it (the
+            // last Gauss-Newton step's linearisation error), the one at the true limits comes
+            // 98 % of it above the backed-off Mach limit.
+            let mach_margin = margin.largest[1];
+            assert!(over_margined[1] < 0.05 * mach_margin, "{over_margined:?} {mach_margin}");
+            assert!(over_unmargined[1] > 0.5 * mach_margin, "{over_unmargined:?} {mach_margin}");
+            assert!(over_margined[0] <= 0.05 * margin.largest[0], "{over_margined:?}");
+            // The margin costs tracking (noise-free e_w 85.1 against 62.2): the floor rises.
+            assert!(
+                solve.noise_free_weighted_error > margin.unmargined_weighted_error,
+                "{} against {}",
+                solve.noise_free_weighted_error,
+                margin.unmargined_weighted_error
+            );
+        });
+    }
+
+    #[test]
+    fn a_margin_that_does_not_bind_leaves_the_floor_as_solved_at_the_limits() {
+        // The default truth climbs below V_MO and M_MO by more than the margin: the floor's
+        // decision is the one solved without it, bit for bit, as with no margin at all.
+        let solve_of = |z: f64| {
+            let mut solve = None;
+            with_edited_learner(
+                "default.toml",
+                |config| config.learning.speed_margin_sigma = z,
+                |learner| {
+                    let quiet = learner.truth.without_noise();
+                    let start = Col::zeros(learner.n * learner.nd);
+                    solve = Some(learner.floor_solve(&quiet, &FlightDrift::NONE, start));
+                },
+            );
+            solve.expect("ran").expect("solves")
+        };
+        let (with, without) = (solve_of(2.0), solve_of(0.0));
+        assert!(without.margin.is_none());
+        let margin = with.margin.as_ref().expect("a margin");
+        assert!(!margin.binding);
+        assert!(margin.largest[1] > 0.0, "the noise spreads the speeds: {:?}", margin.largest);
+        let bits = |c: &Col<f64>| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&with.decision), bits(&without.decision));
+        assert_eq!(bits(&margin.unmargined_decision), bits(&without.decision));
+        assert_eq!(margin.fuel_kg[0].to_bits(), margin.fuel_kg[1].to_bits());
     }
 
     #[test]

@@ -95,7 +95,7 @@ pub(super) fn spread(model: f64, flown: f64, flights: usize, prior_flights: Opti
 }
 
 /// The calibrated airspeed (m/s) and Mach number of a state in air `isa_dev_k` from ISA.
-fn speeds(state: &[f64; NX], isa_dev_k: f64) -> [f64; 2] {
+pub(super) fn speeds(state: &[f64; NX], isa_dev_k: f64) -> [f64; 2] {
     [
         speed::tas_to_cas(state[V], state[H], isa_dev_k),
         speed::tas_to_mach(state[V], state[H], isa_dev_k),
@@ -141,9 +141,18 @@ impl SpeedErrors {
         measured: &[[f64; NX]],
         temperature_k: &[f64],
     ) {
-        for (k, (sum, predicted)) in self.sums.iter_mut().zip(predicted).enumerate() {
-            let (x, t) = (&measured[k + 1], temperature_k[k + 1]);
-            let flown = speeds(x, t - isa::temperature(x[H], 0.0));
+        let flown: Vec<[f64; 2]> = (1..measured.len())
+            .map(|k| {
+                let (x, t) = (&measured[k], temperature_k[k]);
+                speeds(x, t - isa::temperature(x[H], 0.0))
+            })
+            .collect();
+        self.add_speeds(predicted, &flown);
+    }
+
+    /// Adds a flight's speeds `flown` against those `predicted` for it (both `k = 1..=N`).
+    pub(super) fn add_speeds(&mut self, predicted: &[[f64; 2]], flown: &[[f64; 2]]) {
+        for ((sum, predicted), flown) in self.sums.iter_mut().zip(predicted).zip(flown) {
             for i in 0..2 {
                 sum[i] += (flown[i] - predicted[i]).max(0.0).powi(2);
             }

@@ -519,6 +519,7 @@ impl Learner<'_> {
             max_iterations: MAX_ITERATIONS,
             tolerance: TOLERANCE,
             command_below_n: Some(below.clone()),
+            speed_margin: None,
         };
         // A solve that took no step from a program without a solution, or whose first flight
         // stopped, has no decision of its own.
