@@ -798,15 +798,16 @@ fn a_margin_pooled_with_the_flights_lets_a_noise_free_reference_mode_campaign_co
     // the flights, predicted to within a fraction of that, do not need. Pooled with what
     // they show, the margin shrinks with each flight.
     let dir = scratch("cli-margin-pooled");
-    let larger =
-        weighted_errors(&noise_free_flights_of("default-reference", &dir, 4, "", "larger"));
-    let pooled = weighted_errors(&noise_free_flights_of(
+    let larger = weighted_errors(&noise_free_flights_of(
         "default-reference",
         &dir,
         4,
-        "\nspeed_margin_prior_flights = 1",
-        "pooled",
+        "\nspeed_margin_spread = \"larger\"",
+        "larger",
     ));
+    // Pooled, the default (one prior flight).
+    let pooled =
+        weighted_errors(&noise_free_flights_of("default-reference", &dir, 4, "", "pooled"));
     // Flights 1 and 2 are the same: the first update has no flight's error to pool.
     assert_eq!(larger[..2], pooled[..2]);
     // Measured: 3.8 and 2.9 with the larger, 0.3 and 0.3 pooled (the achievable floor's

@@ -942,20 +942,34 @@ impl Checker<'_> {
             finite_nonnegative,
             "a finite number >= 0",
         )?;
-        // Absent: the larger of the two spreads (no default number).
-        let speed_margin_prior_flights = l
-            .speed_margin_prior_flights
-            .is_some()
-            .then(|| {
-                self.number(
-                    &l.speed_margin_prior_flights,
+        // Pooled (the default) with nu0 prior flights, or the larger of the two spreads.
+        let pooled = self.choice(
+            &l.speed_margin_spread,
+            "learning.speed_margin_spread",
+            true,
+            &[("pooled", true), ("larger", false)],
+        )?;
+        let speed_margin_prior_flights = match (&l.speed_margin_prior_flights, pooled) {
+            (Some(value), false) => {
+                return Err(self.fail(
+                    Some(value.span()),
                     "learning.speed_margin_prior_flights",
-                    f64::NAN,
-                    |v| v.is_finite() && v > 0.0,
-                    "a finite number of flights > 0",
-                )
-            })
-            .transpose()?;
+                    format!(
+                        "{}: pools the margin's spreads, which learning.speed_margin_spread = \
+                         \"larger\" does not",
+                        value.get_ref()
+                    ),
+                ));
+            }
+            (_, false) => None,
+            (field, true) => Some(self.number(
+                field,
+                "learning.speed_margin_prior_flights",
+                DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS,
+                |v| v.is_finite() && v > 0.0,
+                "a finite number of flights > 0",
+            )?),
+        };
         let measurement_cutoff_s = self.number(
             &l.measurement_cutoff_s,
             "learning.measurement_cutoff_s",

@@ -441,12 +441,13 @@ pub struct Learning {
     /// offset, K (`learning.temperature_std_k`).
     pub temperature_std_k: [f64; 3],
     /// `z` of the margin on `V_MO` and `M_MO`, in standard deviations of the prediction's
-    /// error there, the Kalman filter's or the flights' measured one, whichever is larger
-    /// unless `speed_margin_prior_flights` pools them (`learning.speed_margin_sigma`; 0: none).
+    /// error there, the Kalman filter's and the flights' measured one pooled, or the larger
+    /// of them (`learning.speed_margin_sigma`; 0: none).
     pub speed_margin_sigma: f64,
-    /// How the margin's two standard deviations combine: `None`, the larger of them; `Some(nu0)`,
-    /// pooled, the Kalman filter's counting as `nu0` flights against the flights measured so far
-    /// (`learning.speed_margin_prior_flights`; `margin::spread` of the runner's campaign).
+    /// How the margin's two standard deviations combine: `Some(nu0)` (the default, `nu0` 1),
+    /// pooled, the Kalman filter's counting as `nu0` flights against the flights measured so
+    /// far (`learning.speed_margin_prior_flights`); `None`, the larger of them
+    /// (`learning.speed_margin_spread = "larger"`); `margin::spread` of the runner's campaign.
     pub speed_margin_prior_flights: Option<f64>,
     /// The cutoff period of the Whittaker-Henderson smoother each flight's measurement
     /// passes before the Kalman update, s (`learning.measurement_cutoff_s`; 0: none;

@@ -199,6 +199,7 @@ pub(super) struct RawLearning {
     pub(super) air_temperature: Field<String>,
     pub(super) temperature_std_k: Field<[Spanned<f64>; 3]>,
     pub(super) speed_margin_sigma: Field<f64>,
+    pub(super) speed_margin_spread: Field<String>,
     pub(super) speed_margin_prior_flights: Field<f64>,
     pub(super) measurement_cutoff_s: Field<f64>,
     /// `[learning.weather]`: the learner's forecast, a weather file its model and the
@@ -213,6 +214,8 @@ pub(super) const DEFAULT_INPUT_SCALE: [f64; 2] = [10_000.0, 0.01];
 pub(super) const DEFAULT_P0_STD: [f64; 5] = [5.0, 0.02, 500.0, 200.0, 200.0];
 pub(super) const DEFAULT_OMEGA_STD: [f64; 5] = [0.5, 0.002, 50.0, 20.0, 20.0];
 pub(super) const DEFAULT_KALMAN_MEASUREMENT_STD: [f64; 5] = [0.3, 0.001, 10.0, 5.0, 10.0];
+/// `nu0` of the pooled speed margin: the learner's own spread counts as one flight.
+pub(super) const DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS: f64 = 1.0;
 /// `P0`, `Omega`, `M` of the learned temperature offset, K: a first guess that may be a
 /// cold or a hot day off ISA, a drift of a morning's warming (1-2 K an hour) over flights
 /// minutes apart, and a flight's own variation with the sensor's error.

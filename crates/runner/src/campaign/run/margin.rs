@@ -25,17 +25,18 @@
 //! With a normal error of that spread, the predicted speed at the tightened limit is
 //! exceeded with the one-sided probability of `z` (2.3 % at the default `z = 2`).
 //!
-//! [`spread`] combines the two. By default it takes the larger, so the noise model, whose `M`
-//! is a tuning of the filter, sets the margin wherever the flights scatter less than it says
-//! (even without noise). With `learning.speed_margin_prior_flights = nu0` it pools them as a
-//! conjugate prior does the variance of a zero-mean normal (Gelman et al., *Bayesian Data
-//! Analysis*, 3rd ed., Sec. 2.6, the scaled inverse-chi-square prior):
+//! [`spread`] combines the two. By default (`learning.speed_margin_spread = "pooled"`, with
+//! `learning.speed_margin_prior_flights = nu0`, 1) it pools them as a conjugate prior does
+//! the variance of a zero-mean normal (Gelman et al., *Bayesian Data Analysis*, 3rd ed.,
+//! Sec. 2.6, the scaled inverse-chi-square prior):
 //! `s(k)^2 = (nu0 s_model(k)^2 + n s_flown(k)^2) / (nu0 + n)` after `n` flights with a
 //! prediction. The noise model holds before the first such flight and counts as `nu0` of them
 //! after it. Each flight counts once, not once per sample of its window: the samples a minute
 //! apart share the gusts (20 s time constant) and the measurement smoother's (20 s), so a
 //! flight gives about one independent look at the spread, and the prior fades no faster than
-//! that.
+//! that. With `"larger"` it takes the larger of the two, so that the noise model, whose `M`
+//! is a tuning of the filter, sets the margin wherever the flights scatter less than it says
+//! (even without noise).
 
 use faer::MatRef;
 use ilc_atmosphere::{isa, speed};
