@@ -701,7 +701,9 @@ impl<'a> Learner<'a> {
     /// air's temperature (`V_MO`, `M_MO`, the minimum speed, the thrusts, the ceiling) by the
     /// offset learned so far ([`temperature`]; none with `learning.air_temperature =
     /// "model"` or before a flight is measured), and `V_MO` and `M_MO` by the margin for the
-    /// prediction's error ([`margin`]). Returns the offset, `k = 0..=N` (zeros without one).
+    /// prediction's error ([`margin`]); the tightening of `V_MO` and `M_MO` averaged along
+    /// the climb ([`margin::smooth_along_the_climb`]). Returns the offset, `k = 0..=N` (zeros
+    /// without one).
     fn tighten_rows(&self, campaign: &mut Campaign) -> Result<Vec<f64>> {
         let reference = &self.reference;
         let offset: Vec<f64> = match &campaign.temperature {
@@ -742,6 +744,7 @@ impl<'a> Learner<'a> {
                 );
             }
         }
+        margin::smooth_along_the_climb(&mut by, constraints.rows(), reference.dt_s);
         campaign.update.tighten(&by).context("the envelope rows' tightening")?;
         Ok(offset)
     }

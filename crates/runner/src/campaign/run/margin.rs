@@ -186,6 +186,33 @@ impl SpeedErrors {
     }
 }
 
+/// Averages the tightening `by` of the `V_MO` and `M_MO` rows among `rows` (one entry per
+/// row) over the samples within [`WINDOW_S`] of each, among the rows of the same limit:
+/// the tightening of a speed row is the learned offset of the air's temperature and the
+/// margin, both estimated per sample, while the air and the spread change little over a
+/// minute of the climb. Where the plan rides a speed limit the update holds the predicted
+/// speed at the tightened limit, so that the estimates' scatter from sample to sample
+/// would pass to the thrust (on cold-heavy.toml the learned thrust's total variation on
+/// flight 10, 1.99 times the plan's without the average and 1.81 with it, at the same
+/// e_w). The other rows are left as they are.
+pub(super) fn smooth_along_the_climb(by: &mut [f64], rows: &[LinearConstraint], dt_s: f64) {
+    let window = window_samples(dt_s);
+    for name in limit_names() {
+        let of_limit: Vec<(usize, usize)> = rows
+            .iter()
+            .enumerate()
+            .filter(|(_, row)| row.name == name)
+            .map(|(r, row)| (row.k, r))
+            .collect();
+        let values: Vec<(usize, f64)> = of_limit.iter().map(|&(k, r)| (k, by[r])).collect();
+        for &(k, r) in &of_limit {
+            let near = values.iter().filter(|(m, _)| m.abs_diff(k) <= window);
+            let (sum, count) = near.fold((0.0, 0usize), |(s, c), (_, v)| (s + v, c + 1));
+            by[r] = sum / count as f64;
+        }
+    }
+}
+
 /// [`WINDOW_S`] in samples of `dt_s`.
 pub(super) fn window_samples(dt_s: f64) -> usize {
     (WINDOW_S / dt_s).round() as usize
@@ -331,6 +358,45 @@ mod tests {
             (spread / sample - 1.0).abs() < 5.0 / (2.0 * draws as f64).sqrt(),
             "{spread} {sample}"
         );
+    }
+
+    #[test]
+    fn a_speed_rows_tightening_is_averaged_over_its_own_limits_rows_within_the_window() {
+        // Rows of M_MO at k = 1..=40 and of V_MO at k = 5..=9, interleaved with rows of
+        // another limit, each tightened by its own value: each speed row takes the mean of
+        // its limit's rows within 30 s (15 samples at 2 s); the others keep theirs.
+        let [cas, mach] = limit_names();
+        let mut rows = Vec::new();
+        let mut by = Vec::new();
+        for k in 1..=40usize {
+            let row = |name, rhs| LinearConstraint { name, k, terms: Vec::new(), rhs };
+            rows.push(row(mach, 0.0));
+            by.push(0.001 * (k as f64).sin());
+            rows.push(row("C_L_max", 0.0));
+            by.push(7.0 + k as f64);
+            if (5..=9).contains(&k) {
+                rows.push(row(cas, 0.0));
+                by.push(k as f64);
+            }
+        }
+        let before = by.clone();
+        smooth_along_the_climb(&mut by, &rows, 2.0);
+        for (r, row) in rows.iter().enumerate() {
+            let same: Vec<f64> = rows
+                .iter()
+                .zip(&before)
+                .filter(|(other, _)| other.name == row.name && other.k.abs_diff(row.k) <= 15)
+                .map(|(_, &v)| v)
+                .collect();
+            let expected = if row.name == mach || row.name == cas {
+                same.iter().sum::<f64>() / same.len() as f64
+            } else {
+                before[r]
+            };
+            assert!((by[r] - expected).abs() <= 1e-15 * expected.abs().max(1.0), "row {r}");
+        }
+        // The V_MO rows are all within the window of each other: each takes their mean, 7.
+        assert!(rows.iter().zip(&by).filter(|(row, _)| row.name == cas).all(|(_, &v)| v == 7.0));
     }
 
     #[test]
