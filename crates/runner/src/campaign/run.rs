@@ -1649,6 +1649,8 @@ mod tests {
         let mut config = CampaignConfig::load(&campaigns.join("realistic.toml")).expect("loads");
         config.flights = 4;
         config.noise_floor_flights = 1;
+        // A stream's learner keeps its model along the reference (a stream's default).
+        config.learning.linearization = crate::campaign::config::Linearization::Reference;
         let learner = learner_on(&config, "a320-pinar1u-margin.json");
         let progress = indicatif::ProgressBar::hidden();
         let mut none = |_: &FlightSummary, _: &Trajectory, _: &CampaignState| Ok(());

@@ -828,7 +828,7 @@ fn a_model_re_linearised_along_the_estimated_trajectory_converges_sooner_on_a_he
     let along = |learning: &str, name: &str| {
         weighted_errors(&noise_free_flights_of("cold-heavy", &dir, 3, learning, name))
     };
-    let reference = along("", "reference");
+    let reference = along("\nlinearization = \"reference\"", "reference");
     let estimated = along("\nlinearization = \"estimated\"", "estimated");
     // Flight 1 flies the plan either way.
     assert_eq!(reference[0], estimated[0]);
@@ -853,7 +853,7 @@ fn a_re_linearised_campaign_identifies_the_true_engines_thrust_factor() {
         flights.iter().map(|f| f["thrust_effectiveness"].as_f64().expect("kappa")).collect()
     };
     let estimated = kappa("\nlinearization = \"estimated\"", "estimated");
-    let reference = kappa("", "reference");
+    let reference = kappa("\nlinearization = \"reference\"", "reference");
     // Measured: 0.949 after flight 2 re-linearised; 0.828 along the reference.
     assert!((estimated[1] - 0.95).abs() < 0.005, "{estimated:?}");
     assert!(reference[1] < 0.9, "{reference:?}");

@@ -30,6 +30,12 @@ fn campaign_file_with(dir: &Path, flights: usize, learning: &str) -> PathBuf {
             "wind_scale_std = 0.05\ninitial_state_std = [2.5, 0.005, 300.0, 30.0, 300.0]",
         )
         .replace("alpha = 0.001", &format!("alpha = 0.001{learning}"));
+    // The default campaign pins the paper's linearisation, which `learning` may set instead.
+    let text = if learning.contains("linearization") {
+        text.replacen("linearization = \"reference\"\n", "", 1)
+    } else {
+        text
+    };
     assert!(text.contains("initial_state_std"), "the default campaign's noise table moved");
     assert!(text.contains(learning), "the default campaign's learning table moved");
     std::fs::write(&path, text).expect("write the campaign");

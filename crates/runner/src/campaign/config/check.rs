@@ -802,6 +802,7 @@ impl Checker<'_> {
         raw: Field<RawLearning>,
         gate_varies: bool,
         reference_mode: bool,
+        stream: bool,
     ) -> Result<Learning> {
         let (l, _) = section(raw);
         use ilc_update::{Difference, Formulation, Norm};
@@ -916,10 +917,12 @@ impl Checker<'_> {
             reference_mode,
             "the thrust",
         )?;
+        // Re-linearised by default; along the reference in a stream, which does not carry
+        // the estimated trajectory from one aircraft to the next.
         let linearization = self.choice(
             &l.linearization,
             "learning.linearization",
-            Linearization::Reference,
+            if stream { Linearization::Reference } else { Linearization::Estimated },
             &[("reference", Linearization::Reference), ("estimated", Linearization::Estimated)],
         )?;
         let air_temperature = self.choice(

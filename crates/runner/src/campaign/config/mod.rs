@@ -115,9 +115,11 @@ pub enum ThrustEffectiveness {
 /// (`learning.linearization`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Linearization {
-    /// `reference` (the default, the paper's): once, along the planned trajectory.
+    /// `reference` (the paper's, and a stream's default): once, along the planned
+    /// trajectory.
     Reference,
-    /// `estimated`: after every measured flight again, along the states the learner
+    /// `estimated` (the default of a campaign): after every measured flight again, along
+    /// the states the learner
     /// estimates for that flight (the reference plus the lifted model's prediction
     /// `F u + d^` after the Kalman update) with the plan's inputs, as in nonlinear ILC
     /// (Volckaert, Diehl & Swevers 2013); in reference mode closed by the same controller
@@ -549,7 +551,8 @@ impl CampaignConfig {
         let gate_varies = noise.initial_state_std.iter().any(|std| *std != 0.0);
         let (mode, on_failure) = checker.flight(raw.flight)?;
         let reference_mode = matches!(mode, FlightMode::Reference { .. });
-        let learning = checker.learning(raw.learning, gate_varies, reference_mode)?;
+        let learning =
+            checker.learning(raw.learning, gate_varies, reference_mode, raw.stream.is_some())?;
         let (noise_floor, _) = section(raw.noise_floor);
         let noise_floor_flights = match &noise_floor.flights {
             Some(n) => checker.count(n, "noise_floor.flights", 1, MAX_FLIGHTS)?,

@@ -227,7 +227,7 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("alpha = 0.001", "alpha = 0.001\ninitial_deviation = \"true\"", "initial_deviation => learning.initial_deviation: \"true\": expected \"measured\" or \"ignored\""),
         ("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"flown\"", "measured_input => learning.measured_input: \"flown\": expected \"commanded\" or \"applied\""),
         ("alpha = 0.001", "alpha = 0.001\nthrust_effectiveness = \"measured\"", "thrust_effectiveness => learning.thrust_effectiveness: \"measured\": expected \"model\" or \"identified\""),
-        ("alpha = 0.001", "alpha = 0.001\nlinearization = \"flown\"", "linearization => learning.linearization: \"flown\": expected \"reference\" or \"estimated\""),
+        ("linearization = \"reference\"", "linearization = \"flown\"", "linearization => learning.linearization: \"flown\": expected \"reference\" or \"estimated\""),
         ("alpha = 0.001", "alpha = 0.001\nmodel_error = 1.5", "model_error => learning.model_error: 1.5: expected a relative error in [0, 1]"),
         ("alpha = 0.001", "alpha = 0.001\nair_temperature = \"isa\"", "air_temperature => learning.air_temperature: \"isa\": expected \"measured\" or \"model\""),
         ("alpha = 0.001", "alpha = 0.001\ntemperature_std_k = [10.0, 0.0, 1.0]", "temperature_std_k => learning.temperature_std_k[1]: 0: expected a finite number > 0"),
@@ -1019,8 +1019,8 @@ fn a_bad_stream_is_reported_at_its_key() {
         ),
         (
             stream_text(2, "mass_kg = [55000.0, 77000.0]").replacen(
-                "[learning]\n",
-                "[learning]\nlinearization = \"estimated\"\n",
+                "linearization = \"reference\"",
+                "linearization = \"estimated\"",
                 1,
             ),
             "[stream] => stream: learning.linearization = \"estimated\" is not carried from one \
