@@ -6,7 +6,11 @@
 //! a flight failed in any seed of their Monte Carlo: the bands leave failed flights out, so
 //! the failures are counted (`monte_carlo.flights[].failed`) and reported beside the means.
 //! Over 8 seeds of the default and cold-heavy campaigns, no true aircraft of flights 3-10 may
-//! reach the overspeed warning (`V_MO` + 4 kt or `M_MO` + 0.006).
+//! reach the overspeed warning (`V_MO` + 4 kt or `M_MO` + 0.006). Over 8 seeds of the
+//! learning issue's scenarios (default, wind, cold-heavy and their reference-mode versions;
+//! not the realistic pair, for CI's time) the learner must converge to within 1.15 of the
+//! achievable floor on average over flights 4-10 and 1.3 on any flight from 4 (in reference
+//! mode no flight above the first); cold-heavy-reference, which does not yet, is reported.
 
 use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
@@ -285,7 +289,21 @@ pub fn run(root: &Path) -> Result<()> {
     // predicts worst, does not meet it (`docs/campaigns.md`), and is not checked.
     let cold = run_seeds(root, "cold-heavy", CRITERIA_SEEDS)?;
     failures.extend(envelope_criteria(&[("default", &default), ("cold-heavy", &cold)])?);
-    failures.extend(input_criteria(root, &default, &cold)?);
+    let (inputs, default_reference) = input_criteria(root, &default, &cold)?;
+    failures.extend(inputs);
+    // The learning issue's convergence target, on its scenarios: checked where it is met,
+    // reported where it is not yet (`docs/campaigns.md`, *Learning at the limits*).
+    let mut checked = vec![
+        ("default", default.clone()),
+        ("cold-heavy", cold.clone()),
+        ("default-reference", default_reference),
+    ];
+    for scenario in CONVERGENCE_SCENARIOS {
+        checked.push((scenario, run_seeds(root, scenario, CRITERIA_SEEDS)?));
+    }
+    let cold_reference = run_seeds(root, "cold-heavy-reference", CRITERIA_SEEDS)?;
+    let checked: Vec<(&str, &Value)> = checked.iter().map(|(s, v)| (*s, v)).collect();
+    failures.extend(convergence_criteria(&checked, &[("cold-heavy-reference", &cold_reference)])?);
     failures.extend(stream_criteria(root)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
@@ -390,6 +408,78 @@ fn stream_criteria(root: &Path) -> Result<Vec<String>> {
     Ok(failures)
 }
 
+/// The learning issue's convergence target: from flight [`CONVERGENCE_FROM_FLIGHT`] to
+/// [`CONVERGENCE_TO_FLIGHT`] the mean over the flights of the Monte Carlo mean e_w over the
+/// flight's mean achievable floor at most [`CONVERGENCE_MEAN`], and no flight from
+/// [`CONVERGENCE_FROM_FLIGHT`] on above [`CONVERGENCE_MAX`]; in reference mode no flight's
+/// mean e_w above flight 1's, where the controller flies alone. `checked` fail the suite,
+/// `reported` (the scenarios that do not meet it yet) are printed.
+fn convergence_criteria(
+    checked: &[(&str, &Value)],
+    reported: &[(&str, &Value)],
+) -> Result<Vec<String>> {
+    let mut failures = Vec::new();
+    for (scenario, summary, check) in
+        checked.iter().map(|(s, v)| (s, v, true)).chain(reported.iter().map(|(s, v)| (s, v, false)))
+    {
+        let flights =
+            summary["monte_carlo"]["flights"].as_array().context("no Monte Carlo flights")?;
+        let mean_of = |f: &Value, key: &str| -> Result<f64> {
+            f[key]["mean"].as_f64().with_context(|| format!("{scenario}: no mean {key}"))
+        };
+        let mut ratios = Vec::with_capacity(flights.len());
+        for f in flights {
+            ratios.push(mean_of(f, "weighted_error")? / mean_of(f, "achievable_floor")?);
+        }
+        let from = CONVERGENCE_FROM_FLIGHT - 1;
+        let window = &ratios[from..CONVERGENCE_TO_FLIGHT.min(ratios.len())];
+        let mean = window.iter().sum::<f64>() / window.len() as f64;
+        let largest = ratios[from..].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let reference_mode = summary["flight_mode"].as_str() == Some("reference");
+        let first = mean_of(&flights[0], "weighted_error")?;
+        let above_first: Vec<usize> = flights
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| reference_mode && mean_of(f, "weighted_error").unwrap_or(0.0) > first)
+            .map(|(i, _)| i + 1)
+            .collect();
+        let met = mean <= CONVERGENCE_MEAN && largest <= CONVERGENCE_MAX && above_first.is_empty();
+        println!(
+            "convergence: {scenario} over {CRITERIA_SEEDS} seeds: e_w over the achievable floor \
+             {mean:.3} on flights {CONVERGENCE_FROM_FLIGHT}-{CONVERGENCE_TO_FLIGHT} (at most \
+             {CONVERGENCE_MEAN}), {largest:.2} at most from flight {CONVERGENCE_FROM_FLIGHT} \
+             (at most {CONVERGENCE_MAX}){}{}",
+            if reference_mode {
+                format!(", flights above flight 1's: {above_first:?}")
+            } else {
+                String::new()
+            },
+            match (met, check) {
+                (true, _) => "",
+                (false, true) => "  NOT MET",
+                (false, false) => "  not met (reported, not checked)",
+            }
+        );
+        if check && !met {
+            failures.push(format!(
+                "convergence: {scenario}: {mean:.3} on flights {CONVERGENCE_FROM_FLIGHT}-\
+                 {CONVERGENCE_TO_FLIGHT}, {largest:.2} at most, above flight 1 on \
+                 {above_first:?}"
+            ));
+        }
+    }
+    Ok(failures)
+}
+
+/// The first flight of the convergence target.
+const CONVERGENCE_FROM_FLIGHT: usize = 4;
+/// ... and the last of its mean.
+const CONVERGENCE_TO_FLIGHT: usize = 10;
+/// The most its mean may be, in the flights' achievable floors.
+const CONVERGENCE_MEAN: f64 = 1.15;
+/// The most any flight from [`CONVERGENCE_FROM_FLIGHT`] may be.
+const CONVERGENCE_MAX: f64 = 1.3;
+
 /// The first flight of the envelope criterion: the learning issue's envelope target.
 const ENVELOPE_FROM_FLIGHT: u64 = 3;
 /// ... to which.
@@ -434,8 +524,8 @@ fn envelope_criteria(summaries: &[(&str, &Value)]) -> Result<Vec<String>> {
 /// paper's learner, without the smoother, and its ratio (about 28) is reported, not checked;
 /// so are the scenarios whose thrust varies more than twice the plan's with the smoother
 /// (the realistic ones need 2.2 times without any noise; `docs/campaigns.md`, *Flyable
-/// inputs*).
-fn input_criteria(root: &Path, default: &Value, cold: &Value) -> Result<Vec<String>> {
+/// inputs*). Returns the failures and default-reference's Monte Carlo summary.
+fn input_criteria(root: &Path, default: &Value, cold: &Value) -> Result<(Vec<String>, Value)> {
     let mut failures = Vec::new();
     let variation = |summary: &Value, j: usize| -> Result<f64> {
         summary["monte_carlo"]["flights"][j - 1]["thrust_variation_n"]["mean"]
@@ -469,8 +559,15 @@ fn input_criteria(root: &Path, default: &Value, cold: &Value) -> Result<Vec<Stri
              as much as flight 1's"
         ));
     }
-    Ok(failures)
+    Ok((failures, reference))
 }
+
+/// The learning issue's scenarios that the convergence criterion runs beyond those the
+/// other criteria run (default, cold-heavy, default-reference). realistic and
+/// realistic-reference meet it too (`docs/campaigns.md`) but are not run here: their
+/// floors are solved per flight, and 8 seeds of the two take 145 s on 2 cores, which
+/// `.ci/run`'s 20 minutes do not leave.
+const CONVERGENCE_SCENARIOS: [&str; 2] = ["wind", "wind-reference"];
 
 /// The flight whose inputs [`input_criteria`] checks.
 const INPUT_FLIGHT: usize = 10;
