@@ -432,18 +432,29 @@ fn convergence_criteria(
             ratios.push(mean_of(f, "weighted_error")? / mean_of(f, "achievable_floor")?);
         }
         let from = CONVERGENCE_FROM_FLIGHT - 1;
+        if ratios.len() <= from {
+            bail!(
+                "{scenario}: {} flights, the convergence target needs {CONVERGENCE_TO_FLIGHT}",
+                ratios.len()
+            );
+        }
+        // The means leave failed flights out: a failed flight fails the target.
+        let failed: u64 = flights.iter().filter_map(|f| f["failed"].as_u64()).sum();
         let window = &ratios[from..CONVERGENCE_TO_FLIGHT.min(ratios.len())];
         let mean = window.iter().sum::<f64>() / window.len() as f64;
         let largest = ratios[from..].iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let reference_mode = summary["flight_mode"].as_str() == Some("reference");
         let first = mean_of(&flights[0], "weighted_error")?;
-        let above_first: Vec<usize> = flights
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| reference_mode && mean_of(f, "weighted_error").unwrap_or(0.0) > first)
-            .map(|(i, _)| i + 1)
-            .collect();
-        let met = mean <= CONVERGENCE_MEAN && largest <= CONVERGENCE_MAX && above_first.is_empty();
+        let mut above_first = Vec::new();
+        for (i, f) in flights.iter().enumerate() {
+            if reference_mode && mean_of(f, "weighted_error")? > first {
+                above_first.push(i + 1);
+            }
+        }
+        let met = mean <= CONVERGENCE_MEAN
+            && largest <= CONVERGENCE_MAX
+            && above_first.is_empty()
+            && failed == 0;
         println!(
             "convergence: {scenario} over {CRITERIA_SEEDS} seeds: e_w over the achievable floor \
              {mean:.3} on flights {CONVERGENCE_FROM_FLIGHT}-{CONVERGENCE_TO_FLIGHT} (at most \
@@ -464,7 +475,7 @@ fn convergence_criteria(
             failures.push(format!(
                 "convergence: {scenario}: {mean:.3} on flights {CONVERGENCE_FROM_FLIGHT}-\
                  {CONVERGENCE_TO_FLIGHT}, {largest:.2} at most, above flight 1 on \
-                 {above_first:?}"
+                 {above_first:?}, {failed} failed flights"
             ));
         }
     }

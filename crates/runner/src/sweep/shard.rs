@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The format tag of `shard.json`.
-pub const FORMAT: &str = "ilc-sweep-shard-1";
+pub const FORMAT: &str = "ilc-sweep-shard-2";
 /// A shard's file in its directory; its presence marks a finished shard.
 pub const FILE: &str = "shard.json";
 
@@ -320,6 +320,18 @@ impl PairResult {
             }));
             decisions.push(r.string(&s["decision"], key)?);
         }
+        let without_margin: Vec<Option<f64>> = a["without_margin"]
+            .as_array()
+            .ok_or_else(|| r.bad("achievable_floor.without_margin"))?
+            .iter()
+            .map(|w| match w {
+                Value::Null => Ok(None),
+                w => r.f64(w, "achievable_floor.without_margin").map(Some),
+            })
+            .collect::<Result<_>>()?;
+        if without_margin.len() != solves.len() {
+            return Err(r.bad("achievable_floor.without_margin"));
+        }
         let flights = a["flights"]
             .as_array()
             .ok_or_else(|| r.bad("achievable_floor.flights"))?
@@ -339,15 +351,7 @@ impl PairResult {
                 per_flight: r.floats(&a["per_flight"], "achievable_floor.per_flight")?,
                 solves,
                 flights,
-                without_margin: a["without_margin"]
-                    .as_array()
-                    .ok_or_else(|| r.bad("achievable_floor.without_margin"))?
-                    .iter()
-                    .map(|w| match w {
-                        Value::Null => Ok(None),
-                        w => r.f64(w, "achievable_floor.without_margin").map(Some),
-                    })
-                    .collect::<Result<_>>()?,
+                without_margin,
             },
             decisions,
         })

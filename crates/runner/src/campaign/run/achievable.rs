@@ -473,12 +473,15 @@ impl Learner<'_> {
             &flight.applied_inputs,
             &EnvelopeSettings::default(),
         )?;
+        // Only a margin binds: where the noise gives the speeds no upward spread (no noise,
+        // or no noisy flight that completed) the floor stays the one at the limits, which
+        // its noise-free flight meets to the linearisation's error.
         let names = margin::limit_names();
         let binding = rows.rows().iter().any(|row| {
-            names
-                .iter()
-                .position(|name| *name == row.name)
-                .is_some_and(|i| row.rhs < by[row.k - 1][i])
+            names.iter().position(|name| *name == row.name).is_some_and(|i| {
+                let by = by[row.k - 1][i];
+                by > 0.0 && row.rhs < by
+            })
         });
         let fuel = |flight: &Flight| flight.states[0][M] - flight.states[self.n][M];
         let unmargined_fuel = fuel(&flight);
@@ -1084,6 +1087,20 @@ mod tests {
         };
         let (with, without) = (solve_of(2.0), solve_of(0.0));
         assert!(without.margin.is_none());
+        // Without noise there is no spread, and no margin binds, whatever the linearisation
+        // leaves of the limits on the noise-free flight (cold-heavy's floor rides M_MO).
+        with_edited_learner(
+            "cold-heavy.toml",
+            |config| config.noise = ilc_sim::NoiseSettings::none(),
+            |learner| {
+                let quiet = learner.truth.without_noise();
+                let start = Col::zeros(learner.n * learner.nd);
+                let solve = learner.floor_solve(&quiet, &FlightDrift::NONE, start).expect("solves");
+                let margin = solve.margin.as_ref().expect("a margin");
+                assert_eq!(margin.largest, [0.0; 2]);
+                assert!(!margin.binding);
+            },
+        );
         let margin = with.margin.as_ref().expect("a margin");
         assert!(!margin.binding);
         assert!(margin.largest[1] > 0.0, "the noise spreads the speeds: {:?}", margin.largest);

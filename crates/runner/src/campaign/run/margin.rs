@@ -4,7 +4,7 @@
 //! At each gate the update predicts the aircraft's trajectory, `x*(k) + x~(k)` of Eq. (15).
 //! A row `g(x~(k)) <= q` of a speed limit is exceeded on the flight by the part of the
 //! prediction's error that the row's gradient `c` sees, and the row is tightened by `z s(k)`,
-//! `s(k)` the larger of two standard deviations of that error:
+//! `s(k)` pooled from two standard deviations of that error (or the larger of them, below):
 //!
 //! - **the learner's own noise model**: the next flight's measurement of the disturbance
 //!   scatters about the estimate with the covariance `P_j + Omega + M` of Eqs. (13)-(14)
