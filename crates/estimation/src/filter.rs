@@ -578,6 +578,24 @@ impl KalmanFilter {
         self.d_hat.as_ref()
     }
 
+    /// The measurement the estimate predicts for the next flight, `C_D d^_j(k)` per sample on
+    /// the block path and `G d^_j` on the dense one ([`KalmanFilter::measurement_len`] long):
+    /// what the innovation `z - C d^` of Eq. (14) takes away from the flight's `z`.
+    pub fn predicted_measurement(&self) -> Col<f64> {
+        match &self.form {
+            Form::Block(block) => {
+                let (ny, nx) = (block.c.nrows(), self.nx);
+                let mut out = Col::zeros(self.n * ny);
+                for k in 0..self.n {
+                    let d = self.d_hat.as_ref().subrows(k * nx, nx);
+                    out.as_mut().subrows_mut(k * ny, ny).copy_from(&block.c * d);
+                }
+                out
+            }
+            Form::Dense(dense) => &dense.g * &self.d_hat,
+        }
+    }
+
     /// The number of updates done, `j`.
     pub fn flights(&self) -> usize {
         self.flights
@@ -747,6 +765,45 @@ mod tests {
         assert!(block.covariance_dense().is_none());
         assert_eq!(dense.covariance_dense().map(|p| p.nrows()), Some(2));
         assert!(block.covariance_block(2).is_none());
+    }
+
+    #[test]
+    fn the_predicted_measurement_is_c_d_and_its_innovation_moves_nothing() {
+        let settings = KalmanSettings::new(
+            Covariance::diagonal(&[1.0, 2.0]).expect("positive"),
+            Covariance::diagonal(&[0.1, 0.2]).expect("positive"),
+            Covariance::diagonal(&[0.5, 0.7]).expect("positive"),
+        );
+        let c = Mat::from_fn(2, 2, |i, j| [[1.0, 0.5], [-2.0, 3.0]][i][j]);
+        let d0 = Col::from_fn(6, |i| 0.3 * i as f64 - 1.0);
+        let mut block = KalmanFilter::block(3, c.as_ref(), &settings, d0.as_ref()).expect("ok");
+        let mut dense =
+            KalmanFilter::dense_from_block(3, c.as_ref(), &settings, d0.as_ref()).expect("ok");
+        let z = Col::from_fn(6, |i| (i as f64).sin());
+        block.update(z.as_ref()).expect("PD");
+        dense.update(z.as_ref()).expect("PD");
+        // C d^(k) sample by sample, written out.
+        let d = block.estimate();
+        let expected: Vec<f64> = (0..6)
+            .map(|r| {
+                let (k, i) = (r / 2, r % 2);
+                c[(i, 0)] * d[2 * k] + c[(i, 1)] * d[2 * k + 1]
+            })
+            .collect();
+        for (path, filter) in [("block", &block), ("dense", &dense)] {
+            let predicted = filter.predicted_measurement();
+            for (r, e) in expected.iter().enumerate() {
+                assert!((predicted[r] - e).abs() < 1e-12, "{path} {r}: {} vs {e}", predicted[r]);
+            }
+            // A flight that measures what was predicted has no innovation: Eq. (14) keeps
+            // the estimate.
+            let mut next = filter.clone();
+            let before: Vec<f64> = next.estimate().iter().copied().collect();
+            next.update(predicted.as_ref()).expect("PD");
+            for (a, b) in next.estimate().iter().zip(&before) {
+                assert!((a - b).abs() < 1e-12, "{path}");
+            }
+        }
     }
 
     #[test]

@@ -103,6 +103,22 @@ impl MeasurementSmoother {
         let smoothed = self.factor.solve(&channels);
         Col::from_fn(n * m, |r| smoothed[(r / m, r % m)])
     }
+
+    /// `predicted + S (z - predicted)`: the measurement `z` whose innovation about the
+    /// filter's `predicted` measurement ([`crate::KalmanFilter::predicted_measurement`]) is
+    /// smoothed, and not `z` itself. The update of Eq. (14) then moves the estimate by a
+    /// smooth correction, while its fixed point stays `z`: a disturbance's detail finer than
+    /// the cutoff is learned over flights (at the smoother's gain per flight) instead of
+    /// being cut off for good, as [`MeasurementSmoother::smooth`] on `z` would.
+    ///
+    /// # Panics
+    /// If `z` or `predicted` is not `n` samples of `channels` entries.
+    #[track_caller]
+    pub fn smooth_innovation(&self, z: ColRef<'_, f64>, predicted: ColRef<'_, f64>) -> Col<f64> {
+        ilc_lifted::shape::check_len("predicted measurement", z.nrows(), predicted.nrows());
+        let innovation = z - predicted;
+        predicted + self.smooth(innovation.as_ref())
+    }
 }
 
 #[cfg(test)]
@@ -177,6 +193,40 @@ mod tests {
         // 3600 correlated samples: a relative standard error of a few per cent.
         assert!((variance / expected - 1.0).abs() < 0.15, "{variance} against {expected}");
         assert!(expected < 0.2, "{expected}");
+    }
+
+    #[test]
+    fn smoothing_the_innovation_learns_the_detail_that_smoothing_the_measurement_cuts_off() {
+        // A repetitive disturbance of period 6 samples under a cutoff of 10, learned by the
+        // scalar recursion of Eq. (14) at a fixed gain K from d = 0. Away from the ends the
+        // smoother is the stationary filter of gain g at that frequency, so the remaining
+        // error after j flights is (1 - K g)^j z with the innovation smoothed and
+        // (1 - g + g (1 - K)^j) z with the measurement smoothed (whose estimate tends to g z).
+        let (n, cutoff, period, gain_k, flights) = (400, 10.0, 6.0, 0.5, 12_i32);
+        let smoother = MeasurementSmoother::new(n, 1, cutoff).expect("valid");
+        let omega = 2.0 * std::f64::consts::PI / period;
+        let g = 1.0 / (1.0 + smoother.lambda() * (2.0 - 2.0 * omega.cos()).powi(2));
+        assert!(g < 0.3, "{g}");
+        let z = Col::from_fn(n, |k| (omega * k as f64).sin());
+        let (mut innovation, mut measurement) = (Col::<f64>::zeros(n), Col::<f64>::zeros(n));
+        let smoothed = smoother.smooth(z.as_ref());
+        for _ in 0..flights {
+            let z_i = smoother.smooth_innovation(z.as_ref(), innovation.as_ref());
+            innovation = &innovation + (&z_i - &innovation) * faer::Scale(gain_k);
+            measurement = &measurement + (&smoothed - &measurement) * faer::Scale(gain_k);
+        }
+        for k in 150..250 {
+            let expected_innovation = (1.0 - gain_k * g).powi(flights) * z[k];
+            let expected_measurement = (1.0 - g + g * (1.0 - gain_k).powi(flights)) * z[k];
+            assert!((z[k] - innovation[k] - expected_innovation).abs() < 1e-6, "{k}");
+            assert!((z[k] - measurement[k] - expected_measurement).abs() < 1e-6, "{k}");
+        }
+        // A straight-line innovation passes whole, as a straight measurement does.
+        let line = Col::from_fn(n, |k| 2.0 - 0.01 * k as f64 + z[k]);
+        let through = smoother.smooth_innovation(line.as_ref(), z.as_ref());
+        for k in 0..n {
+            assert!((through[k] - line[k]).abs() < 1e-9, "{k}");
+        }
     }
 
     #[test]

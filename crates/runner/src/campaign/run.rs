@@ -5,7 +5,7 @@
 
 use super::config::{
     AirTemperature, CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, Linearization,
-    MeasuredInput, ThrustEffectiveness,
+    MeasuredInput, MeasurementSmoothing, ThrustEffectiveness,
 };
 use anyhow::{Context, Result, bail};
 use faer::{Col, ColRef};
@@ -1197,21 +1197,29 @@ impl<'a> Learner<'a> {
                 })),
             };
             let u = applied.as_ref().unwrap_or(&campaign.decision).as_ref();
+            let raw_measure_of = |lifted: &LiftedSystem,
+                                  y: ColRef<'_, f64>,
+                                  x0: ColRef<'_, f64>,
+                                  u: ColRef<'_, f64>|
+             -> Result<Col<f64>> {
+                Ok(match self.config.learning.initial_deviation {
+                    InitialDeviation::Ignored => input_free_measurement(lifted, u, y)?,
+                    InitialDeviation::Measured => disturbance_measurement(lifted, x0, u, y)?,
+                })
+            };
+            // The identification regresses the change of the smoothed measurement between
+            // two flights (the smoother is linear: the smoothed change).
             let measure_of = |lifted: &LiftedSystem,
                               y: ColRef<'_, f64>,
                               x0: ColRef<'_, f64>,
                               u: ColRef<'_, f64>|
              -> Result<Col<f64>> {
-                let z = match self.config.learning.initial_deviation {
-                    InitialDeviation::Ignored => input_free_measurement(lifted, u, y)?,
-                    InitialDeviation::Measured => disturbance_measurement(lifted, x0, u, y)?,
-                };
+                let z = raw_measure_of(lifted, y, x0, u)?;
                 Ok(match &self.smoother {
                     Some(smoother) => smoother.smooth(z.as_ref()),
                     None => z,
                 })
             };
-            let measure = |lifted: &LiftedSystem| measure_of(lifted, y.as_ref(), x0.as_ref(), u);
             if let Some(state) = &mut campaign.identified {
                 // A re-linearising campaign measures the pair by the nominal model along the
                 // midpoint of the two flights' flown states, where the change between them is
@@ -1271,7 +1279,19 @@ impl<'a> Learner<'a> {
                     .add_process_noise(variance.as_ref())
                     .with_context(|| format!("the model error's process noise of flight {j}"))?;
             }
-            let z = measure(lifted)?;
+            // The smoother takes the innovation about the estimate's prediction, or the
+            // measurement itself (`learning.measurement_smoothing`).
+            let raw = raw_measure_of(lifted, y.as_ref(), x0.as_ref(), u)?;
+            let z = match (&self.smoother, self.config.learning.measurement_smoothing) {
+                (None, _) => raw,
+                (Some(smoother), MeasurementSmoothing::Measurement) => {
+                    smoother.smooth(raw.as_ref())
+                }
+                (Some(smoother), MeasurementSmoothing::Innovation) => smoother.smooth_innovation(
+                    raw.as_ref(),
+                    campaign.kalman.predicted_measurement().as_ref(),
+                ),
+            };
             campaign
                 .kalman
                 .update(z.as_ref())
@@ -1611,6 +1631,32 @@ mod tests {
         assert!(with_twice / with_d0 > 3.0, "{with_twice} after {with_d0}");
         let ratio = without_twice / without_d0;
         assert!((1.7..2.3).contains(&ratio), "{without_twice} after {without_d0}");
+    }
+
+    #[test]
+    fn a_smoothed_innovation_learns_the_detail_that_a_smoothed_measurement_never_does() {
+        // Noise-free default-reference: with the measurement smoothed the estimate's fixed
+        // point is the smoothed measurement, and e_w stops at the detail finer than the
+        // cutoff (0.246, 0.238 at flights 4-5; 0.225 from flight 9); with the innovation
+        // smoothed the estimate goes on to learn it (0.179, 0.156).
+        let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
+        let mut config =
+            CampaignConfig::load(&campaigns.join("default-reference.toml")).expect("loads");
+        config.noise = ilc_sim::NoiseSettings::none();
+        (config.flights, config.noise_floor_flights) = (5, 1);
+        assert!(config.learning.measurement_cutoff_s > 0.0, "a smoother");
+        assert_eq!(config.learning.measurement_smoothing, MeasurementSmoothing::Measurement);
+        let (measurement, _) = run_campaign(&config);
+        config.learning.measurement_smoothing = MeasurementSmoothing::Innovation;
+        let (innovation, _) = run_campaign(&config);
+        let e = |records: &[FlightSummary]| -> Vec<f64> {
+            records.iter().map(|r| r.weighted_error).collect()
+        };
+        let (m, i) = (e(&measurement), e(&innovation));
+        // The first flight flies before anything is learned.
+        assert_eq!(m[0].to_bits(), i[0].to_bits());
+        assert!(i[4] < 0.8 * m[4], "{i:?} against {m:?}");
+        assert!(i.windows(2).all(|w| w[1] <= w[0]), "{i:?}");
     }
 
     #[test]

@@ -5,8 +5,8 @@ use super::schema::*;
 use super::{
     AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
     FailurePolicy, FlightMode, InitialDeviation, Learning, Linearization, MeasuredInput,
-    ReferenceSource, StreamLearner, StreamMasses, StreamSettings, StreamType, ThrustEffectiveness,
-    TransferSettings, Truth, WeatherFormat,
+    MeasurementSmoothing, ReferenceSource, StreamLearner, StreamMasses, StreamSettings, StreamType,
+    ThrustEffectiveness, TransferSettings, Truth, WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
 use anyhow::Result;
@@ -980,8 +980,32 @@ impl Checker<'_> {
             finite_nonnegative,
             "a finite period >= 0 s (0: no smoothing)",
         )?;
+        let measurement_smoothing = self.choice(
+            &l.measurement_smoothing,
+            "learning.measurement_smoothing",
+            MeasurementSmoothing::Measurement,
+            &[
+                ("innovation", MeasurementSmoothing::Innovation),
+                ("measurement", MeasurementSmoothing::Measurement),
+            ],
+        )?;
+        if let Some(value) = &l.measurement_smoothing
+            && measurement_cutoff_s == 0.0
+        {
+            return Err(self.fail(
+                Some(value.span()),
+                "learning.measurement_smoothing",
+                format!(
+                    "{:?}: chooses what the measurement smoother smooths, and \
+                     learning.measurement_cutoff_s = 0 turns it off (set a cutoff or leave \
+                     this key out)",
+                    value.get_ref()
+                ),
+            ));
+        }
         Ok(Learning {
             measurement_cutoff_s,
+            measurement_smoothing,
             air_temperature,
             temperature_std_k,
             speed_margin_sigma,

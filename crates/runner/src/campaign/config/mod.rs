@@ -111,6 +111,21 @@ pub enum ThrustEffectiveness {
     Identified,
 }
 
+/// What the measurement smoother (`learning.measurement_cutoff_s`) smooths before the
+/// Kalman update of Eq. (14) (`learning.measurement_smoothing`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeasurementSmoothing {
+    /// `innovation`: the flight's innovation about the estimate's prediction,
+    /// `C d^ + S (z - C d^)` ([`ilc_estimation::MeasurementSmoother::smooth_innovation`]).
+    /// Each flight's correction is smooth, and the estimate's fixed point is `z` itself: the
+    /// detail of the disturbance finer than the cutoff is learned over flights.
+    Innovation,
+    /// `measurement` (the default): the measurement itself, `S z`. The estimate's fixed point is `S z`:
+    /// the detail finer than the cutoff is never learned (the noise-free default-reference
+    /// campaign stops at 2.6 times its achievable floor).
+    Measurement,
+}
+
 /// Where the learner's lifted model (Eqs. (9)-(10)) is linearised
 /// (`learning.linearization`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -455,6 +470,8 @@ pub struct Learning {
     /// passes before the Kalman update, s (`learning.measurement_cutoff_s`; 0: none;
     /// [`ilc_estimation::MeasurementSmoother`]).
     pub measurement_cutoff_s: f64,
+    /// What that smoother smooths (`learning.measurement_smoothing`).
+    pub measurement_smoothing: MeasurementSmoothing,
 }
 
 /// The text of a campaign file, or an error at the line of its first byte that is not UTF-8.

@@ -202,6 +202,7 @@ pub(super) struct RawLearning {
     pub(super) speed_margin_spread: Field<String>,
     pub(super) speed_margin_prior_flights: Field<f64>,
     pub(super) measurement_cutoff_s: Field<f64>,
+    pub(super) measurement_smoothing: Field<String>,
     /// `[learning.weather]`: the learner's forecast, a weather file its model and the
     /// reference's plan fly through.
     pub(super) weather: Field<RawWeather>,

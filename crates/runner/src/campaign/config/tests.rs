@@ -236,6 +236,8 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("alpha = 0.001", "alpha = 0.001\nspeed_margin_spread = \"max\"", "speed_margin_spread => learning.speed_margin_spread: \"max\": expected \"pooled\" or \"larger\""),
         ("alpha = 0.001", "alpha = 0.001\nspeed_margin_spread = \"larger\"\nspeed_margin_prior_flights = 2.0", "speed_margin_prior_flights => learning.speed_margin_prior_flights: 2: pools the margin's spreads, which learning.speed_margin_spread = \"larger\" does not"),
         ("measurement_cutoff_s = 0.0", "measurement_cutoff_s = -20.0", "measurement_cutoff_s => learning.measurement_cutoff_s: -20: expected a finite period >= 0 s (0: no smoothing)"),
+        ("measurement_cutoff_s = 0.0", "measurement_cutoff_s = 20.0\nmeasurement_smoothing = \"state\"", "measurement_smoothing => learning.measurement_smoothing: \"state\": expected \"innovation\" or \"measurement\""),
+        ("measurement_cutoff_s = 0.0", "measurement_cutoff_s = 0.0\nmeasurement_smoothing = \"innovation\"", "measurement_smoothing => learning.measurement_smoothing: \"innovation\": chooses what the measurement smoother smooths, and learning.measurement_cutoff_s = 0 turns it off"),
         ("wind_scale_std = 0.05", "wind_scale_std = 0.05\ntemperature_std_k = -0.5", "temperature_std_k = -0.5 => noise.temperature_std_k: -0.5: expected a finite number >= 0"),
         ("[noise]", "[truth.aircraft]\ncod = \"A320\"\n\n[noise]", "cod = => truth.aircraft.cod: unknown field `cod` ... `bada_dir` ... `code`"),
         // Keys that belong together or are required.
