@@ -20,6 +20,10 @@
 //! `1 / (1 + lambda (2 - 2 cos omega)^2)`; `lambda` is chosen so that the gain is 1/2 at the
 //! cutoff period ([`MeasurementSmoother::lambda_for_cutoff`]). Straight lines pass unchanged,
 //! so a disturbance that grows steadily keeps its slope.
+//!
+//! Smoothed so, `z_j` makes the estimate's fixed point `S z`: the disturbance's detail finer
+//! than the cutoff is never learned. [`MeasurementSmoother::smooth_innovation`] smooths the
+//! innovation about the filter's prediction instead, whose fixed point is `z`.
 
 use crate::EstimationError;
 use faer::linalg::solvers::{Llt, Solve};

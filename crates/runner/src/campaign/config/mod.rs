@@ -120,9 +120,9 @@ pub enum MeasurementSmoothing {
     /// Each flight's correction is smooth, and the estimate's fixed point is `z` itself: the
     /// detail of the disturbance finer than the cutoff is learned over flights.
     Innovation,
-    /// `measurement` (the default): the measurement itself, `S z`. The estimate's fixed point is `S z`:
-    /// the detail finer than the cutoff is never learned (the noise-free default-reference
-    /// campaign stops at 2.6 times its achievable floor).
+    /// `measurement` (the default): the measurement itself, `S z`. The estimate's fixed
+    /// point is `S z`: the detail finer than the cutoff is never learned (the noise-free
+    /// default-reference campaign stops at 2.6 times its achievable floor).
     Measurement,
 }
 
