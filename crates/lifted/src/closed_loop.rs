@@ -37,6 +37,44 @@ pub fn closed_loop<const NX: usize, const NU: usize>(
     LiftedSystem::new(a, b, Mat::identity(NX, NX), Mat::zeros(NX, NX), x0.as_ref())
 }
 
+/// The response of the closed loop of [`closed_loop`] to an input `delta(k)` added to the
+/// feedback's command, `u~(k) = K(k) (r~(k) - x~(k)) + delta(k)`: the states `x~(1..=N)`
+/// (lifted, `N n_x`) of `x~(k+1) = A_cl(k) x~(k) + B_D(k) delta(k)` from `x~(0) = 0`. By
+/// superposition, a flight whose engine applied `u_applied(k)` where the feedback commanded
+/// `u_commanded(k)` (a clipped or lagged command) flew the closed loop's prediction plus this
+/// response to `delta = u_applied - u_commanded`: the measurement of Eq. (13) that subtracts
+/// it keeps the clip and the lag out of the disturbance estimate, as
+/// `z = y - (G F + H) u_applied` does in feedforward.
+///
+/// # Panics
+/// If there is not one gain and one `delta` per sample of `lin`.
+#[track_caller]
+pub fn closed_loop_input_response<const NX: usize, const NU: usize>(
+    lin: &Linearization<NX, NU>,
+    gains: &[Matrix<NU, NX>],
+    delta: &[[f64; NU]],
+) -> Col<f64> {
+    let n = lin.a.len();
+    check_len("feedback gains (one per sample)", n, gains.len());
+    check_len("B_D (one per A_D)", n, lin.b.len());
+    check_len("input perturbations (one per sample)", n, delta.len());
+    let mut out = Col::zeros(n * NX);
+    let mut x = [0.0; NX];
+    for k in 0..n {
+        let u: [f64; NU] = std::array::from_fn(|i| {
+            delta[k][i] - (0..NX).map(|j| gains[k][i][j] * x[j]).sum::<f64>()
+        });
+        x = std::array::from_fn(|i| {
+            (0..NX).map(|j| lin.a[k][i][j] * x[j]).sum::<f64>()
+                + (0..NU).map(|j| lin.b[k][i][j] * u[j]).sum::<f64>()
+        });
+        for (i, v) in x.iter().enumerate() {
+            out[k * NX + i] = *v;
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,6 +157,44 @@ mod tests {
         )
         .expect("valid");
         assert!((open.d0() - &response).norm_max() > 0.1);
+    }
+
+    #[test]
+    fn a_clipped_loop_is_the_lifted_prediction_plus_the_response_to_the_clip() {
+        let (lin, gains) = case();
+        let lifted = closed_loop(&lin, &gains).expect("shapes match");
+        let r: Vec<[f64; 2]> =
+            (0..N).map(|k| [1.5 * (k as f64 * 0.9).cos(), 0.6 - 0.2 * k as f64]).collect();
+        // The loop flown sample by sample with an actuator that clips the command at +-0.4;
+        // what it applied against what the feedback commanded is the perturbation.
+        let mut x = [0.0; 2];
+        let (mut simulated, mut delta) = (Vec::new(), Vec::new());
+        for k in 0..N {
+            let command = gains[k][0][0] * (r[k][0] - x[0]) + gains[k][0][1] * (r[k][1] - x[1]);
+            let applied = command.clamp(-0.4, 0.4);
+            delta.push([applied - command]);
+            x = std::array::from_fn(|i| {
+                lin.a[k][i][0] * x[0] + lin.a[k][i][1] * x[1] + lin.b[k][i][0] * applied
+            });
+            simulated.extend(x);
+        }
+        assert!(delta.iter().filter(|d| d[0] != 0.0).count() >= 2, "{delta:?}");
+        let predicted = lifted.predict(Col::from_fn(2 * N, |q| r[q / 2][q % 2]).as_ref());
+        let response = closed_loop_input_response(&lin, &gains, &delta);
+        for (q, expected) in simulated.iter().enumerate() {
+            approx::assert_relative_eq!(
+                predicted[q] + response[q],
+                *expected,
+                epsilon = 1e-13,
+                max_relative = 1e-12
+            );
+        }
+        // The clip matters: the unclipped prediction misses the flown loop.
+        let missed = simulated.iter().zip(predicted.iter()).map(|(s, p)| (s - p).abs());
+        assert!(missed.fold(0.0, f64::max) > 0.05);
+        // No perturbation, no response.
+        let none = closed_loop_input_response(&lin, &gains, &[[0.0]; N]);
+        assert_eq!(none.norm_max(), 0.0);
     }
 
     #[test]

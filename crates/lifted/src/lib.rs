@@ -13,7 +13,8 @@
 //!   `F(l,m) = A_D(l-1) F(l-1,m)` with the column blocks in parallel (O(N^2 n_x^2 n_u)).
 //! * [`closed_loop`]: the lifted system of the model closed by a tracking feedback
 //!   `u~ = K (r~ - x~)` (`A_D - B_D K`, `B_D K`), whose input is the reference deviation: the
-//!   learner's model in reference mode.
+//!   learner's model in reference mode; [`closed_loop_input_response`], that loop's response
+//!   to what an engine applied beyond or short of the feedback's command (a clip, a lag).
 //! * [`Scaling`]: the block-diagonal scaling and weighting of Eq. (18) and the weighted error
 //!   `e_w = ||S y||_2` of Eq. (24).
 //! * [`shape`]: the shape checks of the numeric crates. A caller's shape mistake (a vector of
@@ -43,7 +44,7 @@ mod scaling;
 pub mod shape;
 mod system;
 
-pub use closed_loop::closed_loop;
+pub use closed_loop::{closed_loop, closed_loop_input_response};
 pub use scaling::Scaling;
 pub use system::LiftedSystem;
 

@@ -18,7 +18,7 @@ use ilc_estimation::{
     Covariance, KalmanFilter, KalmanSettings, MeasurementSmoother, disturbance_measurement,
     input_free_measurement,
 };
-use ilc_lifted::{LiftedSystem, Scaling, closed_loop};
+use ilc_lifted::{LiftedSystem, Scaling, closed_loop, closed_loop_input_response};
 use ilc_planner::Reference;
 use ilc_sim::{
     Feedforward, Flight, FlightDrift, Scenario, Simulator, Tracking, flight_seed, lqr_gains,
@@ -578,6 +578,45 @@ impl<'a> Learner<'a> {
         let states = along.unwrap_or(&reference.states);
         let lin = linearize_along(model, &disc, states, &reference.inputs)?;
         lifted_of(&lin, self.gains.as_deref())
+    }
+
+    /// Reference mode with `learning.measured_input = "applied"`: the closed loop's response
+    /// (`ilc_lifted::closed_loop_input_response`) to what the true engine applied on `flight`
+    /// beyond or short of the tracking controller's command, `u(k) - u*(k) - K(k) (x*(k) +
+    /// r~(k) - x_measured(k))` (the command the controller computed from the state it
+    /// measured; `decision` is `r~`), in the closed loop of the campaign's model (`kappa`,
+    /// `along` as [`Learner::campaign_model`]). Where the engine neither clipped nor lagged the
+    /// command it is zero.
+    fn applied_response(
+        &self,
+        gains: &[Matrix<NU, NX>],
+        flight: &Flight,
+        decision: &Col<f64>,
+        kappa: Option<f64>,
+        along: Option<&[[f64; NX]]>,
+    ) -> Result<Col<f64>> {
+        let reference = &self.reference;
+        let delta: Vec<[f64; NU]> = (0..self.n)
+            .map(|k| {
+                let (measured, gain) = (&flight.measured[k], &gains[k]);
+                std::array::from_fn(|i| {
+                    let command = reference.inputs[k][i]
+                        + (0..NX)
+                            .map(|l| {
+                                let tracked = reference.states[k][l] + decision[k * NX + l];
+                                gain[i][l] * (tracked - measured[l])
+                            })
+                            .sum::<f64>();
+                    flight.applied_inputs[k][i] - command
+                })
+            })
+            .collect();
+        let identified = kappa.map(|kappa| self.model_aircraft(kappa));
+        let model = identified.as_ref().unwrap_or(&self.nominal);
+        let disc = Discretization::new(reference.dt_s);
+        let states = along.unwrap_or(&reference.states);
+        let lin = linearize_along(model, &disc, states, &reference.inputs)?;
+        Ok(closed_loop_input_response(&lin, gains, &delta))
     }
 
     /// Checks a resumed identification: a factor in [`KAPPA_RANGE`], finite sums (the
@@ -1189,22 +1228,45 @@ impl<'a> Learner<'a> {
             // Eq. (13) with the flight's own free response removed (Eq. (10)'s d0 of its
             // measured initial deviation), so that it does not enter the estimate.
             // The input the measurement removes: the decision, or what the true aircraft
-            // applied (`learning.measured_input`, feedforward only).
-            let applied = match self.config.learning.measured_input {
-                MeasuredInput::Commanded => None,
-                MeasuredInput::Applied => Some(Col::from_fn(n * NU, |r| {
-                    flight.applied_inputs[r / NU][r % NU] - reference.inputs[r / NU][r % NU]
-                })),
-            };
+            // applied (`learning.measured_input`): in feedforward the applied input itself,
+            // in reference mode the decision and the closed loop's response to what the
+            // engine applied beyond or short of the controller's command.
+            let (applied, applied_response) =
+                match (self.config.learning.measured_input, &self.gains) {
+                    (MeasuredInput::Commanded, _) => (None, None),
+                    (MeasuredInput::Applied, None) => (
+                        Some(Col::from_fn(n * NU, |r| {
+                            flight.applied_inputs[r / NU][r % NU] - reference.inputs[r / NU][r % NU]
+                        })),
+                        None,
+                    ),
+                    (MeasuredInput::Applied, Some(gains)) => {
+                        let kappa = campaign.identified.as_ref().map(|state| state.kappa);
+                        let response = self
+                            .applied_response(
+                                gains,
+                                &flight,
+                                &campaign.decision,
+                                kappa,
+                                campaign.linearized.as_deref(),
+                            )
+                            .with_context(|| format!("the applied input of flight {j}"))?;
+                        (None, Some(response))
+                    }
+                };
             let u = applied.as_ref().unwrap_or(&campaign.decision).as_ref();
             let raw_measure_of = |lifted: &LiftedSystem,
                                   y: ColRef<'_, f64>,
                                   x0: ColRef<'_, f64>,
                                   u: ColRef<'_, f64>|
              -> Result<Col<f64>> {
-                Ok(match self.config.learning.initial_deviation {
+                let z = match self.config.learning.initial_deviation {
                     InitialDeviation::Ignored => input_free_measurement(lifted, u, y)?,
                     InitialDeviation::Measured => disturbance_measurement(lifted, x0, u, y)?,
+                };
+                Ok(match &applied_response {
+                    Some(response) => z - response,
+                    None => z,
                 })
             };
             // The identification regresses the change of the smoothed measurement between

@@ -795,8 +795,8 @@ impl Checker<'_> {
     }
 
     /// `[learning]`; `gate_varies` (some `noise.initial_state_std` is not zero) sets the
-    /// default of `learning.initial_deviation`; in `reference_mode` the measured input must
-    /// be the commanded one.
+    /// default of `learning.initial_deviation`, `reference_mode` that of
+    /// `learning.measured_input`.
     pub(super) fn learning(
         &self,
         raw: Field<RawLearning>,
@@ -806,12 +806,13 @@ impl Checker<'_> {
     ) -> Result<Learning> {
         let (l, _) = section(raw);
         use ilc_update::{Difference, Formulation, Norm};
-        let measured_input = self.feedforward_choice(
+        // Reference mode measures the applied input by default: there the engine clips the
+        // controller's answer to the gusts, which the closed loop's estimate would keep.
+        let measured_input = self.choice(
             &l.measured_input,
             "learning.measured_input",
+            if reference_mode { MeasuredInput::Applied } else { MeasuredInput::Commanded },
             &[("commanded", MeasuredInput::Commanded), ("applied", MeasuredInput::Applied)],
-            reference_mode,
-            "the input",
         )?;
         let initial_deviation = self.choice(
             &l.initial_deviation,

@@ -86,14 +86,17 @@ pub enum InitialDeviation {
 /// (`learning.measured_input`): `z = y - (G F + H) u` (Eq. (14)) with `u` one of these.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeasuredInput {
-    /// `commanded` (the default): the decision the flight was given, `u~_j`. What the true
-    /// engine made of it (its clamp, its spool lag) enters the disturbance estimate.
+    /// `commanded` (the default in feedforward): the decision the flight was given, `u~_j`
+    /// (in reference mode `r~_j`). What the true engine made of it (its clamp, its spool lag)
+    /// enters the disturbance estimate.
     Commanded,
-    /// `applied`: the input the true aircraft applied, as its engine and wing report it (the
-    /// command after the engine's limits and spool lag, in the nominal thrust model's
-    /// terms, before the true thrust factor): the clamp and the lag stay out of the
-    /// estimate, the thrust factor and the lapse stay in. Feedforward only: in reference mode
-    /// the decision is the reference, and the applied input answers the state.
+    /// `applied` (the default in reference mode): the input the true aircraft applied, as its
+    /// engine and wing report it (the command after the engine's limits and spool lag, in
+    /// the nominal thrust model's terms, before the true thrust factor): the clamp and the
+    /// lag stay out of the estimate, the thrust factor and the lapse stay in. In feedforward
+    /// `u` is that input; in reference mode `u` stays `r~_j`, and the closed loop's response
+    /// to the applied input minus the controller's command
+    /// ([`ilc_lifted::closed_loop_input_response`]) is removed too.
     Applied,
 }
 

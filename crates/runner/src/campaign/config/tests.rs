@@ -270,16 +270,8 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         &with_flight("mode = \"open\""),
         "mode = \"open\" => flight.mode: \"open\": expected \"feedforward\" or \"reference\"",
     );
-    // The applied input is feedforward's: in reference mode the decision is the reference.
-    check(
-        &dir,
-        &format!(
-            "{}\n[flight]\nmode = \"reference\"\n",
-            edit("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"applied\"")
-        ),
-        "measured_input => learning.measured_input: \"applied\": expected \"commanded\" in reference mode",
-    );
-    // So is the thrust effectiveness.
+    // The thrust effectiveness is feedforward's: in reference mode the decision is the
+    // reference.
     check(
         &dir,
         &format!(
@@ -707,6 +699,26 @@ fn the_gate_variation_and_the_learners_initial_deviation_are_read() {
         default_text().replace("alpha = 0.001", "alpha = 0.001\ninitial_deviation = \"measured\"");
     let (_, result) = load_bytes(&dir, measured.as_bytes());
     assert_eq!(result.expect("measured").learning.initial_deviation, InitialDeviation::Measured);
+}
+
+#[test]
+fn the_measured_input_defaults_to_the_applied_one_in_reference_mode_alone() {
+    use super::MeasuredInput;
+    let dir = scratch("config-measured-input");
+    let (_, result) = load_bytes(&dir, default_text().as_bytes());
+    assert_eq!(result.expect("feedforward").learning.measured_input, MeasuredInput::Commanded);
+    let reference = format!("{}\n[flight]\nmode = \"reference\"\n", default_text());
+    let (_, result) = load_bytes(&dir, reference.as_bytes());
+    assert_eq!(result.expect("reference mode").learning.measured_input, MeasuredInput::Applied);
+    // Either is chosen in either mode.
+    let commanded =
+        reference.replace("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"commanded\"");
+    let (_, result) = load_bytes(&dir, commanded.as_bytes());
+    assert_eq!(result.expect("commanded").learning.measured_input, MeasuredInput::Commanded);
+    let applied =
+        default_text().replace("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"applied\"");
+    let (_, result) = load_bytes(&dir, applied.as_bytes());
+    assert_eq!(result.expect("applied").learning.measured_input, MeasuredInput::Applied);
 }
 
 #[test]
