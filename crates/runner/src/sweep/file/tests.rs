@@ -151,8 +151,8 @@ fn every_bad_sweep_is_reported_at_its_file_line_and_key() {
 #[test]
 fn a_point_that_breaks_an_unswept_key_names_the_point_and_the_key() {
     let dir = scratch("sweep-file-cross");
-    // `learning.measured_input = "applied"` is feedforward only: the point in reference mode
-    // breaks a key the sweep does not vary.
+    // `learning.thrust_effectiveness = "identified"` is feedforward only: the point in
+    // reference mode breaks a key the sweep does not vary.
     let base = std::fs::read_to_string(default_campaign())
         .expect("base")
         .replace(
@@ -162,8 +162,8 @@ fn a_point_that_breaks_an_unswept_key_names_the_point_and_the_key() {
                 default_campaign().parent().and_then(Path::parent).expect("fixtures").display()
             ),
         )
-        .replace("[learning]\n", "[learning]\nmeasured_input = \"applied\"\n");
-    assert!(base.contains("measured_input"), "the default campaign has no [learning] table");
+        .replace("[learning]\n", "[learning]\nthrust_effectiveness = \"identified\"\n");
+    assert!(base.contains("thrust_effectiveness"), "the default campaign has no [learning] table");
     std::fs::write(dir.join("base.toml"), base).expect("write");
     let text = "campaign = \"base.toml\"\nseeds = 1\n\n[sweep]\n\"flight.mode\" = [\"feedforward\", \"reference\"]\n";
     let message = format!("{:#}", load_all(&dir, text).map(|_| ()).expect_err("a broken point"));
@@ -172,5 +172,5 @@ fn a_point_that_breaks_an_unswept_key_names_the_point_and_the_key() {
         dir.join("sweep.toml").display()
     );
     assert!(message.starts_with(&prefix), "expected {prefix}...\n  got {message}");
-    assert!(message.contains("learning.measured_input"), "{message}");
+    assert!(message.contains("learning.thrust_effectiveness"), "{message}");
 }
