@@ -1699,8 +1699,8 @@ mod tests {
     fn a_smoothed_innovation_learns_the_detail_that_a_smoothed_measurement_never_does() {
         // Noise-free default-reference: with the measurement smoothed the estimate's fixed
         // point is the smoothed measurement, and e_w stops at the detail finer than the
-        // cutoff (0.246, 0.238 at flights 4-5; 0.225 from flight 9); with the innovation
-        // smoothed the estimate goes on to learn it (0.179, 0.156).
+        // cutoff (0.225 from flight 9 on); with the innovation smoothed the estimate goes on
+        // to learn it (docs/campaigns.md, *What the smoother smooths*).
         let campaigns = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/campaigns");
         let mut config =
             CampaignConfig::load(&campaigns.join("default-reference.toml")).expect("loads");
