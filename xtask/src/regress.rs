@@ -5,12 +5,12 @@
 //! (one that stopped early) fails its scenario, and the default campaign's criteria fail when
 //! a flight failed in any seed of their Monte Carlo: the bands leave failed flights out, so
 //! the failures are counted (`monte_carlo.flights[].failed`) and reported beside the means.
-//! Over 8 seeds of the default and cold-heavy campaigns, no true aircraft of flights 3-10 may
-//! reach the overspeed warning (`V_MO` + 4 kt or `M_MO` + 0.006). Over 8 seeds of the
-//! learning issue's scenarios (default, wind, cold-heavy and their reference-mode versions;
-//! not the realistic pair, for CI's time) the learner must converge to within 1.15 of the
-//! achievable floor on average over flights 4-10 and 1.3 on any flight from 4 (in reference
-//! mode no flight above the first); cold-heavy-reference, which does not yet, is reported.
+//! Over 8 seeds of the default, cold-heavy and cold-heavy-reference campaigns, no true
+//! aircraft of flights 3-10 may reach the overspeed warning (`V_MO` + 4 kt or `M_MO` +
+//! 0.006). Over 8 seeds of the learning issue's scenarios (default, wind, cold-heavy and
+//! their reference-mode versions; not the realistic pair, for CI's time) the learner must
+//! converge to within 1.15 of the achievable floor on average over flights 4-10 and 1.3 on
+//! any flight from 4 (in reference mode no flight above the first).
 
 use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
@@ -301,9 +301,12 @@ pub fn run(root: &Path) -> Result<()> {
     for scenario in CONVERGENCE_SCENARIOS {
         checked.push((scenario, run_seeds(root, scenario, CRITERIA_SEEDS)?));
     }
+    // cold-heavy-reference's margin binds where its plan rides M_MO: its envelope too.
     let cold_reference = run_seeds(root, "cold-heavy-reference", CRITERIA_SEEDS)?;
+    failures.extend(envelope_criteria(&[("cold-heavy-reference", &cold_reference)])?);
+    checked.push(("cold-heavy-reference", cold_reference));
     let checked: Vec<(&str, &Value)> = checked.iter().map(|(s, v)| (*s, v)).collect();
-    failures.extend(convergence_criteria(&checked, &[("cold-heavy-reference", &cold_reference)])?);
+    failures.extend(convergence_criteria(&checked, &[])?);
     failures.extend(stream_criteria(root)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));

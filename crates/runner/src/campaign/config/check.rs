@@ -795,8 +795,8 @@ impl Checker<'_> {
     }
 
     /// `[learning]`; `gate_varies` (some `noise.initial_state_std` is not zero) sets the
-    /// default of `learning.initial_deviation`, `reference_mode` that of
-    /// `learning.measured_input`.
+    /// default of `learning.initial_deviation`, `reference_mode` those of
+    /// `learning.measured_input` and `learning.speed_margin_prior_flights`.
     pub(super) fn learning(
         &self,
         raw: Field<RawLearning>,
@@ -969,7 +969,11 @@ impl Checker<'_> {
             (field, true) => Some(self.number(
                 field,
                 "learning.speed_margin_prior_flights",
-                DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS,
+                if reference_mode {
+                    DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS_REFERENCE
+                } else {
+                    DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS
+                },
                 |v| v.is_finite() && v > 0.0,
                 "a finite number of flights > 0",
             )?),

@@ -217,6 +217,11 @@ pub(super) const DEFAULT_OMEGA_STD: [f64; 5] = [0.5, 0.002, 50.0, 20.0, 20.0];
 pub(super) const DEFAULT_KALMAN_MEASUREMENT_STD: [f64; 5] = [0.3, 0.001, 10.0, 5.0, 10.0];
 /// `nu0` of the pooled speed margin: the learner's own spread counts as one flight.
 pub(super) const DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS: f64 = 1.0;
+/// `nu0` in reference mode: a tenth of a flight. The filter's `M` is the feedforward
+/// tuning, and the tracking controller takes out most of the gusts it stands for (the
+/// flights' spread 0.2-0.4 of the filter's on cold-heavy-, default- and wind-reference), so
+/// after the first flight with a prediction the margin follows the flights.
+pub(super) const DEFAULT_SPEED_MARGIN_PRIOR_FLIGHTS_REFERENCE: f64 = 0.1;
 /// `P0`, `Omega`, `M` of the learned temperature offset, K: a first guess that may be a
 /// cold or a hot day off ISA, a drift of a morning's warming (1-2 K an hour) over flights
 /// minutes apart, and a flight's own variation with the sensor's error.

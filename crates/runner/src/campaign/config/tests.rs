@@ -702,14 +702,18 @@ fn the_gate_variation_and_the_learners_initial_deviation_are_read() {
 }
 
 #[test]
-fn the_measured_input_defaults_to_the_applied_one_in_reference_mode_alone() {
+fn reference_mode_defaults_to_the_applied_input_and_a_tenth_of_a_prior_flight() {
     use super::MeasuredInput;
     let dir = scratch("config-measured-input");
     let (_, result) = load_bytes(&dir, default_text().as_bytes());
-    assert_eq!(result.expect("feedforward").learning.measured_input, MeasuredInput::Commanded);
+    let feedforward = result.expect("feedforward").learning;
+    assert_eq!(feedforward.measured_input, MeasuredInput::Commanded);
+    assert_eq!(feedforward.speed_margin_prior_flights, Some(1.0));
     let reference = format!("{}\n[flight]\nmode = \"reference\"\n", default_text());
     let (_, result) = load_bytes(&dir, reference.as_bytes());
-    assert_eq!(result.expect("reference mode").learning.measured_input, MeasuredInput::Applied);
+    let reference_mode = result.expect("reference mode").learning;
+    assert_eq!(reference_mode.measured_input, MeasuredInput::Applied);
+    assert_eq!(reference_mode.speed_margin_prior_flights, Some(0.1));
     // Either is chosen in either mode.
     let commanded =
         reference.replace("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"commanded\"");
