@@ -805,12 +805,12 @@ fn a_margin_pooled_with_the_flights_lets_a_noise_free_reference_mode_campaign_co
         "\nspeed_margin_spread = \"larger\"",
         "larger",
     ));
-    // Pooled, the default (one prior flight).
+    // Pooled, the default (in reference mode a tenth of a prior flight).
     let pooled =
         weighted_errors(&noise_free_flights_of("default-reference", &dir, 4, "", "pooled"));
     // Flights 1 and 2 are the same: the first update has no flight's error to pool.
     assert_eq!(larger[..2], pooled[..2]);
-    // Measured: 3.8 and 2.9 with the larger, 0.3 and 0.3 pooled (the achievable floor's
+    // Measured: 3.9 and 3.0 with the larger, 0.26 and 0.24 pooled (the achievable floor's
     // decision gives 0.085).
     assert!(
         pooled[2] < 0.2 * larger[2] && pooled[3] < 0.2 * larger[3],

@@ -88,6 +88,8 @@ pub(super) fn predicted_spread(
 pub(super) fn spread(model: f64, flown: f64, flights: usize, prior_flights: Option<f64>) -> f64 {
     match prior_flights {
         None => model.max(flown),
+        // Before a flight with a prediction the noise model alone, to the bit.
+        Some(_) if flights == 0 => model,
         Some(nu0) => {
             let n = flights as f64;
             ((nu0 * model * model + n * flown * flown) / (nu0 + n)).sqrt()
@@ -300,6 +302,10 @@ mod tests {
         }
         // No flight yet: the noise model alone; many: the flights'; by default the larger.
         assert_eq!(spread(a, b, 0, Some(2.0)), a);
+        // To the bit at any prior weight (reference mode's is a tenth of a flight).
+        for nu0 in [0.1, 0.3, 7.0] {
+            assert_eq!(spread(a, b, 0, Some(nu0)).to_bits(), a.to_bits(), "{nu0}");
+        }
         assert!((spread(a, b, 100_000, Some(2.0)) / b - 1.0).abs() < 1e-4);
         assert_eq!(spread(a, b, 3, None), a);
         assert_eq!(spread(b, a, 3, None), a);
