@@ -573,11 +573,21 @@ impl<'a> Learner<'a> {
         model: &VerticalModel,
         along: Option<&[[f64; NX]]>,
     ) -> Result<LiftedSystem> {
+        let lin = self.linearization_along(model, along)?;
+        lifted_of(&lin, self.gains.as_deref())
+    }
+
+    /// The linearisation (Eq. (6)) of `model` along the states `along` (the reference's when
+    /// none) with the plan's inputs.
+    fn linearization_along(
+        &self,
+        model: &VerticalModel,
+        along: Option<&[[f64; NX]]>,
+    ) -> Result<ilc_dynamics::linearize::Linearization<NX, NU>> {
         let reference = &self.reference;
         let disc = Discretization::new(reference.dt_s);
         let states = along.unwrap_or(&reference.states);
-        let lin = linearize_along(model, &disc, states, &reference.inputs)?;
-        lifted_of(&lin, self.gains.as_deref())
+        Ok(linearize_along(model, &disc, states, &reference.inputs)?)
     }
 
     /// Reference mode with `learning.measured_input = "applied"`: the closed loop's response
@@ -612,10 +622,7 @@ impl<'a> Learner<'a> {
             })
             .collect();
         let identified = kappa.map(|kappa| self.model_aircraft(kappa));
-        let model = identified.as_ref().unwrap_or(&self.nominal);
-        let disc = Discretization::new(reference.dt_s);
-        let states = along.unwrap_or(&reference.states);
-        let lin = linearize_along(model, &disc, states, &reference.inputs)?;
+        let lin = self.linearization_along(identified.as_ref().unwrap_or(&self.nominal), along)?;
         Ok(closed_loop_input_response(&lin, gains, &delta))
     }
 
