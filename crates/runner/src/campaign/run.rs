@@ -21,7 +21,8 @@ use ilc_estimation::{
 use ilc_lifted::{LiftedSystem, Scaling, closed_loop, closed_loop_input_response};
 use ilc_planner::Reference;
 use ilc_sim::{
-    Feedforward, Flight, FlightDrift, Scenario, Simulator, Tracking, flight_seed, lqr_gains,
+    Controller, Feedforward, Flight, FlightDrift, Scenario, Simulator, Tracking, flight_seed,
+    lqr_gains,
 };
 use ilc_update::envelope::{envelope_constraints, temperature_tightening};
 use ilc_update::{InputUpdate, next_reference, next_reference_at_gate};
@@ -577,6 +578,15 @@ impl<'a> Learner<'a> {
         lifted_of(&lin, self.gains.as_deref())
     }
 
+    /// The states the tracking controller follows in reference mode, `x*(k) + r~(k)`,
+    /// `k = 0..N`, for the decision `r~`.
+    fn tracked_reference(&self, decision: &Col<f64>) -> Vec<[f64; NX]> {
+        let reference = &self.reference;
+        (0..self.n)
+            .map(|k| std::array::from_fn(|i| reference.states[k][i] + decision[k * NX + i]))
+            .collect()
+    }
+
     /// The linearisation (Eq. (6)) of `model` along the states `along` (the reference's when
     /// none) with the plan's inputs.
     fn linearization_along(
@@ -605,20 +615,14 @@ impl<'a> Learner<'a> {
         kappa: Option<f64>,
         along: Option<&[[f64; NX]]>,
     ) -> Result<Col<f64>> {
-        let reference = &self.reference;
+        // The controller the flight flew, given the states it measured.
+        let tracked = self.tracked_reference(decision);
+        let mut controller =
+            Tracking { reference: &tracked, feedforward: &self.reference.inputs, gains };
         let delta: Vec<[f64; NU]> = (0..self.n)
             .map(|k| {
-                let (measured, gain) = (&flight.measured[k], &gains[k]);
-                std::array::from_fn(|i| {
-                    let command = reference.inputs[k][i]
-                        + (0..NX)
-                            .map(|l| {
-                                let tracked = reference.states[k][l] + decision[k * NX + l];
-                                gain[i][l] * (tracked - measured[l])
-                            })
-                            .sum::<f64>();
-                    flight.applied_inputs[k][i] - command
-                })
+                let command = controller.command(k, &flight.measured[k]);
+                std::array::from_fn(|i| flight.applied_inputs[k][i] - command[i])
             })
             .collect();
         let identified = kappa.map(|kappa| self.model_aircraft(kappa));
@@ -807,9 +811,7 @@ impl<'a> Learner<'a> {
         let (reference, n) = (&self.reference, self.n);
         if self.gains.is_some() {
             // Reference mode: the decision is r~, and the tracker follows x* + r~.
-            let mut handed: Vec<[f64; NX]> = (0..n)
-                .map(|k| std::array::from_fn(|i| reference.states[k][i] + decision[k * NX + i]))
-                .collect();
+            let mut handed = self.tracked_reference(decision);
             handed.push([f64::NAN; NX]);
             return Ok(handed);
         }
@@ -1152,9 +1154,7 @@ impl<'a> Learner<'a> {
                 sim.fly_drifted(gate, n, &mut controller, seed, drift)
             }
             Some(gains) => {
-                let tracked: Vec<[f64; NX]> = (0..n)
-                    .map(|k| std::array::from_fn(|i| reference.states[k][i] + decision[k * NX + i]))
-                    .collect();
+                let tracked = self.tracked_reference(decision);
                 let mut controller =
                     Tracking { reference: &tracked, feedforward: &reference.inputs, gains };
                 sim.fly_drifted(gate, n, &mut controller, seed, drift)
