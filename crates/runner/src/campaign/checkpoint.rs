@@ -13,7 +13,8 @@
 //! bit, NaN included, and every state and record carries a checksum of its content.
 
 use super::run::{
-    CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors, TransferState,
+    CampaignState, EffectivenessState, EventRecord, FlightSummary, SpeedErrors, ThrustLimits,
+    TransferState,
 };
 use crate::output;
 use anyhow::{Context, Result, bail};
@@ -295,6 +296,7 @@ pub fn save(out: &Path, i: usize, seed: u64, state: &CampaignState) -> Result<()
             "flights": state.speed_errors.flights,
             "sums": bits(&state.speed_errors.sums.concat()),
         },
+        "thrust_limits": bits(&state.thrust_limits.ratios),
         "effectiveness": state.effectiveness.as_ref().map(|e| json!({
             "kappa": e.kappa.to_bits(),
             "numerator": e.numerator.to_bits(),
@@ -563,6 +565,7 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
     if text.len() != lines.iter().map(|l| l.len()).sum::<usize>() {
         output::write_new_file(&records_file, lines.concat().as_bytes(), true)?;
     }
+    let speed_errors = r.speed_errors(&json["speed_errors"])?;
     Ok(Some(CampaignState {
         records,
         decision: r.floats(&json["decision"], "decision")?,
@@ -572,7 +575,13 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
             Value::Null => None,
             t => Some(r.filter(t, "temperature")?),
         },
-        speed_errors: r.speed_errors(&json["speed_errors"])?,
+        thrust_limits: match &json["thrust_limits"] {
+            // A checkpoint from before the learned thrust limit: nothing known, at each of
+            // the samples its speed errors have.
+            Value::Null => ThrustLimits::new(speed_errors.sums.len()),
+            v => ThrustLimits { ratios: r.floats(v, "thrust_limits")? },
+        },
+        speed_errors,
         effectiveness: match &json["effectiveness"] {
             Value::Null => None,
             e => Some(EffectivenessState {
@@ -653,6 +662,7 @@ mod tests {
                 covariance: vec![0.5, 0.25, 1.0 / 7.0],
             }),
             speed_errors: SpeedErrors { flights: 2, sums: vec![[0.0, 1e-5 / 3.0], [2.5, 0.0]] },
+            thrust_limits: ThrustLimits { ratios: vec![f64::NAN, 0.9 / 1.1] },
             effectiveness: Some(EffectivenessState {
                 kappa: 0.9535,
                 numerator: -1.25e3,
@@ -687,6 +697,23 @@ mod tests {
     }
 
     #[test]
+    fn a_checkpoint_from_before_the_learned_thrust_limit_resumes_knowing_none() {
+        // Its state has no `thrust_limits`: it loads with no ratio known, one per sample.
+        let out = scratch("before-thrust-limits");
+        save_all(&out, 1, 2027, &state());
+        let path = state_path(&out, 1);
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(&path).expect("written");
+        let mut body = unseal(&Reader { file: &file }, &text, "(document)").expect("sealed");
+        assert!(body.as_object_mut().expect("object").remove("thrust_limits").is_some());
+        std::fs::write(&path, sealed(body).expect("sealed") + "\n").expect("write");
+        let loaded = load(&out, 1, 2027).expect("readable").expect("present");
+        assert_eq!(loaded.thrust_limits.ratios.len(), 2);
+        assert!(loaded.thrust_limits.ratios.iter().all(|r| r.is_nan()));
+        assert_eq!(loaded.speed_errors, state().speed_errors);
+    }
+
+    #[test]
     fn a_saved_state_loads_back_bit_for_bit() {
         let out = scratch("round-trip");
         let saved = state();
@@ -698,6 +725,8 @@ mod tests {
         assert_eq!(loaded.kalman, saved.kalman);
         assert_eq!(loaded.temperature, saved.temperature);
         assert_eq!(loaded.speed_errors, saved.speed_errors);
+        // An unknown ratio is NaN: compared by the bits.
+        assert_eq!(bits(&loaded.thrust_limits.ratios), bits(&saved.thrust_limits.ratios));
         assert_eq!(loaded.effectiveness, saved.effectiveness);
         let along_bits = |a: &Option<Vec<[f64; NX]>>| {
             a.as_ref().map(|states| states.concat().iter().map(|v| v.to_bits()).collect::<Vec<_>>())

@@ -5,7 +5,7 @@
 
 use super::config::{
     AirTemperature, CampaignConfig, FailurePolicy, FlightMode, InitialDeviation, Linearization,
-    MeasuredInput, MeasurementSmoothing, ThrustEffectiveness,
+    MeasuredInput, MeasurementSmoothing, ThrustEffectiveness, ThrustLimit,
 };
 use anyhow::{Context, Result, bail};
 use faer::{Col, ColRef};
@@ -31,9 +31,11 @@ use std::time::Instant;
 mod achievable;
 mod margin;
 mod temperature;
+mod thrust;
 pub(crate) mod transfer;
 pub use achievable::{AchievableFloor, FloorMargin, FloorSolve};
 pub use margin::SpeedErrors;
+pub use thrust::ThrustLimits;
 pub use transfer::TransferState;
 
 /// How far above `V_MO` the overspeed warning sounds, kt: the A320's (its FCOM: the warning
@@ -217,6 +219,9 @@ pub struct CampaignState {
     pub temperature: Option<ilc_estimation::FilterState>,
     /// The flights' prediction errors of the speeds, for the margin on `V_MO` and `M_MO`.
     pub speed_errors: SpeedErrors,
+    /// The true engine's maximum climb thrust where the flights clipped
+    /// (`learning.thrust_limit = "learned"`; nothing known with `"model"`).
+    pub thrust_limits: ThrustLimits,
     /// The identification of the thrust effectiveness, when the campaign identifies it.
     pub effectiveness: Option<EffectivenessState>,
     /// The states `x(0..=N)` the campaign's model is linearised along now (with the plan's
@@ -369,6 +374,8 @@ struct Campaign {
     temperature: Option<KalmanFilter>,
     /// The flights' prediction errors of the speeds.
     speed_errors: SpeedErrors,
+    /// The true engine's maximum climb thrust where the flights clipped.
+    thrust_limits: ThrustLimits,
 }
 
 /// The lifted model (Eqs. (9)-(11)) of `lin`: every state an output, from the plan's
@@ -795,6 +802,25 @@ impl<'a> Learner<'a> {
             }
         }
         margin::smooth_along_the_climb(&mut by, constraints.rows(), reference.dt_s);
+        if self.config.learning.thrust_limit == ThrustLimit::Learned {
+            let states = &reference.states;
+            let air = |k: usize| {
+                let x = &states[k];
+                self.nominal.params.isa_dev_at(x[X], x[H]) + offset[k]
+            };
+            let thrust = thrust::tightening(
+                &campaign.thrust_limits,
+                &self.nominal,
+                constraints.rows(),
+                states,
+                air,
+                EnvelopeSettings::default().max_climb_thrust_fraction,
+                reference.dt_s,
+            );
+            for (by, more) in by.iter_mut().zip(thrust) {
+                *by += more;
+            }
+        }
         campaign.update.tighten(&by).context("the envelope rows' tightening")?;
         Ok(offset)
     }
@@ -926,6 +952,7 @@ impl<'a> Learner<'a> {
             kalman: campaign.kalman.state(),
             temperature: campaign.temperature.as_ref().map(KalmanFilter::state),
             speed_errors: campaign.speed_errors.clone(),
+            thrust_limits: campaign.thrust_limits.clone(),
             effectiveness: campaign.identified.clone(),
             linearized: campaign.linearized.clone(),
             transfer: None,
@@ -999,6 +1026,7 @@ impl<'a> Learner<'a> {
             kalman,
             temperature,
             speed_errors: SpeedErrors { flights: state.speed_errors.flights, sums },
+            thrust_limits: state.thrust_limits.resized(n),
             effectiveness: None,
             linearized: None,
             transfer: None,
@@ -1040,6 +1068,7 @@ impl<'a> Learner<'a> {
                 AirTemperature::Model => None,
             },
             speed_errors: SpeedErrors::new(n),
+            thrust_limits: ThrustLimits::new(n),
         };
         let identifies =
             self.config.learning.thrust_effectiveness == ThrustEffectiveness::Identified;
@@ -1120,6 +1149,14 @@ impl<'a> Learner<'a> {
                 );
             }
             campaign.speed_errors = state.speed_errors;
+            if !state.thrust_limits.fits(n) {
+                bail!(
+                    "the checkpoint's maximum thrust ratios are not this campaign's ({} \
+                     samples, the campaign's {n}; a damaged checkpoint?)",
+                    state.thrust_limits.ratios.len()
+                );
+            }
+            campaign.thrust_limits = state.thrust_limits;
             campaign.decision = Col::from_fn(len, |r| state.decision[r]);
             campaign.last_good = Col::from_fn(len, |r| state.last_good_decision[r]);
             campaign.records = state.records;
@@ -1219,6 +1256,10 @@ impl<'a> Learner<'a> {
     ) -> Result<(FlightSummary, Trajectory)> {
         let (reference, n, lifted) = (&self.reference, self.n, &self.lifted);
         let complete = is_complete(&flight, n);
+        if self.config.learning.thrust_limit == ThrustLimit::Learned {
+            // The samples a failed flight flew show its engine's maximum too.
+            campaign.thrust_limits.observe(&self.nominal, &flight);
+        }
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);
         if complete {

@@ -6,7 +6,7 @@ use super::{
     AirTemperature, AircraftChoice, DEFAULT_START_TIME, DEFAULT_TRACKING_Q, DEFAULT_TRACKING_R,
     FailurePolicy, FlightMode, InitialDeviation, Learning, Linearization, MeasuredInput,
     MeasurementSmoothing, ReferenceSource, StreamLearner, StreamMasses, StreamSettings, StreamType,
-    ThrustEffectiveness, TransferSettings, Truth, WeatherFormat,
+    ThrustEffectiveness, ThrustLimit, TransferSettings, Truth, WeatherFormat,
 };
 use crate::weather::route::RouteWeather;
 use anyhow::Result;
@@ -932,6 +932,12 @@ impl Checker<'_> {
             AirTemperature::Measured,
             &[("measured", AirTemperature::Measured), ("model", AirTemperature::Model)],
         )?;
+        let thrust_limit = self.choice(
+            &l.thrust_limit,
+            "learning.thrust_limit",
+            ThrustLimit::Learned,
+            &[("learned", ThrustLimit::Learned), ("model", ThrustLimit::Model)],
+        )?;
         let temperature_std_k = self.numbers(
             &l.temperature_std_k,
             "learning.temperature_std_k",
@@ -1012,6 +1018,7 @@ impl Checker<'_> {
             measurement_cutoff_s,
             measurement_smoothing,
             air_temperature,
+            thrust_limit,
             temperature_std_k,
             speed_margin_sigma,
             speed_margin_prior_flights,

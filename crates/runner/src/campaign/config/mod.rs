@@ -161,6 +161,18 @@ pub enum AirTemperature {
     Model,
 }
 
+/// What bounds the learner's thrust from above (`learning.thrust_limit`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ThrustLimit {
+    /// `learned` (the default): its model's maximum climb thrust, tightened near where a
+    /// flight's engine clipped to the maximum it gave there (`ThrustLimits` of the runner's
+    /// campaign: the applied thrust at a saturation over the model's maximum at the measured
+    /// state and air).
+    Learned,
+    /// `model`: its model's maximum climb thrust (BADA's) alone.
+    Model,
+}
+
 /// The `[truth]` table, checked.
 pub(super) struct Truth {
     truth: ModelParameters,
@@ -457,6 +469,8 @@ pub struct Learning {
     pub linearization: Linearization,
     /// Where the envelope rows take the air's temperature from (`learning.air_temperature`).
     pub air_temperature: AirTemperature,
+    /// What bounds the thrust from above (`learning.thrust_limit`).
+    pub thrust_limit: ThrustLimit,
     /// The standard deviations `P0`, `Omega`, `M` of the filter of the learned temperature
     /// offset, K (`learning.temperature_std_k`).
     pub temperature_std_k: [f64; 3],

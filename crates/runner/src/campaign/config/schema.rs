@@ -197,6 +197,7 @@ pub(super) struct RawLearning {
     pub(super) thrust_effectiveness: Field<String>,
     pub(super) linearization: Field<String>,
     pub(super) air_temperature: Field<String>,
+    pub(super) thrust_limit: Field<String>,
     pub(super) temperature_std_k: Field<[Spanned<f64>; 3]>,
     pub(super) speed_margin_sigma: Field<f64>,
     pub(super) speed_margin_spread: Field<String>,

@@ -602,6 +602,7 @@ impl Learner<'_> {
                 let last = sums.last().copied().unwrap_or([0.0; 2]);
                 sums.resize(n, last);
                 campaign.speed_errors = SpeedErrors { flights: state.speed_errors.flights, sums };
+                campaign.thrust_limits = state.thrust_limits.resized(n);
                 transfer
             }
         };
