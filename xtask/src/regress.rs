@@ -10,7 +10,9 @@
 //! 0.006). Over 8 seeds of the learning issue's scenarios (default, wind, cold-heavy and
 //! their reference-mode versions; not the realistic pair, for CI's time) the learner must
 //! converge to within 1.15 of the achievable floor on average over flights 4-10 and 1.3 on
-//! any flight from 4 (in reference mode no flight above the first).
+//! any flight from 4 (in reference mode no flight above the first). Over 8 seeds of
+//! truth-j2m-reference (another aircraft than the model, its engine at its maximum) no flight
+//! may fail or fly above flight 1's mean e_w; its convergence is reported.
 
 use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
@@ -18,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The scenarios of the suite, in the order they run.
-pub const SCENARIOS: [&str; 25] = [
+pub const SCENARIOS: [&str; 26] = [
     "default",
     "l1",
     "linf",
@@ -41,6 +43,7 @@ pub const SCENARIOS: [&str; 25] = [
     "wind-reference",
     "realistic-reference",
     "cold-heavy-reference",
+    "truth-j2m-reference",
     "stream",
     "stream-spread",
     "stream-mixed",
@@ -306,7 +309,12 @@ pub fn run(root: &Path) -> Result<()> {
     failures.extend(envelope_criteria(&[("cold-heavy-reference", &cold_reference)])?);
     checked.push(("cold-heavy-reference", cold_reference));
     let checked: Vec<(&str, &Value)> = checked.iter().map(|(s, v)| (*s, v)).collect();
-    failures.extend(convergence_criteria(&checked, &[])?);
+    // Another aircraft than the model, its engine at its maximum nearly all the climb: the
+    // learned thrust limit's scenario. Its convergence is reported; no aircraft may fail or
+    // fly worse than the controller alone.
+    let j2m = run_seeds(root, "truth-j2m-reference", CRITERIA_SEEDS)?;
+    failures.extend(no_worse_than_the_controller("truth-j2m-reference", &j2m)?);
+    failures.extend(convergence_criteria(&checked, &[("truth-j2m-reference", &j2m)])?);
     failures.extend(stream_criteria(root)?);
     if !failures.is_empty() {
         bail!("regress: {} checks failed:\n  {}", failures.len(), failures.join("\n  "));
@@ -479,6 +487,32 @@ fn convergence_criteria(
                 "convergence: {scenario}: {mean:.3} on flights {CONVERGENCE_FROM_FLIGHT}-\
                  {CONVERGENCE_TO_FLIGHT}, {largest:.2} at most, above flight 1 on \
                  {above_first:?}, {failed} failed flights"
+            ));
+        }
+    }
+    Ok(failures)
+}
+
+/// The reference-mode part of the convergence target alone, on a Monte Carlo summary: no
+/// flight failed in any seed, and no flight's mean e_w is above flight 1's, where the
+/// controller flies alone.
+fn no_worse_than_the_controller(scenario: &str, summary: &Value) -> Result<Vec<String>> {
+    let flights = summary["monte_carlo"]["flights"].as_array().context("no Monte Carlo")?;
+    let mean = |f: &Value| {
+        f["weighted_error"]["mean"].as_f64().with_context(|| format!("{scenario}: no mean e_w"))
+    };
+    let first = mean(flights.first().context("no flight")?)?;
+    let mut failures = Vec::new();
+    for f in flights {
+        let (j, failed) = (&f["j"], f["failed"].as_u64().context("no count of failures")?);
+        let e = mean(f)?;
+        if failed > 0 {
+            failures.push(format!("{scenario}: flight {j} failed in {failed} campaigns"));
+        }
+        if e > first {
+            failures.push(format!(
+                "{scenario}: flight {j}'s mean e_w {e:.1} is above flight 1's {first:.1}, where \
+                 the controller flies alone"
             ));
         }
     }
