@@ -978,11 +978,11 @@ impl<'a> Learner<'a> {
     /// The state `state` of another aircraft's learner (another reference, of `N'` samples)
     /// as this one's, of `N`: the paper's learner carried from one aircraft to the next as
     /// the next iteration of one system, its lifted vectors matched by time sample. The
-    /// disturbance estimate, its covariance blocks, the learned air temperature, the decision
-    /// and the speeds' prediction errors of samples `k < min(N, N')` are kept, and a shorter
-    /// climb drops the rest. A longer one takes for its extra samples the prior's covariance
-    /// blocks (`P0`'s), the last kept sample's disturbance estimate and speed errors, a fresh
-    /// filter's temperature and a zero decision. The estimate is held, not reset to the
+    /// disturbance estimate, its covariance blocks, the learned air temperature, the decision,
+    /// the speeds' prediction errors and the learned thrust ratios of samples `k < min(N, N')`
+    /// are kept, and a shorter climb drops the rest. A longer one takes for its extra samples
+    /// the prior's covariance blocks (`P0`'s), the last kept sample's disturbance estimate and
+    /// speed errors, a fresh filter's temperature, no known thrust ratio and a zero decision. The estimate is held, not reset to the
     /// prior's: a jump in the predicted deviation between two samples is an acceleration no
     /// input flies, and with the prior's estimate the update's acceleration rows made the
     /// program primal infeasible for every aircraft whose climb was longer than the one
@@ -1837,7 +1837,9 @@ mod tests {
             Ok(())
         };
         short.run(config.seed, &progress, None, &mut keep).expect("runs");
-        let state = last.expect("a state");
+        let mut state = last.expect("a state");
+        // A known maximum thrust ratio at the short climb's last sample, whatever it learned.
+        state.thrust_limits.ratios[n_short - 1] = 0.93;
         let fresh = |l: &Learner<'_>| {
             KalmanFilter::block(l.n, l.lifted.c(), &l.kalman_settings, l.lifted.d0())
                 .expect("filter")
@@ -1868,6 +1870,11 @@ mod tests {
         assert_eq!(c.speed_errors.sums[..n_short], s.speed_errors.sums[..]);
         let end = s.speed_errors.sums[n_short - 1];
         assert!(c.speed_errors.sums[n_short..].iter().all(|v| *v == end));
+        let bits = |r: &[f64]| r.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let ratios = &c.thrust_limits.ratios;
+        assert_eq!(bits(&ratios[..n_short]), bits(&s.thrust_limits.ratios));
+        assert_eq!(ratios[n_short - 1], 0.93);
+        assert!(ratios.len() == n_long && ratios[n_short..].iter().all(|r| r.is_nan()));
         let errors =
             |r: &[FlightSummary]| r.iter().map(|f| f.weighted_error.to_bits()).collect::<Vec<_>>();
         assert_eq!(errors(&c.records), errors(&s.records));
@@ -1877,5 +1884,6 @@ mod tests {
         assert_eq!(back.decision, s.decision);
         assert_eq!(back.temperature, s.temperature);
         assert_eq!(back.speed_errors, s.speed_errors);
+        assert_eq!(bits(&back.thrust_limits.ratios), bits(&s.thrust_limits.ratios));
     }
 }
