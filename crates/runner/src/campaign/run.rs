@@ -759,8 +759,9 @@ impl<'a> Learner<'a> {
     /// offset learned so far ([`temperature`]; none with `learning.air_temperature =
     /// "model"` or before a flight is measured), and `V_MO` and `M_MO` by the margin for the
     /// prediction's error ([`margin`]); the tightening of `V_MO` and `M_MO` averaged along
-    /// the climb ([`margin::smooth_along_the_climb`]). Returns the offset, `k = 0..=N` (zeros
-    /// without one).
+    /// the climb ([`margin::smooth_along_the_climb`]); the upper thrust rows down to the
+    /// engine's maximum learned near where it clipped ([`thrust`], `learning.thrust_limit =
+    /// "learned"`). Returns the offset, `k = 0..=N` (zeros without one).
     fn tighten_rows(&self, campaign: &mut Campaign) -> Result<Vec<f64>> {
         let reference = &self.reference;
         let offset: Vec<f64> = match &campaign.temperature {

@@ -230,6 +230,7 @@ fn every_bad_value_is_reported_at_its_file_line_and_key() {
         ("linearization = \"reference\"", "linearization = \"flown\"", "linearization => learning.linearization: \"flown\": expected \"reference\" or \"estimated\""),
         ("alpha = 0.001", "alpha = 0.001\nmodel_error = 1.5", "model_error => learning.model_error: 1.5: expected a relative error in [0, 1]"),
         ("alpha = 0.001", "alpha = 0.001\nair_temperature = \"isa\"", "air_temperature => learning.air_temperature: \"isa\": expected \"measured\" or \"model\""),
+        ("alpha = 0.001", "alpha = 0.001\nthrust_limit = \"bada\"", "thrust_limit => learning.thrust_limit: \"bada\": expected \"learned\" or \"model\""),
         ("alpha = 0.001", "alpha = 0.001\ntemperature_std_k = [10.0, 0.0, 1.0]", "temperature_std_k => learning.temperature_std_k[1]: 0: expected a finite number > 0"),
         ("alpha = 0.001", "alpha = 0.001\nspeed_margin_sigma = -1.0", "speed_margin_sigma => learning.speed_margin_sigma: -1: expected a finite number >= 0"),
         ("alpha = 0.001", "alpha = 0.001\nspeed_margin_prior_flights = 0.0", "speed_margin_prior_flights => learning.speed_margin_prior_flights: 0: expected a finite number of flights > 0"),
@@ -723,6 +724,17 @@ fn reference_mode_defaults_to_the_applied_input_and_a_tenth_of_a_prior_flight() 
         default_text().replace("alpha = 0.001", "alpha = 0.001\nmeasured_input = \"applied\"");
     let (_, result) = load_bytes(&dir, applied.as_bytes());
     assert_eq!(result.expect("applied").learning.measured_input, MeasuredInput::Applied);
+}
+
+#[test]
+fn the_thrust_limit_is_learned_unless_the_file_keeps_the_models() {
+    use super::ThrustLimit;
+    let dir = scratch("config-thrust-limit");
+    let (_, result) = load_bytes(&dir, default_text().as_bytes());
+    assert_eq!(result.expect("default").learning.thrust_limit, ThrustLimit::Learned);
+    let model = default_text().replace("alpha = 0.001", "alpha = 0.001\nthrust_limit = \"model\"");
+    let (_, result) = load_bytes(&dir, model.as_bytes());
+    assert_eq!(result.expect("model").learning.thrust_limit, ThrustLimit::Model);
 }
 
 #[test]
