@@ -498,22 +498,23 @@ fn convergence_criteria(
 /// controller flies alone.
 fn no_worse_than_the_controller(scenario: &str, summary: &Value) -> Result<Vec<String>> {
     let flights = summary["monte_carlo"]["flights"].as_array().context("no Monte Carlo")?;
-    let mean = |f: &Value| {
-        f["weighted_error"]["mean"].as_f64().with_context(|| format!("{scenario}: no mean e_w"))
-    };
-    let first = mean(flights.first().context("no flight")?)?;
+    // A flight that failed in every seed has no mean: it is listed as failed.
+    let mean = |f: &Value| f["weighted_error"]["mean"].as_f64();
     let mut failures = Vec::new();
+    let first = flights.first().and_then(mean);
     for f in flights {
         let (j, failed) = (&f["j"], f["failed"].as_u64().context("no count of failures")?);
-        let e = mean(f)?;
         if failed > 0 {
             failures.push(format!("{scenario}: flight {j} failed in {failed} campaigns"));
         }
-        if e > first {
-            failures.push(format!(
+        match (mean(f), first) {
+            (Some(e), Some(first)) if e > first => failures.push(format!(
                 "{scenario}: flight {j}'s mean e_w {e:.1} is above flight 1's {first:.1}, where \
                  the controller flies alone"
-            ));
+            )),
+            (Some(_), Some(_)) => {}
+            _ if failed > 0 => {}
+            _ => failures.push(format!("{scenario}: flight {j} has no mean e_w")),
         }
     }
     Ok(failures)

@@ -576,8 +576,9 @@ pub fn load(out: &Path, i: usize, seed: u64) -> Result<Option<CampaignState>> {
             t => Some(r.filter(t, "temperature")?),
         },
         thrust_limits: match &json["thrust_limits"] {
-            // A checkpoint from before the learned thrust limit: nothing known, at each of
-            // the samples its speed errors have.
+            // A state without them (none written since they were added; `--resume` refuses
+            // another build's checkpoint anyway): nothing known, at each of the samples its
+            // speed errors have.
             Value::Null => ThrustLimits::new(speed_errors.sums.len()),
             v => ThrustLimits { ratios: r.floats(v, "thrust_limits")? },
         },
@@ -697,8 +698,8 @@ mod tests {
     }
 
     #[test]
-    fn a_checkpoint_from_before_the_learned_thrust_limit_resumes_knowing_none() {
-        // Its state has no `thrust_limits`: it loads with no ratio known, one per sample.
+    fn a_state_without_thrust_limits_loads_knowing_none() {
+        // A state with no `thrust_limits` loads with no ratio known, one per sample.
         let out = scratch("before-thrust-limits");
         save_all(&out, 1, 2027, &state());
         let path = state_path(&out, 1);

@@ -1259,7 +1259,8 @@ impl<'a> Learner<'a> {
         let complete = is_complete(&flight, n);
         if self.config.learning.thrust_limit == ThrustLimit::Learned {
             // The samples a failed flight flew show its engine's maximum too.
-            campaign.thrust_limits.observe(&self.nominal, &flight);
+            let measured_air = self.config.learning.air_temperature == AirTemperature::Measured;
+            campaign.thrust_limits.observe(&self.nominal, &flight, measured_air);
         }
         let mut weighted_error = f64::NAN;
         let (mut rms, mut max_abs) = ([f64::NAN; NX], [f64::NAN; NX]);

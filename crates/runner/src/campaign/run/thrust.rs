@@ -10,14 +10,18 @@
 //! [`ilc_sim::EventKind::Saturated`] on `"thrust_max"`, as a FADEC reports the engine at its
 //! climb rating), the thrust it applied there ([`ilc_sim::Flight::applied_inputs`]) is the
 //! true maximum. The learner keeps it per sample as the ratio
-//! `rho(k) = T_applied(k) / T_max,model(x_meas(k), dT_meas(k))` to its model's maximum at
-//! the measured state and in the air the flight measured (so that neither the climb's
-//! altitude and speed nor the day's temperature enter it), the latest flight's replacing an
-//! earlier one's. A flight that applied more at a sample with a known ratio without clipping
+//! `rho(k) = T_applied(k) / T_max,model(x_meas(k), dT(k))` to its model's maximum at the
+//! measured state, in the air its thrust rows take (so that the climb's altitude and speed
+//! do not enter it): with `learning.air_temperature = "measured"` the air the flight
+//! measured, `dT_meas(k)`, so that the day's temperature does not enter it either (the rows
+//! take the learned mean of that air); with `"model"` the model's own air, in which the rows
+//! then bound the thrust, so that the ratio holds what the model's air gets wrong about the
+//! maximum. The latest flight's ratio replaces an earlier one's. A flight that applied more at a sample with a known ratio without clipping
 //! raises it to that: the engine gave at least that much.
 //!
 //! At the next update each upper thrust row at input sample `k` is tightened to
-//! `rho_hat(k) T_max,model(x*(k))` in the learner's air, `rho_hat(k)` the mean of the known
+//! `rho_hat(k) T_max,model(x*(k))` in the learner's air (at the reference's state: the row
+//! keeps the model's gradient), `rho_hat(k)` the mean of the known
 //! ratios within [`super::margin::WINDOW_S`] of `k` (the ratio of two engines' maxima
 //! changes little over a minute of the climb), at most 1: the rows are only ever tightened,
 //! and only near where the engine clipped. Elsewhere the model's maximum stands, and where
@@ -29,7 +33,7 @@
 use super::margin::window_samples;
 use ilc_atmosphere::isa;
 use ilc_dynamics::VerticalModel;
-use ilc_dynamics::vertical::{H, NX, THRUST, V};
+use ilc_dynamics::vertical::{H, NX, THRUST, V, X};
 use ilc_envelope::Limit;
 use ilc_sim::{EventKind, Flight};
 use ilc_update::LinearConstraint;
@@ -55,8 +59,9 @@ impl ThrustLimits {
     }
 
     /// Learns from `flight` (complete or not: the samples it flew) of the aircraft whose
-    /// learner's model is `model`.
-    pub(super) fn observe(&mut self, model: &VerticalModel, flight: &Flight) {
+    /// learner's model is `model`, normalised in the air the flight measured
+    /// (`measured_air`) or in the model's own.
+    pub(super) fn observe(&mut self, model: &VerticalModel, flight: &Flight, measured_air: bool) {
         let saturated: Vec<_> = flight
             .events
             .iter()
@@ -64,11 +69,17 @@ impl ThrustLimits {
             .collect();
         let flown = flight.applied_inputs.len().min(self.ratios.len());
         for k in 0..flown {
-            let (x, t) = (&flight.measured[k], flight.measured_temperature_k[k]);
-            let model_max =
-                model.aircraft.thrust_max_climb(x[H], x[V], t - isa::temperature(x[H], 0.0));
-            let ratio = flight.applied_inputs[k][THRUST] / model_max;
-            if !ratio.is_finite() {
+            let x = &flight.measured[k];
+            let air = if measured_air {
+                flight.measured_temperature_k[k] - isa::temperature(x[H], 0.0)
+            } else {
+                model.params.isa_dev_at(x[X], x[H])
+            };
+            let ratio =
+                flight.applied_inputs[k][THRUST] / model.aircraft.thrust_max_climb(x[H], x[V], air);
+            // What `fits` keeps: a positive, finite ratio (a model's maximum of zero or less,
+            // far above the climb, shows nothing).
+            if !(ratio.is_finite() && ratio > 0.0) {
                 continue;
             }
             // A clip shows the maximum; without one the engine gave at least what it applied
@@ -152,10 +163,11 @@ mod tests {
         aircraft
     }
 
-    /// A noise-free flight of 40 samples of `aircraft` on a day 10 K above ISA, commanding
-    /// `thrust(k)` N.
+    /// A noise-free flight of 40 samples of `aircraft` on a day [`DAY_K`] above ISA (above
+    /// the A320's `C_Tc4` of 15 K, so that the day lowers the maximum climb thrust),
+    /// commanding `thrust(k)` N.
     fn flight(aircraft: ilc_bada::Aircraft, thrust: impl Fn(usize) -> f64) -> Flight {
-        let truth = ModelParameters { isa_dev_k: 10.0, ..ModelParameters::nominal() };
+        let truth = ModelParameters { isa_dev_k: DAY_K, ..ModelParameters::nominal() };
         let scenario = Scenario { truth, noise: NoiseSettings::none() };
         let sim = Simulator::new(aircraft, scenario, Discretization::new(2.0)).expect("valid");
         let inputs: Vec<[f64; 2]> = (0..40).map(|k| [thrust(k), 0.45]).collect();
@@ -165,7 +177,10 @@ mod tests {
         flight
     }
 
-    /// The learner's model: the bundled A320 in ISA (the flights' day is 10 K warmer).
+    /// The flights' day, K above ISA.
+    const DAY_K: f64 = 25.0;
+
+    /// The learner's model: the bundled A320 in ISA (the flights' day is warmer).
     fn model() -> VerticalModel {
         VerticalModel::new(engine(1.0), ModelParameters::nominal())
     }
@@ -177,13 +192,22 @@ mod tests {
         // it did not clip.
         let mut limits = ThrustLimits::new(40);
         let weak = flight(engine(0.9), |k| if (10..20).contains(&k) { 400e3 } else { 60e3 });
-        limits.observe(&model(), &weak);
+        limits.observe(&model(), &weak, true);
         for (k, r) in limits.ratios.iter().enumerate() {
             if (10..20).contains(&k) {
                 assert!((r - 0.9).abs() < 1e-12, "sample {k}: {r}");
             } else {
                 assert!(r.is_nan(), "sample {k}: {r}");
             }
+        }
+        // Normalised in the model's ISA instead (`learning.air_temperature = "model"`), the
+        // ratio also holds what the day takes off the maximum: BADA's 1 - C_Tc5 (dT - C_Tc4)
+        // with the A320's C_Tc4 = 15 K and C_Tc5 = 0.006 / K.
+        let mut in_isa = ThrustLimits::new(40);
+        in_isa.observe(&model(), &weak, false);
+        let day = 1.0 - 0.006 * (DAY_K - 15.0);
+        for k in 10..20 {
+            assert!((in_isa.ratios[k] - 0.9 * day).abs() < 1e-12, "sample {k}");
         }
         // A later, stronger engine that gives about 95 % of the model's maximum without
         // clipping raises the known ratios to what it gave, and leaves the unknown ones
@@ -198,7 +222,7 @@ mod tests {
         let strong = flight(engine(1.2), |k| target[k]);
         assert!(strong.events.iter().all(|e| e.kind != EventKind::Saturated));
         let before = limits.clone();
-        limits.observe(&model, &strong);
+        limits.observe(&model, &strong, true);
         for k in 0..40 {
             let applied = strong.applied_inputs[k][THRUST] / at(&strong, k);
             if (10..20).contains(&k) {
@@ -209,14 +233,14 @@ mod tests {
             }
         }
         let low = flight(engine(1.0), |_| 60e3);
-        limits.observe(&model, &low);
+        limits.observe(&model, &low, true);
         assert_eq!(limits.ratios.iter().map(|r| r.to_bits()).collect::<Vec<_>>(), {
             let mut again = before.clone();
-            again.observe(&model, &strong);
+            again.observe(&model, &strong, true);
             again.ratios.iter().map(|r| r.to_bits()).collect::<Vec<_>>()
         });
         // A clip replaces a known ratio, lower or not.
-        limits.observe(&model, &weak);
+        limits.observe(&model, &weak, true);
         assert!((limits.ratios[12] - 0.9).abs() < 1e-12);
     }
 
@@ -239,7 +263,8 @@ mod tests {
             rows.push(LinearConstraint { name: "thrust >= idle", k, terms, rhs: 0.0 });
         }
         let model = model();
-        let air = |k: usize| 3.0 + 0.01 * k as f64;
+        // An air above C_Tc4, where the temperature lowers the maximum.
+        let air = |k: usize| 20.0 + 0.01 * k as f64;
         let by = tightening(&limits, &model, &rows, &states, air, 1.0, 2.0);
         for (row, by) in rows.iter().zip(&by) {
             let near = (5..=37).contains(&row.k);
@@ -258,17 +283,27 @@ mod tests {
             let max = model.aircraft.thrust_max_climb(x[H], x[V], air(row.k));
             assert!((by - (1.0 - rho) * max).abs() < 1e-9 * max, "row at {}: {by}", row.k);
         }
-        // A learner already below the learned maximum (fraction 0.8) is not tightened, and
-        // a ratio above 1 never loosens a row.
+        // A learner already below the learned maximum (fraction 0.8) is not tightened.
         assert!(
             tightening(&limits, &model, &rows, &states, air, 0.8, 2.0).iter().all(|b| *b == 0.0)
         );
         limits.ratios[21] = 1.3;
         limits.ratios[20] = 1.2;
         limits.ratios[22] = 1.1;
+        // Ratios above 1 (a mean of 1.1-1.3 near them) never loosen a row, and tighten one
+        // allowed more than the model's maximum (fraction 1.2) to that maximum: the mean is
+        // capped at 1 (uncapped it would leave the rows near all three, mean 1.2, as they are).
         assert!(
             tightening(&limits, &model, &rows, &states, air, 1.0, 2.0).iter().all(|b| *b == 0.0)
         );
+        let above = tightening(&limits, &model, &rows, &states, air, 1.2, 2.0);
+        for (row, by) in rows.iter().zip(&above) {
+            let x = &states[row.k];
+            let max = model.aircraft.thrust_max_climb(x[H], x[V], air(row.k));
+            let near = row.name == limit_name() && (5..=37).contains(&row.k);
+            let expected = if near { 0.2 * max } else { 0.0 };
+            assert!((by - expected).abs() < 1e-9 * max, "row {} at {}: {by}", row.name, row.k);
+        }
     }
 
     #[test]

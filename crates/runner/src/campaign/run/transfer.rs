@@ -602,6 +602,12 @@ impl Learner<'_> {
                 let last = sums.last().copied().unwrap_or([0.0; 2]);
                 sums.resize(n, last);
                 campaign.speed_errors = SpeedErrors { flights: state.speed_errors.flights, sums };
+                if !state.thrust_limits.fits(state.thrust_limits.ratios.len()) {
+                    bail!(
+                        "the maximum thrust ratios before aircraft {j} are not ratios > 0 (a \
+                         damaged checkpoint?)"
+                    );
+                }
                 campaign.thrust_limits = state.thrust_limits.resized(n);
                 transfer
             }
