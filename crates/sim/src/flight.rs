@@ -215,6 +215,10 @@ pub struct Flight {
     pub measured: Vec<[f64; 5]>,
     /// The inputs flown, after clamping the thrust to the true engine's range, `k = 0..K`.
     pub applied_inputs: Vec<[f64; 2]>,
+    /// The maximum climb thrust the engine reports where it clipped the command to it, N, at
+    /// its climb rating, as a FADEC knows it (before the spool lag, which the applied thrust
+    /// follows); `None` at the samples it did not clip there, `k = 0..K`.
+    pub rated_max_thrust_n: Vec<Option<f64>>,
     /// The gust `[a_g m/s^2, q_g rad/s]` held over each sample, `k = 0..K`.
     pub gusts: Vec<[f64; 2]>,
     /// The flight's temperature deviation and wind scale.

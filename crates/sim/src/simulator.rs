@@ -32,7 +32,8 @@ pub const THRUST_IDLE: &str = "thrust >= idle";
 ///    `x(k)` (BADA, at the flight's temperature deviation); the true engine then produces
 ///    `thrust_factor` times the clamped command (Eq. (23) through [`VerticalModel`]), so a
 ///    thrust deficit also lowers the attainable maximum. A clamp is a
-///    [`EventKind::Saturated`] event. With a spool lag ([`TruthEffects`]), the engine's
+///    [`EventKind::Saturated`] event, and at the maximum the engine reports the thrust it
+///    clipped to ([`Flight::rated_max_thrust_n`]). With a spool lag ([`TruthEffects`]), the engine's
 ///    thrust follows the clamped command, and the thrust held over the sample is the mean of
 ///    the lagged thrust over it (see [`TruthEffects`]); that is the applied input;
 /// 2. the limits of Eq. (22) that involve the input are evaluated at `(x(k), u(k))`;
@@ -278,6 +279,7 @@ impl Simulator {
             states: Vec::with_capacity(n + 1),
             measured: Vec::with_capacity(n + 1),
             applied_inputs: Vec::with_capacity(n),
+            rated_max_thrust_n: Vec::with_capacity(n),
             gusts: Vec::with_capacity(n),
             conditions,
             isa_dev_k: Vec::with_capacity(n + 1),
@@ -316,7 +318,7 @@ impl Simulator {
                 flight.stopped = Some(Stop { k, reason: StopReason::NonFiniteInput { input } });
                 break;
             }
-            let mut u = self.saturate(model.truth(), &x, command, k, t_s, &mut log);
+            let (mut u, rated) = self.saturate(model.truth(), &x, command, k, t_s, &mut log);
             if let Some(engine) = &mut engine {
                 u[THRUST] = engine.advance(u[THRUST]);
             }
@@ -342,6 +344,7 @@ impl Simulator {
             flight.measured_wind_m_s.push(measure_wind(&model, &x, t_s + dt));
             flight.measured.push(measure(&x));
             flight.applied_inputs.push(u);
+            flight.rated_max_thrust_n.push(rated);
             flight.gusts.push([accel, turn]);
             self.check_limits(&model, &x, &u, k + 1, t_s + dt, false, &mut log);
             gust.advance(&mut gust_rng);
@@ -418,7 +421,7 @@ impl Simulator {
     }
 
     /// The command with its thrust clamped to the true engine's range at `x`, and the clamp
-    /// recorded as a saturation event.
+    /// recorded as a saturation event; with the maximum climb thrust where it clipped there.
     fn saturate(
         &self,
         truth: &VerticalModel,
@@ -427,22 +430,24 @@ impl Simulator {
         k: usize,
         t_s: f64,
         log: &mut EventLog,
-    ) -> [f64; NU] {
+    ) -> ([f64; NU], Option<f64>) {
         let (ac, dev) = (&truth.aircraft, truth.params.isa_dev_at(x[X], x[H]));
         let idle = ac.thrust_idle(x[H], x[V], dev);
         let max_climb = ac.thrust_max_climb(x[H], x[V], dev);
         let mut u = *command;
+        let mut rated = None;
         // Explicit comparisons rather than f64::clamp, which panics on inverted bounds.
         if u[THRUST] > max_climb {
             let limit = (THRUST_MAX_CLIMB, Limit::ThrustMaxClimb(1.0).key());
             log.record(EventKind::Saturated, limit, k, t_s, u[THRUST] - max_climb);
             u[THRUST] = max_climb;
+            rated = Some(max_climb);
         } else if u[THRUST] < idle {
             let limit = (THRUST_IDLE, Limit::ThrustIdle.key());
             log.record(EventKind::Saturated, limit, k, t_s, idle - u[THRUST]);
             u[THRUST] = idle;
         }
-        u
+        (u, rated)
     }
 
     /// Evaluates the limits that involve the input (`with_input`, at `(x(k), u(k))`) or the

@@ -6,18 +6,19 @@
 //! state and the air). A true engine with less (another aircraft, an older engine) clips the
 //! command at its own maximum, and the update, which does not know that, keeps asking for
 //! the thrust it does not have: its prediction counts on it, and the flight falls short of
-//! it. Where a flight saturated at maximum climb thrust (the simulator's
-//! [`ilc_sim::EventKind::Saturated`] on `"thrust_max"`, as a FADEC reports the engine at its
-//! climb rating), the thrust it applied there ([`ilc_sim::Flight::applied_inputs`]) is the
-//! true maximum. The learner keeps it per sample as the ratio
-//! `rho(k) = T_applied(k) / T_max,model(x_meas(k), dT(k))` to its model's maximum at the
+//! it. Where a flight saturated at maximum climb thrust, the engine reports the maximum it
+//! clipped to, as a FADEC knows its climb rating ([`ilc_sim::Flight::rated_max_thrust_n`];
+//! with a spool lag the thrust it applied there, [`ilc_sim::Flight::applied_inputs`], lags
+//! it). The learner keeps it per sample as the ratio
+//! `rho(k) = T_rated(k) / T_max,model(x_meas(k), dT(k))` to its model's maximum at the
 //! measured state, in the air its thrust rows take (so that the climb's altitude and speed
 //! do not enter it): with `learning.air_temperature = "measured"` the air the flight
 //! measured, `dT_meas(k)`, so that the day's temperature does not enter it either (the rows
 //! take the learned mean of that air); with `"model"` the model's own air, in which the rows
 //! then bound the thrust, so that the ratio holds what the model's air gets wrong about the
-//! maximum. The latest flight's ratio replaces an earlier one's. A flight that applied more at a sample with a known ratio without clipping
-//! raises it to that: the engine gave at least that much.
+//! maximum. The latest flight's ratio replaces an earlier one's. A flight that applied more
+//! at a sample with a known ratio without clipping raises it to that: the engine gave at
+//! least that much.
 //!
 //! At the next update each upper thrust row at input sample `k` is tightened to
 //! `rho_hat(k) T_max,model(x*(k))` in the learner's air (at the reference's state: the row
@@ -26,16 +27,13 @@
 //! changes little over a minute of the climb), at most 1: the rows are only ever tightened,
 //! and only near where the engine clipped. Elsewhere the model's maximum stands, and where
 //! a later flight clips, that is learned too.
-//!
-//! With a spool lag the applied thrust lags the clamped command, so the first samples of a
-//! run at the limit read low; the ratio is then a little below the true one.
 
 use super::margin::window_samples;
 use ilc_atmosphere::isa;
 use ilc_dynamics::VerticalModel;
 use ilc_dynamics::vertical::{H, NX, THRUST, V, X};
 use ilc_envelope::Limit;
-use ilc_sim::{EventKind, Flight};
+use ilc_sim::Flight;
 use ilc_update::LinearConstraint;
 
 /// The name of the rows this tightens: the upper thrust limit's.
@@ -62,11 +60,6 @@ impl ThrustLimits {
     /// learner's model is `model`, normalised in the air the flight measured
     /// (`measured_air`) or in the model's own.
     pub(super) fn observe(&mut self, model: &VerticalModel, flight: &Flight, measured_air: bool) {
-        let saturated: Vec<_> = flight
-            .events
-            .iter()
-            .filter(|e| e.kind == EventKind::Saturated && e.key == Limit::ThrustMaxClimb(1.0).key())
-            .collect();
         let flown = flight.applied_inputs.len().min(self.ratios.len());
         for k in 0..flown {
             let x = &flight.measured[k];
@@ -75,8 +68,9 @@ impl ThrustLimits {
             } else {
                 model.params.isa_dev_at(x[X], x[H])
             };
-            let ratio =
-                flight.applied_inputs[k][THRUST] / model.aircraft.thrust_max_climb(x[H], x[V], air);
+            let rated = flight.rated_max_thrust_n.get(k).copied().flatten();
+            let thrust = rated.unwrap_or(flight.applied_inputs[k][THRUST]);
+            let ratio = thrust / model.aircraft.thrust_max_climb(x[H], x[V], air);
             // What `fits` keeps: a positive, finite ratio (a model's maximum of zero or less,
             // far above the climb, shows nothing).
             if !(ratio.is_finite() && ratio > 0.0) {
@@ -85,7 +79,7 @@ impl ThrustLimits {
             // A clip shows the maximum; without one the engine gave at least what it applied
             // (an unknown ratio, NaN, stays unknown: the comparison is false).
             let known = &mut self.ratios[k];
-            if saturated.iter().any(|e| e.covers(k)) || ratio > *known {
+            if rated.is_some() || ratio > *known {
                 *known = ratio;
             }
         }
@@ -152,7 +146,7 @@ pub(super) fn tightening(
 mod tests {
     use super::*;
     use ilc_dynamics::{Discretization, ModelParameters};
-    use ilc_sim::{NoiseSettings, Scenario, Simulator};
+    use ilc_sim::{NoiseSettings, Scenario, Simulator, TruthEffects};
     use ilc_update::Var;
 
     /// The bundled A320 with its maximum climb thrust scaled by `factor` (`C_Tc1`, which
@@ -164,12 +158,15 @@ mod tests {
     }
 
     /// A noise-free flight of 40 samples of `aircraft` on a day [`DAY_K`] above ISA (above
-    /// the A320's `C_Tc4` of 15 K, so that the day lowers the maximum climb thrust),
-    /// commanding `thrust(k)` N.
+    /// the A320's `C_Tc4` of 15 K, so that the day lowers the maximum climb thrust), its
+    /// engine lagging by realistic.toml's spool time constant (2 s), commanding `thrust(k)` N.
     fn flight(aircraft: ilc_bada::Aircraft, thrust: impl Fn(usize) -> f64) -> Flight {
         let truth = ModelParameters { isa_dev_k: DAY_K, ..ModelParameters::nominal() };
         let scenario = Scenario { truth, noise: NoiseSettings::none() };
-        let sim = Simulator::new(aircraft, scenario, Discretization::new(2.0)).expect("valid");
+        let lag = TruthEffects { spool_time_constant_s: 2.0, ..TruthEffects::none() };
+        let sim = Simulator::new(aircraft, scenario, Discretization::new(2.0))
+            .and_then(|sim| sim.with_effects(lag))
+            .expect("valid");
         let inputs: Vec<[f64; 2]> = (0..40).map(|k| [thrust(k), 0.45]).collect();
         let x0 = [150.0, 0.05, 0.0, 1000.0, 64_000.0];
         let flight = sim.fly(&x0, &inputs, 11);
@@ -193,6 +190,10 @@ mod tests {
         let mut limits = ThrustLimits::new(40);
         let weak = flight(engine(0.9), |k| if (10..20).contains(&k) { 400e3 } else { 60e3 });
         limits.observe(&model(), &weak, true);
+        // The engine reports its rating: the thrust it applied at the clip's first sample
+        // lags it.
+        let rated = weak.rated_max_thrust_n[10].expect("clipped");
+        assert!(weak.applied_inputs[10][THRUST] < 0.99 * rated, "{weak:?}");
         for (k, r) in limits.ratios.iter().enumerate() {
             if (10..20).contains(&k) {
                 assert!((r - 0.9).abs() < 1e-12, "sample {k}: {r}");
@@ -220,7 +221,7 @@ mod tests {
         let probe = flight(engine(1.0), |_| 60e3);
         let target: Vec<f64> = (0..40).map(|k| 0.95 * at(&probe, k)).collect();
         let strong = flight(engine(1.2), |k| target[k]);
-        assert!(strong.events.iter().all(|e| e.kind != EventKind::Saturated));
+        assert!(strong.rated_max_thrust_n.iter().all(Option::is_none));
         let before = limits.clone();
         limits.observe(&model, &strong, true);
         for k in 0..40 {
